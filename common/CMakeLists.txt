@@ -1,0 +1,12 @@
+add_library(telemanip_common
+  src/clock.cpp
+  src/config_error.cpp
+  src/endpoint.cpp
+  src/latency_histogram.cpp
+  src/fixed_rate_loop.cpp
+  src/realtime.cpp
+  src/stop_signal.cpp
+  src/json_writer.cpp
+  src/csv_recorder.cpp)
+target_include_directories(telemanip_common PUBLIC include)
+target_link_libraries(telemanip_common PUBLIC spdlog::spdlog fmt::fmt Threads::Threads)

@@ -1,0 +1,52 @@
+#pragma once
+// Time sources. Every timed component takes a Clock& so tests drive it with FakeClock
+// instead of sleeping; the binaries use MonotonicClock (CLOCK_MONOTONIC, shared by all
+// processes on one host, which is what makes one-way delay measurable on one machine).
+#include <cstdint>
+
+namespace telemanip {
+
+constexpr std::int64_t kNsPerSecond = 1'000'000'000;
+constexpr std::int64_t kNsPerMs = 1'000'000;
+constexpr std::int64_t kNsPerUs = 1'000;
+
+inline double ns_to_s(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+inline std::int64_t s_to_ns(double s) { return static_cast<std::int64_t>(s * 1e9); }
+
+class Clock {
+ public:
+  virtual ~Clock() = default;
+  // Current time [ns] on this clock's epoch.
+  virtual std::int64_t now_ns() const = 0;
+  // Blocks until now_ns() >= deadline_ns (absolute deadline, so no drift accumulates).
+  virtual void sleep_until_ns(std::int64_t deadline_ns) = 0;
+};
+
+class MonotonicClock final : public Clock {
+ public:
+  std::int64_t now_ns() const override;
+  void sleep_until_ns(std::int64_t deadline_ns) override;
+};
+
+// Virtual time: sleeping jumps the clock forward to the deadline.
+class FakeClock final : public Clock {
+ public:
+  explicit FakeClock(std::int64_t start_ns = 0) : now_ns_(start_ns) {}
+  std::int64_t now_ns() const override { return now_ns_; }
+  void sleep_until_ns(std::int64_t deadline_ns) override {
+    if (deadline_ns > now_ns_) now_ns_ = deadline_ns + sleep_lateness_ns_;
+  }
+  void advance_ns(std::int64_t dt_ns) { now_ns_ += dt_ns; }
+  void set_ns(std::int64_t t_ns) { now_ns_ = t_ns; }
+  // Lets a test inject wake-up lateness into every sleep.
+  void set_sleep_lateness_ns(std::int64_t lateness_ns) { sleep_lateness_ns_ = lateness_ns; }
+
+ private:
+  std::int64_t now_ns_;
+  std::int64_t sleep_lateness_ns_ = 0;
+};
+
+// CLOCK_MONOTONIC now [ns], for code that needs no injection (log stamps).
+std::int64_t monotonic_now_ns();
+
+}  // namespace telemanip

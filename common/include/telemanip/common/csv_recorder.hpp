@@ -1,0 +1,56 @@
+#pragma once
+// Telemetry to CSV without touching the loop's timing: push() copies one row of doubles
+// into a preallocated single-producer/single-consumer ring (no allocation, no lock, no I/O);
+// a writer thread formats and writes rows off the loop thread. If the ring ever fills, the
+// row is counted in dropped_rows() instead of blocking the loop. The virtual-time runner
+// uses the synchronous mode (rows written in push order, deterministic).
+#include <atomic>
+#include <cstdint>
+#include <cstdio>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace telemanip {
+
+class CsvRecorder {
+ public:
+  enum class Mode { kBackgroundThread, kSynchronous };
+
+  // Opens path and writes the header line; throws ConfigError if the file cannot be created.
+  CsvRecorder(const std::string& path, std::vector<std::string> columns,
+              Mode mode = Mode::kBackgroundThread, std::size_t capacity_rows = 1 << 15);
+  ~CsvRecorder();
+  CsvRecorder(const CsvRecorder&) = delete;
+  CsvRecorder& operator=(const CsvRecorder&) = delete;
+
+  std::size_t columns() const { return columns_.size(); }
+  // values.size() must equal columns(). Hot-path safe.
+  void push(std::span<const double> values);
+  // Writes every pushed row and closes the file; idempotent.
+  void close();
+
+  std::uint64_t written_rows() const { return written_.load(); }
+  std::uint64_t dropped_rows() const { return dropped_.load(); }
+
+ private:
+  void writer_main();
+  std::size_t drain();
+  void write_row(const double* row);
+
+  std::vector<std::string> columns_;
+  Mode mode_;
+  std::FILE* file_ = nullptr;
+  std::vector<double> ring_;
+  std::size_t capacity_rows_;
+  std::atomic<std::uint64_t> head_{0};  // next row the producer writes
+  std::atomic<std::uint64_t> tail_{0};  // next row the consumer reads
+  std::atomic<std::uint64_t> written_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<bool> closing_{false};
+  std::thread writer_;
+  std::string line_;
+};
+
+}  // namespace telemanip

@@ -1,0 +1,9 @@
+add_library(telemanip_protocol
+  src/codec.cpp
+  src/authenticator.cpp
+  src/session_guard.cpp
+  src/channel_model.cpp
+  src/delay_shim.cpp
+  src/udp_transport.cpp)
+target_include_directories(telemanip_protocol PUBLIC include)
+target_link_libraries(telemanip_protocol PUBLIC telemanip_common PkgConfig::SODIUM Boost::headers)

@@ -1,0 +1,55 @@
+#pragma once
+// The two messages of the system. Field comments carry units; every datagram also carries
+// the header fields (session, sequence, send time) and a MAC (see codec.hpp).
+#include <cstdint>
+
+namespace telemanip::protocol {
+
+// Grasp state of the remote station, sent in every feedback packet (seed 004's stages).
+enum class GraspState : std::uint8_t {
+  kIdle = 0,          // fingers open, not yet closing
+  kClosing = 1,       // a2: closing until both pads report contact
+  kRaisingForce = 2,  // a3: raising the grasp force to f_d
+  kHolding = 3,       // a4: grasp acquired, accepting commands
+  kLost = 4,          // contact lost on a pad / object dropped
+  kCount = 5
+};
+
+// Watchdog and fault bits of FeedbackMsg::flags.
+enum FeedbackFlags : std::uint16_t {
+  kFlagCommandTimeout = 1u << 0,  // no valid command for longer than the watchdog timeout
+  kFlagSafeStop = 1u << 1,        // a non-finite value was caught; station holds its safe state
+  kFlagNoCommandYet = 1u << 2,    // no command received since start
+};
+
+struct Header {
+  std::uint64_t session_id = 0;  // random per process start
+  std::uint64_t sequence = 0;    // strictly increasing per session
+  std::int64_t send_time_ns = 0; // sender's CLOCK_MONOTONIC when encoded [ns]
+};
+
+// Local -> remote.
+struct CommandMsg {
+  Header header;
+  double gamma_l_rad = 0.0;  // commanded object orientation gamma^l [rad]
+  double q_l_rad = 0.0;      // haptic joint angle q^l [rad] (for telemetry)
+};
+
+// Remote -> local.
+struct FeedbackMsg {
+  Header header;
+  double gamma_r_rad = 0.0;   // estimated object orientation gamma^r [rad]
+  std::uint8_t b = 0;         // 1 = the commanded movement is not valid (unreachable or unsafe)
+  GraspState grasp_state = GraspState::kIdle;
+  std::uint16_t flags = 0;    // FeedbackFlags
+  double f_k_n = 0.0;         // mean grasp force of both pads [N]
+  double beta1_rad = 0.0;     // angle between grasp line and pad normal, finger 1 [rad]
+  double beta2_rad = 0.0;     // same, finger 2 [rad]
+  double alpha_rad = 0.0;     // friction cone half-angle atan(mu) [rad]
+  double d_k_mm = 0.0;        // distance between contact points [mm]
+  std::uint64_t echo_sequence = 0;      // sequence of the newest command held (0: none yet)
+  std::int64_t echo_send_time_ns = 0;   // that command's send time, on the LOCAL clock [ns]
+  std::int64_t echo_hold_ns = 0;        // how long the remote had held it when sending [ns]
+};
+
+}  // namespace telemanip::protocol

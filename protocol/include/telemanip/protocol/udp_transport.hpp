@@ -1,0 +1,38 @@
+#pragma once
+// Non-blocking UDP socket with Boost.Asio. No thread, no handler: the owner's loop calls
+// receive() until it returns 0 (drain), and send() per datagram.
+#include <memory>
+#include <optional>
+
+#include "telemanip/common/endpoint.hpp"
+#include "telemanip/protocol/datagram_transport.hpp"
+
+namespace telemanip::protocol {
+
+struct UdpCounters {
+  std::uint64_t send_errors = 0;
+  std::uint64_t receive_errors = 0;
+};
+
+class UdpTransport final : public DatagramTransport {
+ public:
+  // Binds to `bind` (port 0 = any free port); peer may be empty until reply_to_last_sender().
+  // Throws ConfigError with one line when the address is bad or the port is in use.
+  UdpTransport(const Endpoint& bind, const std::optional<Endpoint>& peer);
+  ~UdpTransport() override;
+
+  bool send(std::span<const std::uint8_t> datagram) override;
+  std::size_t receive(std::span<std::uint8_t> buf) override;
+  void reply_to_last_sender() override;
+  bool has_peer() const override;
+  std::string peer_string() const override;
+  std::uint16_t local_port() const;
+  const UdpCounters& counters() const { return counters_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  UdpCounters counters_;
+};
+
+}  // namespace telemanip::protocol

@@ -1,0 +1,80 @@
+#include "telemanip/protocol/udp_transport.hpp"
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/udp.hpp>
+
+#include "telemanip/common/config_error.hpp"
+
+namespace telemanip::protocol {
+
+namespace asio = boost::asio;
+using asio::ip::udp;
+
+struct UdpTransport::Impl {
+  asio::io_context io;
+  udp::socket socket{io};
+  std::optional<udp::endpoint> peer;
+  udp::endpoint last_sender;
+};
+
+namespace {
+udp::endpoint resolve(const Endpoint& e) {
+  boost::system::error_code ec;
+  const auto addr = asio::ip::make_address(e.address == "localhost" ? "127.0.0.1" : e.address, ec);
+  if (ec) throw ConfigError("'" + e.address + "' is not an IP address");
+  return udp::endpoint(addr, e.port);
+}
+}  // namespace
+
+UdpTransport::UdpTransport(const Endpoint& bind, const std::optional<Endpoint>& peer)
+    : impl_(std::make_unique<Impl>()) {
+  const udp::endpoint local = resolve(bind);
+  boost::system::error_code ec;
+  impl_->socket.open(local.protocol(), ec);
+  if (ec) throw ConfigError("cannot open UDP socket: " + ec.message());
+  impl_->socket.bind(local, ec);
+  if (ec) throw ConfigError("cannot bind UDP " + bind.to_string() + ": " + ec.message());
+  impl_->socket.non_blocking(true);
+  // Room for bursts (a flood must not starve the loop of the real peer's datagrams).
+  impl_->socket.set_option(asio::socket_base::receive_buffer_size(1 << 21), ec);
+  if (peer) impl_->peer = resolve(*peer);
+}
+
+UdpTransport::~UdpTransport() = default;
+
+bool UdpTransport::send(std::span<const std::uint8_t> datagram) {
+  if (!impl_->peer) return false;
+  boost::system::error_code ec;
+  impl_->socket.send_to(asio::buffer(datagram.data(), datagram.size()), *impl_->peer, 0, ec);
+  if (ec) {
+    ++counters_.send_errors;  // e.g. ECONNREFUSED while the peer is down: keep going
+    return false;
+  }
+  return true;
+}
+
+std::size_t UdpTransport::receive(std::span<std::uint8_t> buf) {
+  while (true) {
+    boost::system::error_code ec;
+    const std::size_t n = impl_->socket.receive_from(asio::buffer(buf.data(), buf.size()),
+                                                     impl_->last_sender, 0, ec);
+    if (!ec) return n == 0 ? 1 : n;  // an empty datagram is still a (truncated) datagram
+    if (ec == asio::error::would_block || ec == asio::error::try_again) return 0;
+    if (ec == asio::error::message_size) return buf.size();  // longer than buf: oversized
+    // ICMP port unreachable from an earlier send shows up here on Linux; count and go on.
+    ++counters_.receive_errors;
+    if (counters_.receive_errors % 1024 == 0) return 0;
+  }
+}
+
+void UdpTransport::reply_to_last_sender() { impl_->peer = impl_->last_sender; }
+bool UdpTransport::has_peer() const { return impl_->peer.has_value(); }
+
+std::string UdpTransport::peer_string() const {
+  if (!impl_->peer) return "(none yet)";
+  return impl_->peer->address().to_string() + ":" + std::to_string(impl_->peer->port());
+}
+
+std::uint16_t UdpTransport::local_port() const { return impl_->socket.local_endpoint().port(); }
+
+}  // namespace telemanip::protocol

@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(protocol_tests
+  protocol/codec_test.cpp
+  protocol/auth_test.cpp
+  protocol/channel_model_test.cpp
+  protocol/delay_shim_test.cpp
+  protocol/link_test.cpp
+  common/common_test.cpp)
+target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_main)
+gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 30)
+
+if(TELEMANIP_FUZZ)
+  add_executable(fuzz_verify_decode fuzz/fuzz_verify_decode.cpp)
+  target_compile_options(fuzz_verify_decode PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+  target_link_options(fuzz_verify_decode PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_verify_decode PRIVATE telemanip_protocol)
+endif()

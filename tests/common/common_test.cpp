@@ -1,0 +1,62 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/config_error.hpp"
+#include "telemanip/common/endpoint.hpp"
+#include "telemanip/common/fixed_rate_loop.hpp"
+#include "telemanip/common/json_writer.hpp"
+#include "telemanip/common/latency_histogram.hpp"
+
+using namespace telemanip;
+
+TEST(LatencyHistogram, Percentiles) {
+  LatencyHistogram h;
+  for (int i = 1; i <= 1000; ++i) h.record(i * 1000);  // 1..1000 us
+  EXPECT_EQ(h.count(), 1000u);
+  EXPECT_EQ(h.percentile_ns(0.5), 500'000 + 1000);  // upper edge of the 500 us bin
+  EXPECT_EQ(h.percentile_ns(0.99), 990'000 + 1000);
+  EXPECT_EQ(h.max_ns(), 1'000'000);
+  h.record(50'000'000);  // beyond the last bin: max still exact
+  EXPECT_EQ(h.max_ns(), 50'000'000);
+  EXPECT_EQ(h.percentile_ns(1.0), 50'000'000);
+}
+
+TEST(FixedRateLoop, TicksOnAbsoluteDeadlinesAndCountsOverruns) {
+  FakeClock clock(1'000);
+  FixedRateLoop loop(clock, kNsPerMs);
+  loop.start();
+  clock.set_sleep_lateness_ns(30'000);  // every wake-up 30 us late
+  EXPECT_EQ(loop.wait_next(), 1'000 + kNsPerMs);
+  EXPECT_EQ(loop.wait_next(), 1'000 + 2 * kNsPerMs);  // no drift from the lateness
+  clock.advance_ns(5 * kNsPerMs);                     // a 5 ms stall inside a step
+  const auto t = loop.wait_next();
+  EXPECT_EQ(t, 1'000 + 3 * kNsPerMs);
+  EXPECT_EQ(loop.overruns(), 1u);
+  // Re-anchored: the next tick is one period after the late wake-up, not a burst.
+  const std::int64_t woke_after_stall_ns = clock.now_ns();
+  EXPECT_EQ(loop.wait_next(), woke_after_stall_ns + kNsPerMs);
+  EXPECT_EQ(loop.lateness().count(), 4u);
+  EXPECT_GE(loop.lateness().max_ns(), 4 * kNsPerMs);
+}
+
+TEST(Endpoint, ParsesAndRejects) {
+  const auto e = parse_endpoint("127.0.0.1:47001");
+  EXPECT_EQ(e.address, "127.0.0.1");
+  EXPECT_EQ(e.port, 47001);
+  EXPECT_EQ(parse_endpoint("[::1]:5").address, "::1");
+  for (const char* bad : {"127.0.0.1", "127.0.0.1:", ":80", "h:70000", "h:0", "h:12x"}) {
+    EXPECT_THROW(parse_endpoint(bad), ConfigError) << bad;
+  }
+  EXPECT_NO_THROW(parse_endpoint("h:0", true));
+}
+
+TEST(JsonObject, RendersNestedAndEscapes) {
+  JsonObject inner;
+  inner.add("p99_us", 12.5);
+  JsonObject o;
+  o.add("name", "a\"b").add("n", 3).add("ok", true).add("nan", std::nan("")).add("lat", inner);
+  EXPECT_EQ(o.str(), "{\n  \"name\": \"a\\\"b\",\n  \"n\": 3,\n  \"ok\": true,\n  \"nan\": null,\n"
+                     "  \"lat\": {\n    \"p99_us\": 12.5\n  }\n}");
+}

@@ -1,0 +1,94 @@
+#include "telemanip/protocol/link.hpp"
+
+#include <gtest/gtest.h>
+
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/config_error.hpp"
+#include "telemanip/protocol/memory_transport.hpp"
+#include "telemanip/protocol/udp_transport.hpp"
+
+using namespace telemanip;
+using namespace telemanip::protocol;
+
+namespace {
+Key test_key() {
+  Key k{};
+  k.fill(7);
+  return k;
+}
+}  // namespace
+
+TEST(Link, CommandsAndFeedbackCrossAMemoryPipeWithDelay) {
+  Authenticator auth(test_key());
+  MemoryPipe pipe;
+  LocalLink local(auth, 1, ChannelModel(parse_channel_spec("constant:delay=0.1")), pipe.a(), false);
+  RemoteLink remote(auth, 2, ChannelModel(parse_channel_spec("constant:delay=0.2")), pipe.b(), true);
+  std::int64_t first_rx_ns = -1;
+  for (std::int64_t t = 0; t <= 400 * kNsPerMs; t += kNsPerMs) {
+    CommandMsg c;
+    c.gamma_l_rad = ns_to_s(t);
+    local.send(c, t);
+    local.service(t);
+    remote.service(t);
+    if (remote.receiver().has_message() && first_rx_ns < 0) first_rx_ns = t;
+    if (remote.receiver().has_message()) {
+      FeedbackMsg f;
+      f.gamma_r_rad = remote.receiver().newest().gamma_l_rad;
+      remote.send(f, t);
+    }
+  }
+  EXPECT_EQ(first_rx_ns, 100 * kNsPerMs);
+  local.service(400 * kNsPerMs);  // picks up what the remote's shim released at 400 ms
+  // At 400 ms the local side holds feedback sent at 200 ms, echoing the command sent at 100 ms.
+  ASSERT_TRUE(local.receiver().has_message());
+  EXPECT_NEAR(local.receiver().newest().gamma_r_rad, 0.1, 1e-9);
+  EXPECT_EQ(local.receiver().counters().rejected_total(), 0u);
+}
+
+TEST(Link, UdpLoopbackDeliversAndRejectsWrongKey) {
+  Authenticator auth(test_key());
+  Key other = test_key();
+  other[0] ^= 1;
+  Authenticator wrong(other);
+  UdpTransport remote_socket(parse_endpoint("127.0.0.1:0", true), std::nullopt);
+  const Endpoint remote_ep{"127.0.0.1", remote_socket.local_port()};
+  UdpTransport local_socket(parse_endpoint("127.0.0.1:0", true), remote_ep);
+  UdpTransport attacker_socket(parse_endpoint("127.0.0.1:0", true), remote_ep);
+  MonotonicClock clock;
+  LocalLink local(auth, 1, ChannelModel(parse_channel_spec("none")), local_socket, false);
+  LocalLink attacker(wrong, 9, ChannelModel(parse_channel_spec("none")), attacker_socket, false);
+  RemoteLink remote(auth, 2, ChannelModel(parse_channel_spec("none")), remote_socket, true);
+  CommandMsg c;
+  c.gamma_l_rad = 0.25;
+  local.send(c, clock.now_ns());
+  c.gamma_l_rad = 99.0;
+  attacker.send(c, clock.now_ns());
+  // Poll (not sleep) until both datagrams have been seen, bounded by 2 s.
+  const std::int64_t give_up = clock.now_ns() + 2 * kNsPerSecond;
+  while (remote.receiver().counters().datagrams < 2 && clock.now_ns() < give_up) remote.service(clock.now_ns());
+  ASSERT_EQ(remote.receiver().counters().datagrams, 2u);
+  EXPECT_EQ(remote.receiver().counters().accepted, 1u);
+  EXPECT_EQ(remote.receiver().counters().rejected_for(DecodeStatus::kBadMac), 1u);
+  EXPECT_DOUBLE_EQ(remote.receiver().newest().gamma_l_rad, 0.25);
+  // The remote replies to the authenticated sender, not the attacker.
+  EXPECT_EQ(remote_socket.peer_string(), "127.0.0.1:" + std::to_string(local_socket.local_port()));
+}
+
+TEST(Link, OversizedDatagramIsRejectedAsOversized) {
+  Authenticator auth(test_key());
+  UdpTransport rx_socket(parse_endpoint("127.0.0.1:0", true), std::nullopt);
+  UdpTransport tx_socket(parse_endpoint("127.0.0.1:0", true), Endpoint{"127.0.0.1", rx_socket.local_port()});
+  RemoteLink remote(auth, 2, ChannelModel(parse_channel_spec("none")), rx_socket, true);
+  std::vector<std::uint8_t> big(1000, 0x54);
+  ASSERT_TRUE(tx_socket.send(big));
+  MonotonicClock clock;
+  const std::int64_t give_up = clock.now_ns() + 2 * kNsPerSecond;
+  while (remote.receiver().counters().datagrams < 1 && clock.now_ns() < give_up) remote.service(clock.now_ns());
+  EXPECT_EQ(remote.receiver().counters().rejected_for(DecodeStatus::kOversized), 1u);
+}
+
+TEST(Link, PortInUseIsConfigError) {
+  UdpTransport first(parse_endpoint("127.0.0.1:0", true), std::nullopt);
+  EXPECT_THROW(UdpTransport(Endpoint{"127.0.0.1", first.local_port()}, std::nullopt), ConfigError);
+  EXPECT_THROW(UdpTransport(Endpoint{"not-an-ip", 1}, std::nullopt), ConfigError);
+}
