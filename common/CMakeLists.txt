@@ -7,6 +7,7 @@ add_library(telemanip_common
   src/realtime.cpp
   src/stop_signal.cpp
   src/json_writer.cpp
-  src/csv_recorder.cpp)
+  src/csv_recorder.cpp
+  src/log_dir.cpp)
 target_include_directories(telemanip_common PUBLIC include)
-target_link_libraries(telemanip_common PUBLIC spdlog::spdlog fmt::fmt Threads::Threads)
+target_link_libraries(telemanip_common PUBLIC spdlog::spdlog fmt::fmt CLI11::CLI11 Threads::Threads)

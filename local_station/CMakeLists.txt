@@ -1,1 +1,11 @@
-# filled in by later work
+add_library(telemanip_local
+  src/operator_profile.cpp
+  src/simulated_haptic_device.cpp
+  src/local_controller.cpp
+  src/local_station.cpp
+  src/local_options.cpp)
+target_include_directories(telemanip_local PUBLIC include)
+target_link_libraries(telemanip_local PUBLIC telemanip_protocol)
+
+add_executable(local_station src/main.cpp)
+target_link_libraries(local_station PRIVATE telemanip_local)

@@ -4,6 +4,7 @@ add_library(telemanip_protocol
   src/session_guard.cpp
   src/channel_model.cpp
   src/delay_shim.cpp
-  src/udp_transport.cpp)
+  src/udp_transport.cpp
+  src/security_options.cpp)
 target_include_directories(telemanip_protocol PUBLIC include)
 target_link_libraries(telemanip_protocol PUBLIC telemanip_common PkgConfig::SODIUM Boost::headers)

@@ -17,3 +17,10 @@ if(TELEMANIP_FUZZ)
   target_link_options(fuzz_verify_decode PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_verify_decode PRIVATE telemanip_protocol)
 endif()
+
+add_executable(local_tests
+  local/local_controller_test.cpp
+  local/local_closed_loop_test.cpp
+  local/operator_profile_test.cpp)
+target_link_libraries(local_tests PRIVATE telemanip_local GTest::gtest_main)
+gtest_discover_tests(local_tests DISCOVERY_TIMEOUT 30)

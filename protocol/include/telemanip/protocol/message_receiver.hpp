@@ -98,7 +98,7 @@ class MessageReceiver {
   bool has_message_ = false;
   bool fresh_ = false;
   ReceiveCounters counters_;
-  LatencyHistogram one_way_delay_;
+  LatencyHistogram one_way_delay_{250'000};  // 0.25 ms bins, up to 5 s
 };
 
 }  // namespace telemanip::protocol

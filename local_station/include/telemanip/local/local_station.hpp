@@ -1,0 +1,85 @@
+#pragma once
+// One tick of the operator's station, the same code in the real-time binary and in the
+// virtual-time runner: service the link, read the device, run the controller, write the
+// torque, send gamma^l, record telemetry. No allocation, no lock, no log inside step().
+#include <cstdint>
+#include <memory>
+
+#include "telemanip/common/csv_recorder.hpp"
+#include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/common/json_writer.hpp"
+#include "telemanip/local/haptic_device.hpp"
+#include "telemanip/local/local_controller.hpp"
+#include "telemanip/protocol/link.hpp"
+
+namespace telemanip::local {
+
+enum class LinkState : std::uint8_t { kWaiting = 0, kOk = 1, kLost = 2 };
+const char* to_string(LinkState s);
+
+struct LocalStationConfig {
+  ControllerParams controller;
+  double link_timeout_s = 1.0;   // no valid feedback for longer -> LINK_LOST
+  double log_rate_hz = 200.0;    // local.csv rows per second
+  double tbar_l_s = 0.65;        // configured delay bounds (for the summary)
+  double tbar_r_s = 0.65;
+};
+
+// What the 1 Hz status line and the summary show; written by step(), read elsewhere only
+// through snapshot() copies taken on the loop thread.
+struct LocalStatus {
+  double t_s = 0.0;
+  double gamma_l_rad = 0.0;
+  double gamma_r_rad = 0.0;
+  double tau_device_nm = 0.0;
+  bool b = false;
+  LinkState link = LinkState::kWaiting;
+  protocol::GraspState grasp_state = protocol::GraspState::kIdle;
+  std::uint16_t remote_flags = 0;
+  double rtt_s = 0.0;  // T^l + T^r of the newest feedback [s]
+  bool device_fault = false;
+};
+
+std::vector<std::string> local_csv_columns();
+
+class LocalStation {
+ public:
+  LocalStation(const LocalStationConfig& cfg, HapticDevice& device, protocol::LocalLink& link,
+               CsvRecorder* recorder);
+
+  // One loop tick at time now_ns [ns] (CLOCK_MONOTONIC in the binary, virtual in the runner).
+  void step(std::int64_t now_ns, double dt_s);
+
+  const LocalStatus& status() const { return status_; }
+  const LatencyHistogram& round_trip() const { return rtt_hist_; }
+  std::uint64_t link_lost_events() const { return link_lost_events_; }
+  std::uint64_t device_errors() const { return device_errors_; }
+  std::uint64_t controller_faults() const { return controller_faults_; }
+  const protocol::LocalLink& link() const { return link_; }
+
+  // local_summary.json content (loop lateness is the caller's: it owns the loop).
+  JsonObject summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const;
+
+ private:
+  LocalStationConfig cfg_;
+  HapticDevice& device_;
+  protocol::LocalLink& link_;
+  CsvRecorder* recorder_;
+  const SimulatedTelemetry* sim_telemetry_;  // null for a real device
+  LocalController controller_;
+  LocalStatus status_;
+  std::int64_t start_ns_ = -1;
+  std::int64_t next_log_ns_ = 0;
+  std::int64_t log_period_ns_;
+  bool had_feedback_ = false;
+  std::uint64_t link_lost_events_ = 0;
+  std::uint64_t device_errors_ = 0;
+  std::uint64_t controller_faults_ = 0;
+  std::uint64_t b_ticks_ = 0;
+  std::uint64_t ticks_ = 0;
+  LatencyHistogram rtt_hist_{250'000};  // 0.25 ms bins, up to 5 s
+  ControllerOutput last_out_;
+  double last_q_ = 0.0;
+};
+
+}  // namespace telemanip::local

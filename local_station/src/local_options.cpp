@@ -1,0 +1,63 @@
+#include "telemanip/local/local_options.hpp"
+
+#include <fmt/format.h>
+
+#include "telemanip/common/config_error.hpp"
+
+namespace telemanip::local {
+
+void add_local_control_options(CLI::App& app, LocalControlOptions& o) {
+  auto& c = o.station.controller;
+  app.add_option("--k", c.k, "coupling gain k^l of eqs. (1)-(2) [1/s^2]")->capture_default_str();
+  app.add_option("--d", c.d, "damping d^l injected into theta [1/s]")->capture_default_str();
+  app.add_option("--p", c.p, "proportional gain p^l toward gamma^r [1/s^2]")->capture_default_str();
+  app.add_option("--tbar-l", o.station.tbar_l_s, "bound of the local->remote delay *T^l [s]")->capture_default_str();
+  app.add_option("--tbar-r", o.station.tbar_r_s, "bound of the remote->local delay *T^r [s]")->capture_default_str();
+  app.add_option("--fk-scale", c.fk_scale, "forward kinematics gamma^l = scale * q^l")->capture_default_str();
+  app.add_option("--max-torque", c.max_device_torque_nm, "device torque saturation [Nm]")->capture_default_str();
+  app.add_option("--wall-stiffness", c.wall_stiffness,
+                 "extra wall spring while B = 1, anchored where B rose [Nm/rad]; 0 = paper")
+      ->capture_default_str();
+  app.add_option("--link-lost-damping", c.link_lost_damping_nms, "device damping while LINK_LOST [Nm s/rad]")
+      ->capture_default_str();
+  app.add_option("--link-timeout", o.station.link_timeout_s, "no valid feedback for this long -> LINK_LOST [s]")
+      ->capture_default_str();
+  app.add_option("--log-rate-hz", o.station.log_rate_hz, "local.csv rows per second [Hz]")->capture_default_str();
+  app.add_option("--operator", o.operator_profile,
+                 "simulated operator: paper | sine | steps | hold | FILE.csv (t_s,gamma_target_rad)")
+      ->capture_default_str();
+  app.add_flag("--allow-unsafe-gains", o.allow_unsafe_gains, "start even if condition (3) fails");
+}
+
+void validate_local_control_options(const LocalControlOptions& o, double outgoing_max_delay_s) {
+  const auto& c = o.station.controller;
+  auto positive = [](const char* name, double v) {
+    if (!(v > 0.0)) throw ConfigError(fmt::format("--{} must be > 0 (got {})", name, v));
+  };
+  positive("k", c.k);
+  positive("d", c.d);
+  positive("p", c.p);
+  positive("fk-scale", c.fk_scale);
+  positive("max-torque", c.max_device_torque_nm);
+  positive("link-timeout", o.station.link_timeout_s);
+  positive("log-rate-hz", o.station.log_rate_hz);
+  if (o.station.tbar_l_s < 0 || o.station.tbar_r_s < 0) throw ConfigError("--tbar-l and --tbar-r must be >= 0");
+  if (c.wall_stiffness < 0 || c.link_lost_damping_nms < 0) {
+    throw ConfigError("--wall-stiffness and --link-lost-damping must be >= 0");
+  }
+  if (o.allow_unsafe_gains) return;
+  const auto s = check_delay_stability(c.d, c.p, o.station.tbar_l_s, o.station.tbar_r_s);
+  if (!s.ok) {
+    throw ConfigError(fmt::format(
+        "condition (3) fails: d = {} must exceed (Tbar_l + Tbar_r) p / 2 = ({} + {}) * {} / 2 = {} "
+        "(--allow-unsafe-gains to start anyway)",
+        c.d, o.station.tbar_l_s, o.station.tbar_r_s, c.p, s.required_d));
+  }
+  if (outgoing_max_delay_s > o.station.tbar_l_s) {
+    throw ConfigError(fmt::format("--delay reaches {} s, beyond the bound --tbar-l = {} s that condition (3) assumes "
+                                  "(--allow-unsafe-gains to start anyway)",
+                                  outgoing_max_delay_s, o.station.tbar_l_s));
+  }
+}
+
+}  // namespace telemanip::local

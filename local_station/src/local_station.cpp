@@ -1,0 +1,167 @@
+#include "telemanip/local/local_station.hpp"
+
+#include <array>
+#include <cmath>
+
+#include "telemanip/common/clock.hpp"
+
+namespace telemanip::local {
+
+const char* to_string(LinkState s) {
+  switch (s) {
+    case LinkState::kWaiting: return "WAITING";
+    case LinkState::kOk: return "OK";
+    case LinkState::kLost: return "LINK_LOST";
+  }
+  return "?";
+}
+
+std::vector<std::string> local_csv_columns() {
+  return {"t_s",          "q_l_rad",        "gamma_l_rad",    "theta_rad",   "tau_l",
+          "tau_device_nm", "gamma_r_rx_rad", "b_rx",           "link_ok",     "gamma_target_rad",
+          "operator_torque_nm", "rtt_s",     "grasp_state_rx", "remote_flags", "controller_fault"};
+}
+
+LocalStation::LocalStation(const LocalStationConfig& cfg, HapticDevice& device, protocol::LocalLink& link,
+                           CsvRecorder* recorder)
+    : cfg_(cfg),
+      device_(device),
+      link_(link),
+      recorder_(recorder),
+      sim_telemetry_(dynamic_cast<const SimulatedTelemetry*>(&device)),
+      controller_(cfg.controller),
+      log_period_ns_(static_cast<std::int64_t>(1e9 / cfg.log_rate_hz)) {}
+
+void LocalStation::step(std::int64_t now_ns, double dt_s) {
+  if (start_ns_ < 0) start_ns_ = now_ns;
+  ++ticks_;
+  link_.service(now_ns);
+  auto& rx = link_.receiver();
+  if (rx.take_fresh()) {
+    const auto& fb = rx.newest();
+    had_feedback_ = true;
+    status_.gamma_r_rad = fb.gamma_r_rad;
+    status_.b = fb.b != 0;
+    status_.grasp_state = fb.grasp_state;
+    status_.remote_flags = fb.flags;
+    if (fb.echo_sequence != 0) {
+      // Round trip without synchronised clocks: both times are ours; subtract the remote's hold.
+      const std::int64_t rtt_ns = rx.newest_receive_ns() - fb.echo_send_time_ns - fb.echo_hold_ns;
+      rtt_hist_.record(rtt_ns);
+      status_.rtt_s = ns_to_s(rtt_ns);
+    }
+  }
+  // Link supervision: LINK_LOST when no valid feedback for longer than the timeout.
+  LinkState link_state = LinkState::kWaiting;
+  if (had_feedback_) {
+    const bool fresh = now_ns - rx.newest_receive_ns() <= s_to_ns(cfg_.link_timeout_s);
+    link_state = fresh ? LinkState::kOk : LinkState::kLost;
+  }
+  if (link_state == LinkState::kLost && status_.link != LinkState::kLost) ++link_lost_events_;
+  status_.link = link_state;
+
+  double q = last_q_;
+  if (device_.read(q) != DeviceStatus::kOk || !std::isfinite(q)) {
+    ++device_errors_;
+    status_.device_fault = true;
+    device_.write(0.0);
+    return;
+  }
+  last_q_ = q;
+  ControllerInput in;
+  in.q_l_rad = q;
+  in.gamma_r_rad = status_.gamma_r_rad;
+  in.b = status_.b;
+  in.link_ok = link_state == LinkState::kOk;
+  const ControllerOutput out = controller_.step(in, dt_s);
+  if (out.fault) ++controller_faults_;
+  if (device_.write(out.tau_device_nm) != DeviceStatus::kOk) {
+    ++device_errors_;
+    status_.device_fault = true;
+  } else {
+    status_.device_fault = false;
+  }
+  last_out_ = out;
+
+  protocol::CommandMsg cmd;
+  cmd.gamma_l_rad = out.gamma_l_rad;
+  cmd.q_l_rad = q;
+  if (!out.fault) link_.send(cmd, now_ns);  // checkFinite before anything leaves
+
+  status_.t_s = ns_to_s(now_ns - start_ns_);
+  status_.gamma_l_rad = out.gamma_l_rad;
+  status_.tau_device_nm = out.tau_device_nm;
+  if (status_.b) ++b_ticks_;
+
+  if (recorder_ && now_ns >= next_log_ns_) {
+    // Keep the row schedule on its own grid, re-anchored only after a long stall.
+    next_log_ns_ = now_ns - next_log_ns_ > log_period_ns_ ? now_ns + log_period_ns_ : next_log_ns_ + log_period_ns_;
+    double gamma_target = NAN, op_torque = NAN;
+    if (sim_telemetry_) {
+      gamma_target = sim_telemetry_->gamma_target_rad();
+      op_torque = sim_telemetry_->operator_torque_nm();
+    }
+    const std::array<double, 15> row{ns_to_s(now_ns), q, out.gamma_l_rad, out.theta_rad, out.tau_l,
+                                     out.tau_device_nm, status_.gamma_r_rad, status_.b ? 1.0 : 0.0,
+                                     link_state == LinkState::kOk ? 1.0 : 0.0, gamma_target, op_torque,
+                                     status_.rtt_s, static_cast<double>(status_.grasp_state),
+                                     static_cast<double>(status_.remote_flags), out.fault ? 1.0 : 0.0};
+    recorder_->push(row);
+  }
+}
+
+JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const {
+  const auto stab = check_delay_stability(cfg_.controller.d, cfg_.controller.p, cfg_.tbar_l_s, cfg_.tbar_r_s);
+  JsonObject loop;
+  loop.add("ticks", lateness.count())
+      .add("lateness_p50_us", lateness.percentile_us(0.5))
+      .add("lateness_p99_us", lateness.percentile_us(0.99))
+      .add("lateness_p999_us", lateness.percentile_us(0.999))
+      .add("lateness_max_us", lateness.max_us())
+      .add("overruns", overruns);
+  const auto& rc = link_.receiver().counters();
+  JsonObject rejected;
+  for (std::size_t i = 1; i < rc.rejected.size(); ++i) {
+    rejected.add(protocol::to_string(static_cast<protocol::DecodeStatus>(i)), rc.rejected[i]);
+  }
+  JsonObject packets;
+  packets.add("commands_sent", link_.counters().sent)
+      .add("send_failed", link_.counters().send_failed)
+      .add("shim_lost", link_.shim().counters().lost)
+      .add("shim_duplicated", link_.shim().counters().duplicated)
+      .add("shim_overflow", link_.shim().counters().overflow)
+      .add("feedback_datagrams", rc.datagrams)
+      .add("feedback_accepted", rc.accepted)
+      .add("feedback_rejected", rc.rejected_total())
+      .add("feedback_duplicate", rc.duplicate)
+      .add("feedback_stale", rc.stale)
+      .add("sessions_adopted", rc.sessions_adopted)
+      .add("rejected_by_reason", rejected);
+  JsonObject rtt;
+  rtt.add("samples", rtt_hist_.count())
+      .add("p50_s", rtt_hist_.percentile_s(0.5))
+      .add("p99_s", rtt_hist_.percentile_s(0.99))
+      .add("max_s", rtt_hist_.max_s())
+      .add("mean_s", rtt_hist_.mean_ns() * 1e-9);
+  JsonObject cond;
+  cond.add("d", cfg_.controller.d)
+      .add("required_d", stab.required_d)
+      .add("margin", stab.margin)
+      .add("holds", stab.ok);
+  JsonObject o;
+  o.add("station", "local")
+      .add("duration_s", duration_s)
+      .add("loop", loop)
+      .add("packets", packets)
+      .add("round_trip_T_l_plus_T_r", rtt)
+      .add("condition_3", cond)
+      .add("link_lost_events", link_lost_events_)
+      .add("device_errors", device_errors_)
+      .add("controller_faults", controller_faults_)
+      .add("time_with_b_s", static_cast<double>(b_ticks_) * (ticks_ ? duration_s / static_cast<double>(ticks_) : 0.0))
+      .add("final_gamma_l_rad", status_.gamma_l_rad)
+      .add("final_gamma_r_rad", status_.gamma_r_rad);
+  return o;
+}
+
+}  // namespace telemanip::local

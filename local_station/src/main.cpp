@@ -1,0 +1,132 @@
+// local_station: the operator's side. Parses options, builds the device, controller and link,
+// runs the fixed-rate loop until --duration or SIGINT/SIGTERM, writes local.csv and
+// local_summary.json.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "telemanip/common/cli.hpp"
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/config_error.hpp"
+#include "telemanip/common/fixed_rate_loop.hpp"
+#include "telemanip/common/periodic_reporter.hpp"
+#include "telemanip/common/realtime.hpp"
+#include "telemanip/common/snapshot.hpp"
+#include "telemanip/common/stop_signal.hpp"
+#include "telemanip/local/local_options.hpp"
+#include "telemanip/local/simulated_haptic_device.hpp"
+#include "telemanip/protocol/security_options.hpp"
+#include "telemanip/protocol/udp_transport.hpp"
+
+using namespace telemanip;
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+int run(int argc, char** argv) {
+  CLI::App app{"local_station: haptic device + P+d controller (operator side)", "local_station"};
+  enable_config_file(app);
+  std::string remote, bind = "0.0.0.0:0", delay = "none", log_dir = ".";
+  double duration_s = 60.0, rate_hz = 1000.0;
+  bool rt = false;
+  protocol::SecurityOptions sec;
+  local::LocalControlOptions ctl;
+  app.add_option("--remote", remote, "remote station ADDR:PORT");
+  app.add_option("--bind", bind, "local ADDR:PORT to bind (port 0 = any)")->capture_default_str();
+  protocol::add_security_options(app, sec);
+  app.add_option("--delay", delay, "delay shim on the outgoing (local->remote) direction: SPEC, see README")
+      ->capture_default_str();
+  app.add_option("--duration", duration_s, "run time [s]; 0 = until SIGINT/SIGTERM")->capture_default_str();
+  app.add_option("--log-dir", log_dir, "where local.csv and local_summary.json go")->capture_default_str();
+  app.add_option("--rate-hz", rate_hz, "control loop and command rate [Hz]")->capture_default_str();
+  app.add_flag("--rt", rt, "ask for SCHED_FIFO + mlockall (says whether it got them)");
+  local::add_local_control_options(app, ctl);
+  if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
+
+  if (!sec.keygen_file.empty()) {
+    protocol::write_new_key_file(sec.keygen_file);
+    std::printf("wrote new key to %s (mode 0600); copy it to the other station once\n", sec.keygen_file.c_str());
+    return 0;
+  }
+  // Everything is checked before anything is created, so a bad start leaves nothing behind.
+  if (remote.empty()) throw ConfigError("--remote ADDR:PORT is required");
+  const Endpoint remote_ep = parse_endpoint(remote);
+  const Endpoint bind_ep = parse_endpoint(bind, true);
+  if (!(rate_hz >= 10.0 && rate_hz <= 20000.0)) throw ConfigError("--rate-hz must be in [10, 20000]");
+  if (!(duration_s >= 0.0)) throw ConfigError("--duration must be >= 0");
+  const auto delay_spec = protocol::parse_channel_spec(delay);
+  protocol::ChannelModel outgoing(delay_spec, 1);
+  local::validate_local_control_options(ctl, outgoing.max_delay_s());
+  auto profile = local::OperatorProfile::from_name_or_file(ctl.operator_profile);
+  const auto key = protocol::resolve_key(sec, "local_station");
+  protocol::UdpTransport transport(bind_ep, remote_ep);
+  prepare_log_dir(log_dir);
+
+  const double dt_s = 1.0 / rate_hz;
+  local::SimulatedHapticDevice device(std::move(profile), ctl.station.controller.fk_scale);
+  if (device.configure(dt_s) != local::DeviceStatus::kOk || device.activate() != local::DeviceStatus::kOk) {
+    throw ConfigError("haptic device failed to configure/activate");
+  }
+  protocol::Authenticator auth(key);
+  protocol::LocalLink link(auth, protocol::random_session_id(), std::move(outgoing), transport, false);
+  CsvRecorder recorder(log_dir + "/local.csv", local::local_csv_columns());
+  local::LocalStation station(ctl.station, device, link, &recorder);
+
+  spdlog::info("local_station: device '{}', operator '{}', remote {}, bind port {}, delay '{}', {} Hz, {}",
+               device.name(), ctl.operator_profile, remote_ep.to_string(), transport.local_port(), delay,
+               rate_hz, key ? "authenticated" : "INSECURE");
+  const auto stab = local::check_delay_stability(ctl.station.controller.d, ctl.station.controller.p,
+                                                 ctl.station.tbar_l_s, ctl.station.tbar_r_s);
+  spdlog::info("condition (3): d = {} > (Tbar_l + Tbar_r) p / 2 = {:.3f}: margin {:.3f}{}", ctl.station.controller.d,
+               stab.required_d, stab.margin, stab.ok ? "" : " (FAILS: --allow-unsafe-gains)");
+  if (rt) {
+    const auto r = request_realtime(80);
+    spdlog::info("--rt: {}", r.detail);
+  }
+  install_stop_signal_handlers();
+
+  Snapshot<local::LocalStatus> snapshot;
+  PeriodicReporter status_line(std::chrono::milliseconds(1000), [&] {
+    const auto s = snapshot.read();
+    spdlog::info("[local] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  B {}  tau {:+.3f} Nm  "
+                 "RTT {:.3f} s  link {}  grasp {}",
+                 s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.b ? 1 : 0,
+                 s.tau_device_nm, s.rtt_s, local::to_string(s.link), static_cast<int>(s.grasp_state));
+  });
+
+  MonotonicClock clock;
+  FixedRateLoop loop(clock, static_cast<std::int64_t>(1e9 / rate_hz));
+  const std::int64_t start_ns = clock.now_ns();
+  const std::int64_t end_ns = duration_s > 0 ? start_ns + s_to_ns(duration_s) : INT64_MAX;
+  local::LinkState last_link = local::LinkState::kWaiting;
+  loop.start();
+  while (!stop_requested()) {
+    const std::int64_t tick_ns = loop.wait_next();
+    if (tick_ns >= end_ns) break;
+    station.step(clock.now_ns(), dt_s);
+    snapshot.publish(station.status());
+    if (station.status().link != last_link) {
+      last_link = station.status().link;
+      // Rare (a state change), so it is logged from here rather than throttled.
+      spdlog::warn("link state -> {}", local::to_string(last_link));
+    }
+  }
+  status_line.stop();
+  device.write(0.0);
+  device.deactivate();
+  recorder.close();
+  const double ran_s = ns_to_s(clock.now_ns() - start_ns);
+  write_text_file_atomically(log_dir + "/local_summary.json",
+                             station.summary(loop.lateness(), loop.overruns(), ran_s).str() + "\n");
+  spdlog::info("local_station: done after {:.1f} s; lateness p99 {:.0f} us; {} rows; summary in {}/local_summary.json",
+               ran_s, loop.lateness().percentile_us(0.99), recorder.written_rows(), log_dir);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return run_guarded("local_station", [&] { return run(argc, argv); });
+}

@@ -1,0 +1,24 @@
+#pragma once
+// --key-file / --insecure / --keygen, the same on every program.
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "telemanip/protocol/authenticator.hpp"
+
+namespace telemanip::protocol {
+
+struct SecurityOptions {
+  std::string key_file;
+  bool insecure = false;
+  std::string keygen_file;
+};
+
+void add_security_options(CLI::App& app, SecurityOptions& opts);
+
+// Loads the key, or returns nullopt for --insecure (after printing a loud warning).
+// Throws ConfigError when neither or both are given, or the key file is bad.
+std::optional<Key> resolve_key(const SecurityOptions& opts, const std::string& program);
+
+}  // namespace telemanip::protocol

@@ -1,0 +1,28 @@
+#include "telemanip/protocol/security_options.hpp"
+
+#include <cstdio>
+
+#include "telemanip/common/config_error.hpp"
+
+namespace telemanip::protocol {
+
+void add_security_options(CLI::App& app, SecurityOptions& o) {
+  app.add_option("--key-file", o.key_file, "pre-shared 32-byte key (hex) authenticating every datagram");
+  app.add_flag("--insecure", o.insecure, "run WITHOUT authentication: anyone who can reach the port can command it");
+  app.add_option("--keygen", o.keygen_file, "write a new random key to FILE (mode 0600) and exit");
+}
+
+std::optional<Key> resolve_key(const SecurityOptions& o, const std::string& program) {
+  if (o.insecure && !o.key_file.empty()) throw ConfigError("give either --key-file or --insecure, not both");
+  if (o.insecure) {
+    std::fprintf(stderr,
+                 "%s: WARNING: --insecure: datagrams are NOT authenticated; any host that reaches this port "
+                 "can drive the system\n",
+                 program.c_str());
+    return std::nullopt;
+  }
+  if (o.key_file.empty()) throw ConfigError("no key: give --key-file FILE (make one with --keygen FILE) or --insecure");
+  return load_key_file(o.key_file);
+}
+
+}  // namespace telemanip::protocol
