@@ -1,1 +1,12 @@
-# filled in by later work
+add_library(telemanip_remote
+  src/finger_kinematics.cpp
+  src/tactile_pad.cpp
+  src/checker.cpp
+  src/gamma_estimator.cpp
+  src/object_spec.cpp
+  src/mujoco_model_xml.cpp
+  src/mujoco_hand.cpp
+  src/remote_station.cpp)
+target_include_directories(telemanip_remote PUBLIC include)
+target_link_libraries(telemanip_remote PUBLIC telemanip_protocol Eigen3::Eigen PRIVATE mujoco_debian tomlplusplus::tomlplusplus)
+target_compile_definitions(telemanip_remote PRIVATE TELEMANIP_OBJECTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/objects")

@@ -24,3 +24,6 @@ add_executable(local_tests
   local/operator_profile_test.cpp)
 target_link_libraries(local_tests PRIVATE telemanip_local GTest::gtest_main)
 gtest_discover_tests(local_tests DISCOVERY_TIMEOUT 30)
+
+add_executable(remote_debug remote/debug_main.cpp)
+target_link_libraries(remote_debug PRIVATE telemanip_remote)

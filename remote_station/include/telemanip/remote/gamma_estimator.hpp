@@ -1,0 +1,36 @@
+#pragma once
+// Object orientation estimates at the remote station.
+// eq15 (the paper's, default):
+//   gamma^r ~ (R / d_k) ( sum_j (q_Rj(0) - q_Rj) - sum_j (q_Lj(0) - q_Lj) ),  R = 60 mm
+// with finger "1" of the paper = the RIGHT finger here: the one whose contact a
+// counter-clockwise step of eqs. (6)-(9) moves away from the palm (the other labelling gives
+// positive feedback; a test proves the sign). q(0) = joints when the grasp completed.
+// steps: the sum of the rotation steps the Checker has commanded (sum of s_r Delta_gamma).
+#include "telemanip/remote/checker.hpp"
+
+namespace telemanip::remote {
+
+enum class EstimatorKind { kEq15, kSteps };
+
+class GammaEstimator {
+ public:
+  explicit GammaEstimator(double fingertip_radius_m = 0.060) : radius_m_(fingertip_radius_m) {}
+  void reset(const HandJoints& q_at_grasp);
+  // Updates both estimates from the measured joints, d_k and the rotation just commanded.
+  void update(const HandJoints& q, double d_k_mm, double applied_rotation_rad);
+  double eq15_rad() const { return eq15_rad_; }
+  double steps_rad() const { return steps_rad_; }
+  double value(EstimatorKind k) const { return k == EstimatorKind::kEq15 ? eq15_rad_ : steps_rad_; }
+  bool initialised() const { return initialised_; }
+
+  static double eq15(const HandJoints& q0, const HandJoints& q, double d_k_mm, double radius_m);
+
+ private:
+  double radius_m_;
+  bool initialised_ = false;
+  HandJoints q0_{};
+  double eq15_rad_ = 0.0;
+  double steps_rad_ = 0.0;
+};
+
+}  // namespace telemanip::remote

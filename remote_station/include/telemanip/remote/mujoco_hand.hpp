@@ -1,0 +1,66 @@
+#pragma once
+// The default HandDriver: a MuJoCo 2.2.2 simulation of the SDH2 tip pinch.
+//
+// Orientation: the palm is vertical and the pinch plane horizontal, so gravity acts along
+// -z, the rotation axis: the object's weight is carried by friction at the pads and never
+// turns the object. Each finger has two hinge joints driven by the hand's position servo
+// (MuJoCo general actuator, kp/kv, target rate-limited to the SDH2 joint velocities); each
+// distal link carries one smooth convex pad mesh (planar part + R = 60 mm curved part) that
+// is the only finger geometry in contact. Contact settings from PAPER-NOTES: elliptic cones,
+// condim 4, solref 0.005 1, noslip iterations, 1 ms step. The pads' friction is set low so
+// that MuJoCo's max-combination yields the object's own mu.
+#include <memory>
+#include <string>
+
+#include "telemanip/remote/hand_driver.hpp"
+#include "telemanip/remote/object_spec.hpp"
+#include "telemanip/remote/tactile_pad.hpp"
+
+namespace telemanip::remote {
+
+struct MujocoHandParams {
+  double servo_kp_nm_per_rad = 20.0;
+  double servo_kv_nms_per_rad = 0.4;
+  double proximal_max_velocity_rad_s = 200.0 * 3.14159265358979323846 / 180.0;
+  double distal_max_velocity_rad_s = 158.0 * 3.14159265358979323846 / 180.0;
+  double tactile_rate_hz = 30.0;     // SDH2 DSA controller: at most 30 frames/s
+  double pregrasp_tilt_rad = 10.0 * 3.14159265358979323846 / 180.0;  // distal inward tilt (q1 + q2)
+  double pregrasp_proximal_rad = -14.0 * 3.14159265358979323846 / 180.0;
+  int noslip_iterations = 8;
+  PatchModel patch;
+  std::uint64_t seed = 1;
+};
+
+class MujocoHand final : public HandDriver, public SimulationTruth {
+ public:
+  // Builds the model; throws ConfigError if MuJoCo rejects it.
+  MujocoHand(const ObjectSpec& object, const MujocoHandParams& params = {});
+  ~MujocoHand() override;
+
+  HandStatus configure(double servo_dt_s) override;
+  HandStatus activate() override;
+  HandStatus deactivate() override;
+  HandStatus set_joint_targets(const HandJoints& q_d) override;
+  HandStatus read_joints(HandJoints& q) override;
+  HandStatus read_tactile(TactileFrame& left, TactileFrame& right) override;
+  HandStatus cycle(std::int64_t now_ns) override;
+  std::string name() const override;
+
+  double object_angle_rad() const override;
+  bool object_dropped() const override;
+  void release_fixture() override;
+  void mark_reference_orientation() override;
+
+  // The pose the hand starts in (open, pre-grasp).
+  HandJoints pregrasp_pose() const;
+  const std::string& model_xml() const { return xml_; }
+  double sim_time_s() const;
+
+ private:
+  void gather_contacts();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string xml_;
+};
+
+}  // namespace telemanip::remote

@@ -1,0 +1,103 @@
+#pragma once
+// One servo tick of the robot's station, the same code in remote_station and in the
+// virtual-time runner. Multi-rate, as in the paper's Fig. 1:
+//   every Delta_r1 (1 ms):   the hand's servo / physics (HandDriver::cycle)
+//   every Delta_r3 (10 ms):  read the channel, watchdog, send feedback
+//   every Delta_r2 (50 ms):  tactile frame -> contacts -> grasp sequencer / Checker -> setpoint
+// Grasp acquisition (seed 004 stages a2-a3) before commands are accepted: close until both
+// pads report contact, raise the force to f_d, record q(0), then hold and follow gamma^l.
+#include <cstdint>
+
+#include "telemanip/common/csv_recorder.hpp"
+#include "telemanip/common/json_writer.hpp"
+#include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/protocol/link.hpp"
+#include "telemanip/remote/checker.hpp"
+#include "telemanip/remote/gamma_estimator.hpp"
+#include "telemanip/remote/hand_driver.hpp"
+
+namespace telemanip::remote {
+
+struct RemoteStationConfig {
+  CheckerParams checker;
+  EstimatorKind estimator = EstimatorKind::kEq15;
+  double checker_period_s = 0.05;   // Delta_r2 (SDH2 tactile delivers <= 30 frames/s)
+  double channel_period_s = 0.01;   // Delta_r3
+  double watchdog_timeout_s = 1.0;  // no valid command for longer -> flag, keep last target
+  double close_rate_rad_s = 0.17;   // proximal closing speed while acquiring the grasp (~10 deg/s)
+  double contact_force_n = 0.3;     // a pad is "in contact" above this
+  double settle_band_n = 0.5;       // force within f_d +- this for settle_iterations -> holding
+  int settle_iterations = 5;
+  double contact_loss_s = 0.5;      // both pads needed; losing one for longer -> LOST
+  HandJoints pregrasp{};            // open pose to close from
+  double pregrasp_tilt_rad = 10.0 * 3.14159265358979323846 / 180.0;
+};
+
+struct RemoteStatus {
+  double t_s = 0.0;
+  double gamma_l_rad = 0.0;
+  double gamma_r_rad = 0.0;
+  double gamma_true_rad = 0.0;
+  double f_k_n = 0.0;
+  double d_k_mm = 0.0;
+  bool b = false;
+  protocol::GraspState grasp = protocol::GraspState::kIdle;
+  std::uint16_t flags = 0;
+  bool dropped = false;
+};
+
+std::vector<std::string> remote_csv_columns();
+
+class RemoteStation {
+ public:
+  // truth may be null (a real hand); it is used for telemetry and the fixture only.
+  RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, SimulationTruth* truth,
+                protocol::RemoteLink& link, CsvRecorder* recorder);
+
+  // One servo period at now_ns.
+  void step(std::int64_t now_ns);
+
+  const RemoteStatus& status() const { return status_; }
+  const protocol::RemoteLink& link() const { return link_; }
+  JsonObject summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const;
+
+ private:
+  void channel_tick(std::int64_t now_ns);
+  void checker_tick(std::int64_t now_ns);
+  void apply(const HandJoints& q_d);
+  void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q);
+
+  RemoteStationConfig cfg_;
+  HandDriver& hand_;
+  SimulationTruth* truth_;
+  protocol::RemoteLink& link_;
+  CsvRecorder* recorder_;
+  Checker checker_;
+  GammaEstimator estimator_;
+  HandJoints q_d_{};
+  std::int64_t start_ns_ = -1;
+  std::int64_t next_channel_ns_ = 0;
+  std::int64_t next_checker_ns_ = 0;
+  bool have_command_ = false;
+  double gamma_l_rad_ = 0.0;
+  std::int64_t last_command_rx_ns_ = 0;
+  int settled_ = 0;
+  std::int64_t contact_lost_since_ns_ = -1;
+  RemoteStatus status_;
+  CheckerOutput last_out_{};
+  // Summary statistics.
+  std::uint64_t checker_iterations_ = 0;
+  std::uint64_t holding_iterations_ = 0;
+  std::uint64_t in_band_iterations_ = 0;
+  std::uint64_t b_iterations_ = 0;
+  std::uint64_t watchdog_events_ = 0;
+  std::uint64_t safe_stops_ = 0;
+  std::uint64_t hand_errors_ = 0;
+  double f_min_ = 1e9, f_max_ = 0.0;
+  double est_err_sq_ = 0.0;
+  double steps_err_sq_ = 0.0;
+  double grasp_time_s_ = -1.0;
+  double gamma_true_min_ = 0.0, gamma_true_max_ = 0.0;
+};
+
+}  // namespace telemanip::remote

@@ -1,0 +1,237 @@
+#include "telemanip/remote/mujoco_hand.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "mujoco_model_xml.hpp"
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/config_error.hpp"
+#include "telemanip/remote/sdh2_geometry.hpp"
+
+namespace telemanip::remote {
+
+using namespace sdh2;
+
+struct MujocoHand::Impl {
+  MujocoHandParams params;
+  mjModel* m = nullptr;
+  mjData* d = nullptr;
+  int joint_qpos[2][2] = {{0, 0}, {0, 0}};
+  int pad_geom[2] = {-1, -1};
+  int dist_body[2] = {-1, -1};
+  int object_body = -1;
+  int object_geom = -1;
+  int object_qpos = 0;
+  HandJoints target{};
+  double ctrl[2][2] = {{0, 0}, {0, 0}};
+  bool active = false;
+  double dt_s = 0.001;
+  TactileSynthesizer synth[2];
+  TactileFrame frame[2];
+  std::int64_t next_frame_ns = 0;
+  std::array<PadContact, 8> contacts[2];
+  int ncontacts[2] = {0, 0};
+  double ref_yaw = 0.0;
+  double start_pos[3] = {0, 0, 0};
+
+  Impl(const MujocoHandParams& p) : params(p), synth{TactileSynthesizer(p.patch, p.seed), TactileSynthesizer(p.patch, p.seed + 1)} {}
+  ~Impl() {
+    if (d) mj_deleteData(d);
+    if (m) mj_deleteModel(m);
+  }
+  double yaw() const {
+    const mjtNum* q = d->xquat + 4 * object_body;  // w x y z
+    // Rotation about z of the object's x axis, projected on the pinch plane.
+    const double r00 = 1 - 2 * (q[2] * q[2] + q[3] * q[3]);
+    const double r10 = 2 * (q[1] * q[2] + q[0] * q[3]);
+    return std::atan2(r10, r00);
+  }
+};
+
+namespace {
+// Height of the contact point for a pure distal tilt, where the simulator places the object
+// so that both pads meet it on the curved section.
+double contact_height_for(const ObjectSpec& o, const MujocoHandParams& p) {
+  // Find q1 with the tilted pad's contact at x = -half_width (bisection on the left finger).
+  const double half = o.half_width_x_m();
+  const double s_contact = kPadPlanarLength_m + kPadRadius_m * p.pregrasp_tilt_rad;
+  const auto ab = pad_point_in_distal(s_contact);
+  double lo = -60 * kDeg, hi = 60 * kDeg;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const JointPair q{mid, p.pregrasp_tilt_rad - mid};
+    if (distal_to_world(FingerSide::kLeft, q, ab).x() < -half) lo = mid; else hi = mid;
+  }
+  const JointPair q{lo, p.pregrasp_tilt_rad - lo};
+  return distal_to_world(FingerSide::kLeft, q, ab).y();
+}
+}  // namespace
+
+MujocoHand::MujocoHand(const ObjectSpec& object, const MujocoHandParams& params)
+    : impl_(std::make_unique<Impl>(params)) {
+  xml_ = make_hand_xml(object, params, contact_height_for(object, params));
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* fname = "sdh2_pinch.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), fname, static_cast<int>(xml_.size())) != 0) {
+    throw ConfigError("MuJoCo VFS is full");
+  }
+  std::memcpy(vfs->filedata[vfs->nfile - 1], xml_.data(), xml_.size());
+  char error[1000] = "";
+  impl_->m = mj_loadXML(fname, vfs.get(), error, sizeof error);
+  mj_deleteVFS(vfs.get());
+  if (!impl_->m) throw ConfigError(std::string("MuJoCo rejected the hand model: ") + error);
+  impl_->d = mj_makeData(impl_->m);
+  const char* joints[2][2] = {{"L_q1", "L_q2"}, {"R_q1", "R_q2"}};
+  for (int f = 0; f < 2; ++f) {
+    for (int j = 0; j < 2; ++j) {
+      const int id = mj_name2id(impl_->m, mjOBJ_JOINT, joints[f][j]);
+      impl_->joint_qpos[f][j] = impl_->m->jnt_qposadr[id];
+    }
+  }
+  impl_->pad_geom[0] = mj_name2id(impl_->m, mjOBJ_GEOM, "L_pad");
+  impl_->pad_geom[1] = mj_name2id(impl_->m, mjOBJ_GEOM, "R_pad");
+  impl_->dist_body[0] = mj_name2id(impl_->m, mjOBJ_BODY, "L_dist");
+  impl_->dist_body[1] = mj_name2id(impl_->m, mjOBJ_BODY, "R_dist");
+  impl_->object_body = mj_name2id(impl_->m, mjOBJ_BODY, "object");
+  impl_->object_geom = mj_name2id(impl_->m, mjOBJ_GEOM, "object");
+  impl_->object_qpos = impl_->m->jnt_qposadr[mj_name2id(impl_->m, mjOBJ_JOINT, "object_free")];
+}
+
+MujocoHand::~MujocoHand() = default;
+
+std::string MujocoHand::name() const { return "MuJoCo " + std::string(mj_versionString()) + " SDH2 tip pinch"; }
+
+HandJoints MujocoHand::pregrasp_pose() const {
+  const auto& p = impl_->params;
+  const JointPair q{p.pregrasp_proximal_rad, p.pregrasp_tilt_rad - p.pregrasp_proximal_rad};
+  return {q, q};
+}
+
+HandStatus MujocoHand::configure(double servo_dt_s) {
+  if (std::abs(servo_dt_s - impl_->m->opt.timestep) > 1e-9) return HandStatus::kFault;
+  impl_->dt_s = servo_dt_s;
+  mj_resetData(impl_->m, impl_->d);
+  const auto q0 = pregrasp_pose();
+  for (int f = 0; f < 2; ++f) {
+    const double v[2] = {q0[f].proximal_rad, q0[f].distal_rad};
+    for (int j = 0; j < 2; ++j) {
+      impl_->d->qpos[impl_->joint_qpos[f][j]] = v[j];
+      impl_->ctrl[f][j] = v[j];
+    }
+    impl_->target[f] = q0[f];
+  }
+  mj_forward(impl_->m, impl_->d);
+  std::memcpy(impl_->start_pos, impl_->d->xpos + 3 * impl_->object_body, sizeof impl_->start_pos);
+  impl_->ref_yaw = impl_->yaw();
+  return HandStatus::kOk;
+}
+
+HandStatus MujocoHand::activate() {
+  impl_->active = true;
+  return HandStatus::kOk;
+}
+
+HandStatus MujocoHand::deactivate() {
+  impl_->active = false;
+  return HandStatus::kOk;
+}
+
+HandStatus MujocoHand::set_joint_targets(const HandJoints& q_d) {
+  if (!impl_->active) return HandStatus::kNotActive;
+  for (const auto& f : q_d) {
+    if (!std::isfinite(f.proximal_rad) || !std::isfinite(f.distal_rad)) return HandStatus::kFault;
+  }
+  impl_->target = q_d;
+  return HandStatus::kOk;
+}
+
+HandStatus MujocoHand::read_joints(HandJoints& q) {
+  for (int f = 0; f < 2; ++f) {
+    q[f].proximal_rad = impl_->d->qpos[impl_->joint_qpos[f][0]];
+    q[f].distal_rad = impl_->d->qpos[impl_->joint_qpos[f][1]];
+  }
+  return HandStatus::kOk;
+}
+
+HandStatus MujocoHand::read_tactile(TactileFrame& left, TactileFrame& right) {
+  left = impl_->frame[0];
+  right = impl_->frame[1];
+  return HandStatus::kOk;
+}
+
+void MujocoHand::gather_contacts() {
+  auto& I = *impl_;
+  I.ncontacts[0] = I.ncontacts[1] = 0;
+  for (int i = 0; i < I.d->ncon; ++i) {
+    const mjContact& c = I.d->contact[i];
+    int pad = -1;
+    if (c.geom1 == I.pad_geom[0] || c.geom2 == I.pad_geom[0]) pad = 0;
+    if (c.geom1 == I.pad_geom[1] || c.geom2 == I.pad_geom[1]) pad = 1;
+    if (pad < 0 || I.ncontacts[pad] >= static_cast<int>(I.contacts[pad].size())) continue;
+    mjtNum force[6];
+    mj_contactForce(I.m, I.d, i, force);
+    // Contact position in the distal body frame: a inward (mirrored for the right finger).
+    const mjtNum* xp = I.d->xpos + 3 * I.dist_body[pad];
+    const mjtNum* xm = I.d->xmat + 9 * I.dist_body[pad];
+    double r[3] = {c.pos[0] - xp[0], c.pos[1] - xp[1], c.pos[2] - xp[2]};
+    double local[3];
+    for (int k = 0; k < 3; ++k) local[k] = xm[k] * r[0] + xm[3 + k] * r[1] + xm[6 + k] * r[2];
+    const double a = pad == 0 ? local[0] : -local[0];
+    PadContact& pc = I.contacts[pad][static_cast<std::size_t>(I.ncontacts[pad]++)];
+    pc.at.s_m = pad_arc_length_of(Eigen::Vector2d(a, local[1]));
+    pc.at.w_m = local[2];
+    pc.normal_force_n = std::abs(force[0]);
+  }
+}
+
+HandStatus MujocoHand::cycle(std::int64_t now_ns) {
+  auto& I = *impl_;
+  if (!I.active) return HandStatus::kNotActive;
+  // The hand's servo: targets approach the commanded ones at the SDH2 joint velocity limits.
+  const double vmax[2] = {I.params.proximal_max_velocity_rad_s, I.params.distal_max_velocity_rad_s};
+  for (int f = 0; f < 2; ++f) {
+    const double tgt[2] = {I.target[f].proximal_rad, I.target[f].distal_rad};
+    for (int j = 0; j < 2; ++j) {
+      const double step = vmax[j] * I.dt_s;
+      I.ctrl[f][j] += std::clamp(tgt[j] - I.ctrl[f][j], -step, step);
+      I.d->ctrl[2 * f + j] = I.ctrl[f][j];
+    }
+  }
+  mj_step(I.m, I.d);
+  for (int k = 0; k < I.m->nq; ++k) {
+    if (!std::isfinite(I.d->qpos[k])) return HandStatus::kFault;
+  }
+  if (now_ns >= I.next_frame_ns) {
+    I.next_frame_ns = now_ns + static_cast<std::int64_t>(1e9 / I.params.tactile_rate_hz);
+    gather_contacts();
+    for (int pad = 0; pad < 2; ++pad) {
+      I.synth[pad].synthesize(std::span<const PadContact>(I.contacts[pad].data(), static_cast<std::size_t>(I.ncontacts[pad])),
+                              I.frame[pad]);
+      I.frame[pad].stamp_ns = now_ns;
+    }
+  }
+  return HandStatus::kOk;
+}
+
+double MujocoHand::object_angle_rad() const {
+  return std::remainder(impl_->yaw() - impl_->ref_yaw, 2.0 * std::numbers::pi);
+}
+
+bool MujocoHand::object_dropped() const {
+  const mjtNum* p = impl_->d->xpos + 3 * impl_->object_body;
+  const double dx = p[0] - impl_->start_pos[0], dy = p[1] - impl_->start_pos[1], dz = p[2] - impl_->start_pos[2];
+  return std::sqrt(dx * dx + dy * dy + dz * dz) > 0.025;
+}
+
+void MujocoHand::release_fixture() { impl_->m->opt.gravity[2] = -9.81; }
+
+void MujocoHand::mark_reference_orientation() { impl_->ref_yaw = impl_->yaw(); }
+
+double MujocoHand::sim_time_s() const { return impl_->d->time; }
+
+}  // namespace telemanip::remote

@@ -1,0 +1,265 @@
+#include "telemanip/remote/remote_station.hpp"
+
+#include <array>
+#include <cmath>
+
+#include "telemanip/common/clock.hpp"
+
+namespace telemanip::remote {
+
+using protocol::GraspState;
+
+std::vector<std::string> remote_csv_columns() {
+  return {"t_s",       "gamma_l_rx_rad", "gamma_r_rad", "gamma_true_rad", "gamma_steps_rad", "gamma_eq15_rad",
+          "b",         "f1_n",           "f2_n",        "fk_n",           "beta1_rad",       "beta2_rad",
+          "alpha_rad", "dk_mm",          "grasp_state", "object_dropped", "s_r",             "beta1_pred_rad",
+          "beta2_pred_rad", "p1x_mm",    "p1y_mm",      "p2x_mm",         "p2y_mm",          "q_l1_rad",
+          "q_l2_rad",  "q_r1_rad",       "q_r2_rad",    "watchdog",       "command_age_s",   "ik_status"};
+}
+
+RemoteStation::RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, SimulationTruth* truth,
+                             protocol::RemoteLink& link, CsvRecorder* recorder)
+    : cfg_(cfg), hand_(hand), truth_(truth), link_(link), recorder_(recorder), checker_(cfg.checker) {
+  q_d_ = cfg.pregrasp;
+}
+
+void RemoteStation::apply(const HandJoints& q_d) {
+  for (const auto& f : q_d) {
+    if (!std::isfinite(f.proximal_rad) || !std::isfinite(f.distal_rad)) {
+      // checkFinite before a command leaves: keep the last finite setpoint and say why.
+      ++safe_stops_;
+      status_.flags |= protocol::kFlagSafeStop;
+      return;
+    }
+  }
+  q_d_ = q_d;
+  if (hand_.set_joint_targets(q_d_) != HandStatus::kOk) ++hand_errors_;
+}
+
+void RemoteStation::step(std::int64_t now_ns) {
+  if (start_ns_ < 0) {
+    start_ns_ = now_ns;
+    next_channel_ns_ = now_ns;
+    next_checker_ns_ = now_ns;
+    apply(cfg_.pregrasp);
+    status_.grasp = GraspState::kClosing;
+  }
+  if (hand_.cycle(now_ns) != HandStatus::kOk) ++hand_errors_;
+  if (now_ns >= next_channel_ns_) {
+    next_channel_ns_ += s_to_ns(cfg_.channel_period_s);
+    channel_tick(now_ns);
+  }
+  if (now_ns >= next_checker_ns_) {
+    next_checker_ns_ += s_to_ns(cfg_.checker_period_s);
+    checker_tick(now_ns);
+  }
+}
+
+void RemoteStation::channel_tick(std::int64_t now_ns) {
+  link_.service(now_ns);
+  auto& rx = link_.receiver();
+  if (rx.take_fresh()) {
+    have_command_ = true;
+    gamma_l_rad_ = rx.newest().gamma_l_rad;
+    last_command_rx_ns_ = rx.newest_receive_ns();
+  }
+  const bool timed_out = have_command_ && now_ns - last_command_rx_ns_ > s_to_ns(cfg_.watchdog_timeout_s);
+  if (timed_out && !(status_.flags & protocol::kFlagCommandTimeout)) ++watchdog_events_;
+  // The watchdog keeps the last gamma^l target and keeps regulating force: it only flags.
+  status_.flags = static_cast<std::uint16_t>((status_.flags & protocol::kFlagSafeStop) |
+                                             (timed_out ? protocol::kFlagCommandTimeout : 0) |
+                                             (have_command_ ? 0 : protocol::kFlagNoCommandYet));
+  protocol::FeedbackMsg fb;
+  fb.gamma_r_rad = status_.gamma_r_rad;
+  fb.b = status_.b ? 1 : 0;
+  fb.grasp_state = status_.grasp;
+  fb.flags = status_.flags;
+  fb.f_k_n = last_out_.diag.f_k_n;
+  fb.beta1_rad = last_out_.diag.beta1_rad;
+  fb.beta2_rad = last_out_.diag.beta2_rad;
+  fb.alpha_rad = checker_.alpha_rad();
+  fb.d_k_mm = last_out_.diag.d_k_mm;
+  if (rx.has_message()) {
+    fb.echo_sequence = rx.newest().header.sequence;
+    fb.echo_send_time_ns = rx.newest().header.send_time_ns;
+    fb.echo_hold_ns = now_ns - rx.newest_receive_ns();
+  }
+  link_.send(fb, now_ns);
+}
+
+void RemoteStation::checker_tick(std::int64_t now_ns) {
+  TactileFrame frames[2];
+  HandJoints q{};
+  if (hand_.read_tactile(frames[0], frames[1]) != HandStatus::kOk || hand_.read_joints(q) != HandStatus::kOk) {
+    ++hand_errors_;
+    return;
+  }
+  CheckerInput in;
+  in.contact = {estimate_contact(frames[0]), estimate_contact(frames[1])};
+  in.q = q;
+  in.q_d = q_d_;
+  ++checker_iterations_;
+  CheckerOutput out;
+  out.q_d = q_d_;
+  out.diag.f1_n = in.contact[0].force_n;
+  out.diag.f2_n = in.contact[1].force_n;
+  out.diag.f_k_n = 0.5 * (out.diag.f1_n + out.diag.f2_n);
+  out.diag.alpha_rad = checker_.alpha_rad();
+  const double dt = cfg_.checker_period_s;
+
+  switch (status_.grasp) {
+    case GraspState::kIdle:
+    case GraspState::kClosing: {
+      // a2: each finger closes (constant distal tilt) until its pad reports contact.
+      HandJoints target = q_d_;
+      int touching = 0;
+      for (int f = 0; f < 2; ++f) {
+        if (in.contact[f].force_n >= cfg_.contact_force_n) {
+          ++touching;
+          continue;
+        }
+        target[f].proximal_rad += cfg_.close_rate_rad_s * dt;
+        target[f].distal_rad = cfg_.pregrasp_tilt_rad - target[f].proximal_rad;
+      }
+      apply(target);
+      if (touching == 2) status_.grasp = GraspState::kRaisingForce;
+      break;
+    }
+    case GraspState::kRaisingForce: {
+      // a3: the Checker's force regulation alone (no rotation) up to f_d.
+      in.allow_rotation = false;
+      out = checker_.step(in);
+      if (out.moved) apply(out.q_d);
+      settled_ = std::abs(out.diag.f_k_n - cfg_.checker.f_d_n) < cfg_.settle_band_n ? settled_ + 1 : 0;
+      if (settled_ >= cfg_.settle_iterations) {
+        estimator_.reset(q);
+        if (truth_) {
+          truth_->mark_reference_orientation();
+          truth_->release_fixture();
+        }
+        grasp_time_s_ = ns_to_s(now_ns - start_ns_);
+        status_.grasp = GraspState::kHolding;
+      }
+      out.b = false;
+      break;
+    }
+    case GraspState::kHolding: {
+      in.gamma_l_rad = have_command_ ? gamma_l_rad_ : 0.0;
+      in.gamma_r_rad = estimator_.value(cfg_.estimator);
+      in.allow_rotation = have_command_;
+      out = checker_.step(in);
+      if (out.moved) apply(out.q_d);
+      estimator_.update(q, out.diag.contacts_ok ? out.diag.d_k_mm : last_out_.diag.d_k_mm, out.applied_rotation_rad);
+      if (!out.diag.contacts_ok) {
+        if (contact_lost_since_ns_ < 0) contact_lost_since_ns_ = now_ns;
+        if (now_ns - contact_lost_since_ns_ > s_to_ns(cfg_.contact_loss_s)) status_.grasp = GraspState::kLost;
+      } else {
+        contact_lost_since_ns_ = -1;
+      }
+      ++holding_iterations_;
+      if (std::abs(out.diag.f_k_n - cfg_.checker.f_d_n) <= 1.5) ++in_band_iterations_;
+      if (out.b) ++b_iterations_;
+      f_min_ = std::min(f_min_, out.diag.f_k_n);
+      f_max_ = std::max(f_max_, out.diag.f_k_n);
+      if (truth_) {
+        const double t = truth_->object_angle_rad();
+        est_err_sq_ += (estimator_.eq15_rad() - t) * (estimator_.eq15_rad() - t);
+        steps_err_sq_ += (estimator_.steps_rad() - t) * (estimator_.steps_rad() - t);
+        gamma_true_min_ = std::min(gamma_true_min_, t);
+        gamma_true_max_ = std::max(gamma_true_max_, t);
+      }
+      break;
+    }
+    case GraspState::kLost:
+    case GraspState::kCount:
+      out.b = true;
+      break;
+  }
+  last_out_ = out;
+  status_.t_s = ns_to_s(now_ns - start_ns_);
+  status_.gamma_l_rad = gamma_l_rad_;
+  status_.gamma_r_rad = status_.grasp == GraspState::kHolding || status_.grasp == GraspState::kLost
+                            ? estimator_.value(cfg_.estimator)
+                            : 0.0;
+  status_.b = out.b;
+  status_.f_k_n = out.diag.f_k_n;
+  status_.d_k_mm = out.diag.d_k_mm;
+  status_.gamma_true_rad = truth_ ? truth_->object_angle_rad() : NAN;
+  status_.dropped = truth_ ? truth_->object_dropped() : false;
+  record(now_ns, &out, q);
+}
+
+void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q) {
+  if (!recorder_) return;
+  const auto& d = out->diag;
+  const auto& rx = link_.receiver();
+  const double cmd_age = rx.has_message() ? ns_to_s(now_ns - rx.newest().header.send_time_ns) : NAN;
+  const double ik = static_cast<double>(std::max(static_cast<int>(d.ik_left), static_cast<int>(d.ik_right)));
+  const std::array<double, 30> row{ns_to_s(now_ns), status_.gamma_l_rad, status_.gamma_r_rad, status_.gamma_true_rad,
+                                   estimator_.steps_rad(), estimator_.eq15_rad(), out->b ? 1.0 : 0.0, d.f1_n, d.f2_n,
+                                   d.f_k_n, d.beta1_rad, d.beta2_rad, d.alpha_rad, d.d_k_mm,
+                                   static_cast<double>(status_.grasp), status_.dropped ? 1.0 : 0.0, d.s_r,
+                                   d.beta1_pred_rad, d.beta2_pred_rad, d.p1.x() * 1e3, d.p1.y() * 1e3, d.p2.x() * 1e3,
+                                   d.p2.y() * 1e3, q[0].proximal_rad, q[0].distal_rad, q[1].proximal_rad,
+                                   q[1].distal_rad, (status_.flags & protocol::kFlagCommandTimeout) ? 1.0 : 0.0,
+                                   cmd_age, ik};
+  recorder_->push(row);
+}
+
+JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const {
+  JsonObject loop;
+  loop.add("ticks", lateness.count())
+      .add("lateness_p50_us", lateness.percentile_us(0.5))
+      .add("lateness_p99_us", lateness.percentile_us(0.99))
+      .add("lateness_p999_us", lateness.percentile_us(0.999))
+      .add("lateness_max_us", lateness.max_us())
+      .add("overruns", overruns);
+  const auto& rc = link_.receiver().counters();
+  JsonObject rejected;
+  for (std::size_t i = 1; i < rc.rejected.size(); ++i) {
+    rejected.add(protocol::to_string(static_cast<protocol::DecodeStatus>(i)), rc.rejected[i]);
+  }
+  JsonObject packets;
+  packets.add("feedback_sent", link_.counters().sent)
+      .add("send_failed", link_.counters().send_failed)
+      .add("shim_lost", link_.shim().counters().lost)
+      .add("shim_duplicated", link_.shim().counters().duplicated)
+      .add("command_datagrams", rc.datagrams)
+      .add("command_accepted", rc.accepted)
+      .add("command_rejected", rc.rejected_total())
+      .add("command_duplicate", rc.duplicate)
+      .add("command_stale", rc.stale)
+      .add("sessions_adopted", rc.sessions_adopted)
+      .add("rejected_by_reason", rejected);
+  const double n = static_cast<double>(std::max<std::uint64_t>(holding_iterations_, 1));
+  JsonObject grasp;
+  grasp.add("acquired_after_s", grasp_time_s_)
+      .add("final_state", static_cast<int>(status_.grasp))
+      .add("object_dropped", status_.dropped)
+      .add("holding_iterations", holding_iterations_)
+      .add("force_min_n", holding_iterations_ ? f_min_ : 0.0)
+      .add("force_max_n", f_max_)
+      .add("force_within_fd_1p5_fraction", static_cast<double>(in_band_iterations_) / n)
+      .add("b_fraction", static_cast<double>(b_iterations_) / n)
+      .add("time_with_b_s", static_cast<double>(b_iterations_) * cfg_.checker_period_s)
+      .add("gamma_true_min_rad", gamma_true_min_)
+      .add("gamma_true_max_rad", gamma_true_max_)
+      .add("eq15_rms_error_rad", truth_ ? std::sqrt(est_err_sq_ / n) : NAN)
+      .add("steps_rms_error_rad", truth_ ? std::sqrt(steps_err_sq_ / n) : NAN);
+  JsonObject o;
+  o.add("station", "remote")
+      .add("duration_s", duration_s)
+      .add("hand", hand_.name())
+      .add("estimator", cfg_.estimator == EstimatorKind::kEq15 ? "eq15" : "steps")
+      .add("loop", loop)
+      .add("packets", packets)
+      .add("grasp", grasp)
+      .add("checker_iterations", checker_iterations_)
+      .add("watchdog_events", watchdog_events_)
+      .add("safe_stops", safe_stops_)
+      .add("hand_errors", hand_errors_)
+      .add("one_way_command_delay_p50_s", rc.accepted ? link_.receiver().one_way_delay().percentile_s(0.5) : NAN);
+  return o;
+}
+
+}  // namespace telemanip::remote

@@ -1,0 +1,75 @@
+#pragma once
+// Runs the real RemoteStation (MuJoCo hand, tactile pads, Checker, estimator) in virtual time,
+// fed through a real link by a scripted gamma^l command, and samples its status every 50 ms.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "telemanip/common/clock.hpp"
+#include "telemanip/protocol/link.hpp"
+#include "telemanip/protocol/memory_transport.hpp"
+#include "telemanip/remote/mujoco_hand.hpp"
+#include "telemanip/remote/remote_station.hpp"
+
+namespace telemanip::test {
+
+struct RemoteSample {
+  double t_s;
+  remote::RemoteStatus status;
+};
+
+class RemoteHarness {
+ public:
+  explicit RemoteHarness(const std::string& object, remote::RemoteStationConfig cfg = {},
+                         const remote::MujocoHandParams& hand_params = {})
+      : hand_(remote::load_object(object), hand_params),
+        auth_(std::nullopt),
+        local_link_(auth_, 1, protocol::ChannelModel(protocol::parse_channel_spec("none")), pipe_.a(), false),
+        remote_link_(auth_, 2, protocol::ChannelModel(protocol::parse_channel_spec("none")), pipe_.b(), true) {
+    cfg.pregrasp = hand_.pregrasp_pose();
+    hand_.configure(0.001);
+    hand_.activate();
+    station_ = std::make_unique<remote::RemoteStation>(cfg, hand_, &hand_, remote_link_, nullptr);
+  }
+
+  // Runs until t_end_s with gamma_l(t) commanded every 10 ms (no command while it returns NaN).
+  void run_until(double t_end_s, const std::function<double(double)>& gamma_l_of_t) {
+    for (; now_ns_ <= s_to_ns(t_end_s); now_ns_ += kNsPerMs) {
+      if (now_ns_ % (10 * kNsPerMs) == 0) {
+        const double g = gamma_l_of_t(ns_to_s(now_ns_));
+        if (!std::isnan(g)) {
+          protocol::CommandMsg c;
+          c.gamma_l_rad = g;
+          local_link_.send(c, now_ns_);
+        }
+        local_link_.service(now_ns_);
+      }
+      station_->step(now_ns_);
+      if (now_ns_ % (50 * kNsPerMs) == 0) samples.push_back({ns_to_s(now_ns_), station_->status()});
+    }
+  }
+  // Holds until the grasp is acquired (or t_max), commanding nothing.
+  bool acquire(double t_max_s = 10.0) {
+    while (station_->status().grasp != protocol::GraspState::kHolding && ns_to_s(now_ns_) < t_max_s) {
+      run_until(ns_to_s(now_ns_) + 0.1, [](double) { return NAN; });
+    }
+    return station_->status().grasp == protocol::GraspState::kHolding;
+  }
+  double now_s() const { return ns_to_s(now_ns_); }
+  const remote::RemoteStatus& status() const { return station_->status(); }
+  remote::MujocoHand& hand() { return hand_; }
+
+  std::vector<RemoteSample> samples;
+
+ private:
+  remote::MujocoHand hand_;
+  protocol::Authenticator auth_;
+  protocol::MemoryPipe pipe_;
+  protocol::LocalLink local_link_;
+  protocol::RemoteLink remote_link_;
+  std::unique_ptr<remote::RemoteStation> station_;
+  std::int64_t now_ns_ = 0;
+};
+
+}  // namespace telemanip::test
