@@ -14,7 +14,7 @@ std::vector<std::string> remote_csv_columns() {
           "b",         "f1_n",           "f2_n",        "fk_n",           "beta1_rad",       "beta2_rad",
           "alpha_rad", "dk_mm",          "grasp_state", "object_dropped", "s_r",             "beta1_pred_rad",
           "beta2_pred_rad", "p1x_mm",    "p1y_mm",      "p2x_mm",         "p2y_mm",          "q_l1_rad",
-          "q_l2_rad",  "q_r1_rad",       "q_r2_rad",    "watchdog",       "command_age_s",   "ik_status"};
+          "q_l2_rad",  "q_r1_rad",       "q_r2_rad",    "watchdog",       "command_age_s",   "ik_status", "b_cause"};
 }
 
 RemoteStation::RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, SimulationTruth* truth,
@@ -186,6 +186,15 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   status_.d_k_mm = out.diag.d_k_mm;
   status_.gamma_true_rad = truth_ ? truth_->object_angle_rad() : NAN;
   status_.dropped = truth_ ? truth_->object_dropped() : false;
+  status_.s_r = out.diag.s_r;
+  status_.gamma_steps_rad = estimator_.steps_rad();
+  status_.gamma_eq15_rad = estimator_.eq15_rad();
+  status_.beta1_rad = out.diag.beta1_rad;
+  status_.beta2_rad = out.diag.beta2_rad;
+  status_.b_cause = !out.b ? 0
+                    : !out.diag.contacts_ok ? 3
+                    : (out.diag.ik_left != IkStatus::kOk || out.diag.ik_right != IkStatus::kOk) ? 1
+                    : 2;
   record(now_ns, &out, q);
 }
 
@@ -195,14 +204,14 @@ void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const 
   const auto& rx = link_.receiver();
   const double cmd_age = rx.has_message() ? ns_to_s(now_ns - rx.newest().header.send_time_ns) : NAN;
   const double ik = static_cast<double>(std::max(static_cast<int>(d.ik_left), static_cast<int>(d.ik_right)));
-  const std::array<double, 30> row{ns_to_s(now_ns), status_.gamma_l_rad, status_.gamma_r_rad, status_.gamma_true_rad,
+  const std::array<double, 31> row{ns_to_s(now_ns), status_.gamma_l_rad, status_.gamma_r_rad, status_.gamma_true_rad,
                                    estimator_.steps_rad(), estimator_.eq15_rad(), out->b ? 1.0 : 0.0, d.f1_n, d.f2_n,
                                    d.f_k_n, d.beta1_rad, d.beta2_rad, d.alpha_rad, d.d_k_mm,
                                    static_cast<double>(status_.grasp), status_.dropped ? 1.0 : 0.0, d.s_r,
                                    d.beta1_pred_rad, d.beta2_pred_rad, d.p1.x() * 1e3, d.p1.y() * 1e3, d.p2.x() * 1e3,
                                    d.p2.y() * 1e3, q[0].proximal_rad, q[0].distal_rad, q[1].proximal_rad,
                                    q[1].distal_rad, (status_.flags & protocol::kFlagCommandTimeout) ? 1.0 : 0.0,
-                                   cmd_age, ik};
+                                   cmd_age, ik, static_cast<double>(status_.b_cause)};
   recorder_->push(row);
 }
 
