@@ -6,7 +6,11 @@ add_library(telemanip_remote
   src/object_spec.cpp
   src/mujoco_model_xml.cpp
   src/mujoco_hand.cpp
-  src/remote_station.cpp)
+  src/remote_station.cpp
+  src/remote_options.cpp)
 target_include_directories(telemanip_remote PUBLIC include)
 target_link_libraries(telemanip_remote PUBLIC telemanip_protocol Eigen3::Eigen PRIVATE mujoco_debian tomlplusplus::tomlplusplus)
 target_compile_definitions(telemanip_remote PRIVATE TELEMANIP_OBJECTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/objects")
+
+add_executable(remote_station src/main.cpp)
+target_link_libraries(remote_station PRIVATE telemanip_remote)

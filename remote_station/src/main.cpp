@@ -1,0 +1,138 @@
+// remote_station: the robot's side. Parses options, builds the simulated SDH2 hand with its
+// object, the Checker and the link, runs the 1 kHz servo loop until --duration or
+// SIGINT/SIGTERM, writes remote.csv and remote_summary.json.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+#include "telemanip/common/cli.hpp"
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/config_error.hpp"
+#include "telemanip/common/fixed_rate_loop.hpp"
+#include "telemanip/common/periodic_reporter.hpp"
+#include "telemanip/common/realtime.hpp"
+#include "telemanip/common/snapshot.hpp"
+#include "telemanip/common/stop_signal.hpp"
+#include "telemanip/protocol/security_options.hpp"
+#include "telemanip/protocol/udp_transport.hpp"
+#include "telemanip/remote/remote_options.hpp"
+
+using namespace telemanip;
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+const char* grasp_name(protocol::GraspState s) {
+  switch (s) {
+    case protocol::GraspState::kIdle: return "idle";
+    case protocol::GraspState::kClosing: return "closing";
+    case protocol::GraspState::kRaisingForce: return "raising-force";
+    case protocol::GraspState::kHolding: return "holding";
+    case protocol::GraspState::kLost: return "LOST";
+    case protocol::GraspState::kCount: break;
+  }
+  return "?";
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"remote_station: Checker + simulated SDH2 hand (robot side)", "remote_station"};
+  enable_config_file(app);
+  std::string bind = "0.0.0.0:47001", peer, delay = "none", log_dir = ".";
+  double duration_s = 60.0;
+  bool rt = false;
+  protocol::SecurityOptions sec;
+  remote::RemoteControlOptions ctl;
+  app.add_option("--bind", bind, "ADDR:PORT to listen on")->capture_default_str();
+  app.add_option("--peer", peer, "send feedback to ADDR:PORT (default: the sender of the newest valid command)");
+  protocol::add_security_options(app, sec);
+  app.add_option("--delay", delay, "delay shim on the outgoing (remote->local) direction: SPEC, see README")
+      ->capture_default_str();
+  app.add_option("--duration", duration_s, "run time [s]; 0 = until SIGINT/SIGTERM")->capture_default_str();
+  app.add_option("--log-dir", log_dir, "where remote.csv and remote_summary.json go")->capture_default_str();
+  app.add_flag("--rt", rt, "ask for SCHED_FIFO + mlockall (says whether it got them)");
+  remote::add_remote_control_options(app, ctl);
+  if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
+
+  if (!sec.keygen_file.empty()) {
+    protocol::write_new_key_file(sec.keygen_file);
+    std::printf("wrote new key to %s (mode 0600); copy it to the other station once\n", sec.keygen_file.c_str());
+    return 0;
+  }
+  // Everything is checked before anything is created, so a bad start leaves nothing behind.
+  const Endpoint bind_ep = parse_endpoint(bind);
+  std::optional<Endpoint> peer_ep;
+  if (!peer.empty()) peer_ep = parse_endpoint(peer);
+  if (!(duration_s >= 0.0)) throw ConfigError("--duration must be >= 0");
+  remote::finish_remote_control_options(ctl);
+  const auto delay_spec = protocol::parse_channel_spec(delay);
+  const auto object = remote::load_object(ctl.object);
+  const auto key = protocol::resolve_key(sec, "remote_station");
+  protocol::UdpTransport transport(bind_ep, peer_ep);
+  remote::MujocoHand hand(object, ctl.hand);
+  constexpr double kServoDt = 0.001;  // Delta_r1
+  if (hand.configure(kServoDt) != remote::HandStatus::kOk || hand.activate() != remote::HandStatus::kOk) {
+    throw ConfigError("hand failed to configure/activate");
+  }
+  prepare_log_dir(log_dir);
+
+  ctl.station.pregrasp = hand.pregrasp_pose();
+  protocol::Authenticator auth(key);
+  protocol::RemoteLink link(auth, protocol::random_session_id(), protocol::ChannelModel(delay_spec, 2), transport,
+                            !peer_ep.has_value());
+  CsvRecorder recorder(log_dir + "/remote.csv", remote::remote_csv_columns());
+  remote::RemoteStation station(ctl.station, hand, &hand, link, &recorder);
+
+  spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
+               hand.name(), object.name, object.shape, object.mass_kg * 1e3, object.friction, bind_ep.to_string(),
+               delay, ctl.estimator, key ? "authenticated" : "INSECURE");
+  if (rt) spdlog::info("--rt: {}", request_realtime(80).detail);
+  install_stop_signal_handlers();
+
+  Snapshot<remote::RemoteStatus> snapshot;
+  PeriodicReporter status_line(std::chrono::milliseconds(1000), [&] {
+    const auto s = snapshot.read();
+    spdlog::info("[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  true {:+6.2f} deg  B {}  "
+                 "f_k {:4.2f} N  d_k {:4.1f} mm  grasp {}{}",
+                 s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.gamma_true_rad * kRadToDeg,
+                 s.b ? 1 : 0, s.f_k_n, s.d_k_mm, grasp_name(s.grasp),
+                 (s.flags & protocol::kFlagCommandTimeout) ? "  WATCHDOG: no command" : "");
+  });
+
+  MonotonicClock clock;
+  FixedRateLoop loop(clock, static_cast<std::int64_t>(kServoDt * 1e9));
+  const std::int64_t start_ns = clock.now_ns();
+  const std::int64_t end_ns = duration_s > 0 ? start_ns + s_to_ns(duration_s) : INT64_MAX;
+  protocol::GraspState last_grasp = protocol::GraspState::kIdle;
+  std::uint64_t last_sessions = 0;
+  loop.start();
+  while (!stop_requested()) {
+    const std::int64_t tick_ns = loop.wait_next();
+    if (tick_ns >= end_ns) break;
+    station.step(clock.now_ns());
+    snapshot.publish(station.status());
+    if (station.status().grasp != last_grasp) {
+      last_grasp = station.status().grasp;
+      spdlog::info("grasp -> {}", grasp_name(last_grasp));
+    }
+    if (link.receiver().counters().sessions_adopted != last_sessions) {
+      last_sessions = link.receiver().counters().sessions_adopted;
+      spdlog::info("adopted operator session {:016x} from {}", link.receiver().session_id(), transport.peer_string());
+    }
+  }
+  status_line.stop();
+  hand.deactivate();
+  recorder.close();
+  const double ran_s = ns_to_s(clock.now_ns() - start_ns);
+  write_text_file_atomically(log_dir + "/remote_summary.json",
+                             station.summary(loop.lateness(), loop.overruns(), ran_s).str() + "\n");
+  spdlog::info("remote_station: done after {:.1f} s; lateness p99 {:.0f} us; summary in {}/remote_summary.json", ran_s,
+               loop.lateness().percentile_us(0.99), log_dir);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return run_guarded("remote_station", [&] { return run(argc, argv); });
+}
