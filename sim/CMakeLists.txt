@@ -1,1 +1,2 @@
-# filled in by later work
+add_executable(telemanip_sim src/main.cpp)
+target_link_libraries(telemanip_sim PRIVATE telemanip_local telemanip_remote)

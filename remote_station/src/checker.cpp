@@ -103,10 +103,12 @@ CheckerOutput Checker::step(const CheckerInput& in) {
   dg.beta1_pred_rad = pred[0];
   dg.beta2_pred_rad = pred[1];
   const bool stepping_back = last_accepted_sign_ * rotation < 0.0;
+  const bool leaving_the_wall = blocked_sign_ * rotation < 0.0;
   for (int i = 0; i < 2; ++i) {
     const bool increases = trend_known_[i] ? pred[i] > beta[i] : !stepping_back;
-    if (pred[i] >= dg.alpha_rad && increases && rotation != 0.0) dg.cone_violation = true;
+    if (pred[i] >= dg.alpha_rad && increases && rotation != 0.0 && !leaving_the_wall) dg.cone_violation = true;
   }
+  if (dg.cone_violation) blocked_sign_ = rotation > 0.0 ? 1.0 : -1.0;
 
   const Plan rot = plan(in, c, d_k_m, dg.phi_rad, rotation, pad_ab, e_n);
   dg.ik_left = rot.ik[0];
@@ -118,6 +120,7 @@ CheckerOutput Checker::step(const CheckerInput& in) {
     out.moved = true;
     out.applied_rotation_rad = rotation;
     if (rotation != 0.0) last_accepted_sign_ = rotation > 0 ? 1.0 : -1.0;
+    if (blocked_sign_ * rotation > 0.0) blocked_sign_ = 0.0;  // moving that way is valid again
     prev_rotation_ = rotation;
     return out;
   }

@@ -96,6 +96,9 @@ class Checker {
   double beta_per_rad_[2] = {0, 0};  // learned d beta / d rotation
   bool trend_known_[2] = {false, false};
   double last_accepted_sign_ = 0.0;
+  // Sign of the rotation last refused by the cone test: the opposite direction is "back toward
+  // a valid angle" and always passes the cone test, so a wall can never deadlock the grasp.
+  double blocked_sign_ = 0.0;
 };
 
 }  // namespace telemanip::remote

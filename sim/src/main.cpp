@@ -1,0 +1,140 @@
+// telemanip_sim: both stations in one process on a virtual clock. The same LocalStation,
+// RemoteStation, controller, Checker, estimator, tactile and MuJoCo hand code as the two
+// binaries, the same link code (sender, shim, receiver with MAC and replay checks) over an
+// in-memory pipe instead of UDP; deterministic for a seed and much faster than real time.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+#include "telemanip/common/cli.hpp"
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/config_error.hpp"
+#include "telemanip/common/json_writer.hpp"
+#include "telemanip/common/periodic_reporter.hpp"
+#include "telemanip/local/local_options.hpp"
+#include "telemanip/local/simulated_haptic_device.hpp"
+#include "telemanip/protocol/memory_transport.hpp"
+#include "telemanip/remote/remote_options.hpp"
+
+using namespace telemanip;
+
+namespace {
+
+protocol::ChannelSpec seeded(const std::string& text, std::uint64_t seed) {
+  auto spec = protocol::parse_channel_spec(text);
+  if (!spec.seed_given) spec.seed = seed;
+  return spec;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"telemanip_sim: both stations, the MuJoCo hand and the channel in one process, virtual time",
+               "telemanip_sim"};
+  enable_config_file(app);
+  std::string delay_l2r = "paper", delay_r2l = "paper", out_dir = "sim_out";
+  double duration_s = 60.0, rate_hz = 1000.0;
+  std::uint64_t seed = 1;
+  bool quiet = false;
+  local::LocalControlOptions lctl;
+  remote::RemoteControlOptions rctl;
+  app.add_option("--delay-l2r", delay_l2r, "channel local->remote: SPEC (see README)")->capture_default_str();
+  app.add_option("--delay-r2l", delay_r2l, "channel remote->local: SPEC")->capture_default_str();
+  app.add_option("--duration", duration_s, "virtual run time [s]")->capture_default_str();
+  app.add_option("--seed", seed, "seed for the channel models (unless a spec sets its own) and tactile noise")
+      ->capture_default_str();
+  app.add_option("--out", out_dir, "run folder: local.csv, remote.csv and both summaries")->capture_default_str();
+  app.add_option("--rate-hz", rate_hz, "local control loop and command rate [Hz]")->capture_default_str();
+  app.add_flag("--quiet", quiet, "no progress line");
+  local::add_local_control_options(app, lctl);
+  remote::add_remote_control_options(app, rctl);
+  if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
+
+  if (!(duration_s > 0.0)) throw ConfigError("--duration must be > 0");
+  if (!(rate_hz >= 10.0 && rate_hz <= 20000.0)) throw ConfigError("--rate-hz must be in [10, 20000]");
+  const auto spec_l2r = seeded(delay_l2r, seed);
+  const auto spec_r2l = seeded(delay_r2l, seed + 1000);
+  protocol::ChannelModel l2r(spec_l2r, 1), r2l(spec_r2l, 2);
+  local::validate_local_control_options(lctl, l2r.max_delay_s());
+  if (!lctl.allow_unsafe_gains && r2l.max_delay_s() > lctl.station.tbar_r_s) {
+    throw ConfigError(fmt::format("--delay-r2l reaches {} s, beyond --tbar-r = {} s (--allow-unsafe-gains to run anyway)",
+                                  r2l.max_delay_s(), lctl.station.tbar_r_s));
+  }
+  remote::finish_remote_control_options(rctl);
+  rctl.hand.seed = seed;
+  auto profile = local::OperatorProfile::from_name_or_file(lctl.operator_profile);
+  const auto object = remote::load_object(rctl.object);
+  remote::MujocoHand hand(object, rctl.hand);
+  prepare_log_dir(out_dir);
+
+  // The link code path is the real one, MAC included, with a fixed key and fixed session ids
+  // so that runs are reproducible byte for byte.
+  protocol::Key key{};
+  key.fill(0x5a);
+  protocol::Authenticator auth(key);
+  protocol::MemoryPipe pipe;
+  protocol::LocalLink local_link(auth, 0x1111, std::move(l2r), pipe.a(), false);
+  protocol::RemoteLink remote_link(auth, 0x2222, std::move(r2l), pipe.b(), false);
+
+  const double dt_local = 1.0 / rate_hz;
+  local::SimulatedHapticDevice device(std::move(profile), lctl.station.controller.fk_scale);
+  device.configure(dt_local);
+  device.activate();
+  constexpr double kServoDt = 0.001;
+  hand.configure(kServoDt);
+  hand.activate();
+  rctl.station.pregrasp = hand.pregrasp_pose();
+
+  CsvRecorder local_csv(out_dir + "/local.csv", local::local_csv_columns(), CsvRecorder::Mode::kSynchronous);
+  CsvRecorder remote_csv(out_dir + "/remote.csv", remote::remote_csv_columns(), CsvRecorder::Mode::kSynchronous);
+  local::LocalStation local_station(lctl.station, device, local_link, &local_csv);
+  remote::RemoteStation remote_station(rctl.station, hand, &hand, remote_link, &remote_csv);
+
+  // Virtual clock starting at 1 s; each station ticks on its own period.
+  FakeClock clock(kNsPerSecond);
+  const std::int64_t start = clock.now_ns(), end = start + s_to_ns(duration_s);
+  const std::int64_t local_period = static_cast<std::int64_t>(1e9 / rate_hz), servo_period = kNsPerMs;
+  std::int64_t next_local = start, next_servo = start;
+  LatencyHistogram no_lateness;  // virtual time: every tick is on time
+  std::atomic<double> progress_s{0.0};
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::unique_ptr<PeriodicReporter> progress;
+  if (!quiet) {
+    progress = std::make_unique<PeriodicReporter>(std::chrono::milliseconds(1000), [&] {
+      spdlog::info("[sim] {:.0f}/{:.0f} s virtual", progress_s.load(), duration_s);
+    });
+  }
+  while (true) {
+    const std::int64_t now = std::min(next_local, next_servo);
+    if (now >= end) break;
+    clock.set_ns(now);
+    if (now == next_local) {
+      local_station.step(now, dt_local);
+      next_local += local_period;
+    }
+    if (now == next_servo) {
+      remote_station.step(now);
+      next_servo += servo_period;
+      progress_s.store(ns_to_s(now - start));
+    }
+  }
+  if (progress) progress->stop();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  local_csv.close();
+  remote_csv.close();
+  JsonObject lsum = local_station.summary(no_lateness, 0, duration_s);
+  JsonObject rsum = remote_station.summary(no_lateness, 0, duration_s);
+  JsonObject sim;
+  sim.add("virtual_s", duration_s).add("wall_s", wall_s).add("x_real_time", duration_s / wall_s).add("seed", seed);
+  lsum.add("virtual_time", sim);
+  rsum.add("virtual_time", sim);
+  write_text_file_atomically(out_dir + "/local_summary.json", lsum.str() + "\n");
+  write_text_file_atomically(out_dir + "/remote_summary.json", rsum.str() + "\n");
+  spdlog::info("telemanip_sim: {:.0f} s of '{}' with '{}' in {:.2f} s wall ({:.0f}x real time) -> {}", duration_s,
+               lctl.operator_profile, object.name, wall_s, duration_s / wall_s, out_dir);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return run_guarded("telemanip_sim", [&] { return run(argc, argv); });
+}

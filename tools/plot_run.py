@@ -1,0 +1,195 @@
+#!/usr/bin/python3
+"""Figures and merged summary of one run folder (from the stations or from telemanip_sim).
+
+Usage: tools/plot_run.py RUN_DIR [--no-figures]
+
+Reads local.csv, remote.csv, local_summary.json, remote_summary.json; writes summary.json and,
+one per figure of the paper: fig06_orientation.png (gamma^l, gamma^r), fig07_torque_b.png
+(tau^l and B), fig08_friction_cone.png (beta1, beta2, alpha), fig09_force.png (f_k, f_d),
+fig10_delay.png (T^l + T^r). Prints a short summary.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+DEG = 180.0 / math.pi
+GRASP_HOLDING = 3
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], rows[1:]
+    cols = {h: [] for h in header}
+    for r in data:
+        if len(r) != len(header):
+            continue  # a truncated last line of a killed run
+        for h, v in zip(header, r):
+            cols[h].append(float(v))
+    return cols
+
+
+def percentile(values, q):
+    v = sorted(x for x in values if not math.isnan(x))
+    if not v:
+        return float("nan")
+    return v[min(len(v) - 1, max(0, int(math.ceil(q * len(v))) - 1))]
+
+
+def load_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return {}
+
+
+def summarize(run_dir):
+    loc = read_csv(os.path.join(run_dir, "local.csv"))
+    rem = read_csv(os.path.join(run_dir, "remote.csv"))
+    lsum = load_json(os.path.join(run_dir, "local_summary.json"))
+    rsum = load_json(os.path.join(run_dir, "remote_summary.json"))
+    holding = [i for i, g in enumerate(rem["grasp_state"]) if g == GRASP_HOLDING]
+    valid = [i for i in holding if rem["b"][i] == 0]
+    fd = 5.0
+    force = [rem["fk_n"][i] for i in holding]
+    err = [(rem["gamma_l_rx_rad"][i] - rem["gamma_r_rad"][i]) * DEG for i in valid]
+    est_err = [(rem["gamma_r_rad"][i] - rem["gamma_true_rad"][i]) * DEG for i in holding]
+    dt_checker = (rem["t_s"][-1] - rem["t_s"][0]) / max(1, len(rem["t_s"]) - 1) if len(rem["t_s"]) > 1 else 0.05
+    rtt = [x for x in loc["rtt_s"] if x > 0]
+    b_rises, prev = 0, 0
+    for b in rem["b"]:
+        b_rises += b == 1 and prev == 0
+        prev = b
+    summary = {
+        "run_dir": os.path.abspath(run_dir),
+        "duration_s": rem["t_s"][-1] - rem["t_s"][0] if rem["t_s"] else 0,
+        "grasp": {
+            "acquired_after_s": rsum.get("grasp", {}).get("acquired_after_s"),
+            "object_dropped": bool(max(rem["object_dropped"], default=0)),
+            "holding_iterations": len(holding),
+        },
+        "tracking": {
+            "rms_gamma_l_minus_gamma_r_deg_while_b0": math.sqrt(sum(e * e for e in err) / len(err)) if err else None,
+            "median_abs_error_deg_while_b0": percentile([abs(e) for e in err], 0.5) if err else None,
+            "eq15_minus_true_rms_deg": math.sqrt(sum(e * e for e in est_err) / len(est_err)) if est_err else None,
+            "true_angle_range_deg": [min(rem["gamma_true_rad"][i] for i in holding) * DEG,
+                                     max(rem["gamma_true_rad"][i] for i in holding) * DEG] if holding else None,
+        },
+        "wall": {"time_with_b_s": sum(rem["b"][i] for i in holding) * dt_checker, "b_rises": b_rises},
+        "force": {
+            "f_d_n": fd,
+            "min_n": min(force) if force else None,
+            "max_n": max(force) if force else None,
+            "within_fd_1p5_fraction": sum(abs(f - fd) <= 1.5 for f in force) / len(force) if force else None,
+        },
+        "delay": {
+            "round_trip_T_l_plus_T_r_p50_s": percentile(rtt, 0.5),
+            "round_trip_p99_s": percentile(rtt, 0.99),
+            "round_trip_max_s": max(rtt) if rtt else None,
+            "one_way_T_l_p50_s_same_host": percentile(rem["command_age_s"], 0.5),
+        },
+        "packets": {"local": lsum.get("packets", {}), "remote": rsum.get("packets", {})},
+        "loop_lateness": {"local": lsum.get("loop", {}), "remote": rsum.get("loop", {})},
+        "virtual_time": rsum.get("virtual_time"),
+    }
+    with open(os.path.join(run_dir, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    return loc, rem, summary
+
+
+def figures(run_dir, loc, rem):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t0 = min(loc["t_s"][0], rem["t_s"][0])
+    tl = [t - t0 for t in loc["t_s"]]
+    tr = [t - t0 for t in rem["t_s"]]
+
+    def save(fig, name):
+        fig.tight_layout()
+        fig.savefig(os.path.join(run_dir, name), dpi=110)
+        plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    ax.plot(tl, [g * DEG for g in loc["gamma_l_rad"]], label=r"$\gamma^l$ (local)")
+    ax.plot(tr, [g * DEG for g in rem["gamma_r_rad"]], label=r"$\gamma^r$ (remote estimate, eq. 15)")
+    ax.plot(tr, [g * DEG for g in rem["gamma_true_rad"]], "--", lw=1, label="true object angle (simulator only)")
+    ax.set_xlabel("t [s]"); ax.set_ylabel("orientation [deg]"); ax.grid(alpha=.3); ax.legend(loc="best", fontsize=8)
+    ax.set_title("Fig. 6: local orientation and remote object orientation")
+    save(fig, "fig06_orientation.png")
+
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    ax.plot(tl, loc["tau_l"], label=r"$\tau^l$ (eq. 1)")
+    ax.plot(tl, loc["tau_device_nm"], lw=1, label="device torque [Nm]")
+    ax.set_xlabel("t [s]"); ax.set_ylabel("torque"); ax.grid(alpha=.3)
+    ax2 = ax.twinx()
+    ax2.fill_between(tl, loc["b_rx"], step="post", color="tab:red", alpha=.15, label="B received")
+    ax2.set_ylim(-0.05, 1.5); ax2.set_ylabel("B")
+    h1, l1 = ax.get_legend_handles_labels(); h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, loc="best", fontsize=8)
+    ax.set_title("Fig. 7: local torque and B (1 = movement not valid)")
+    save(fig, "fig07_torque_b.png")
+
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    hold = [i for i, g in enumerate(rem["grasp_state"]) if g == GRASP_HOLDING]
+    ax.plot([tr[i] for i in hold], [rem["beta1_rad"][i] for i in hold], label=r"$\beta_1$")
+    ax.plot([tr[i] for i in hold], [rem["beta2_rad"][i] for i in hold], label=r"$\beta_2$")
+    ax.plot([tr[i] for i in hold], [rem["alpha_rad"][i] for i in hold], "k--", label=r"$\alpha = \arctan\mu$")
+    ax.set_xlabel("t [s]"); ax.set_ylabel("angle [rad]"); ax.grid(alpha=.3); ax.legend(loc="best", fontsize=8)
+    ax.set_title("Fig. 8: angles between grasp line and pad normals, and the friction cone")
+    save(fig, "fig08_friction_cone.png")
+
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    ax.plot(tr, rem["fk_n"], label=r"$f_k$")
+    ax.axhline(5.0, color="k", ls="--", label=r"$f_d$")
+    ax.axhspan(3.5, 6.5, color="tab:green", alpha=.08, label=r"$f_d \pm 1.5$ N")
+    ax.set_xlabel("t [s]"); ax.set_ylabel("force [N]"); ax.grid(alpha=.3); ax.legend(loc="best", fontsize=8)
+    ax.set_title("Fig. 9: grasping force and desired force")
+    save(fig, "fig09_force.png")
+
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    pts = [(t, r) for t, r in zip(tl, loc["rtt_s"]) if r > 0]
+    ax.plot([p[0] for p in pts], [p[1] for p in pts], label=r"$T^l + T^r$ (round trip, echo fields)")
+    ax.axhline(1.3, color="k", ls="--", label=r"bound $^*T^l + ^*T^r$ = 1.3 s")
+    ax.set_xlabel("t [s]"); ax.set_ylabel("delay [s]"); ax.grid(alpha=.3); ax.legend(loc="best", fontsize=8)
+    ax.set_ylim(bottom=0)
+    ax.set_title("Fig. 10: time delay in the communication channel")
+    save(fig, "fig10_delay.png")
+
+
+def print_summary(s):
+    t, f, d, w = s["tracking"], s["force"], s["delay"], s["wall"]
+    fmt = lambda v, spec: ("n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec))
+    print(f"run: {s['run_dir']}")
+    print(f"  grasp acquired after {fmt(s['grasp']['acquired_after_s'], '.2f')} s, object dropped: {s['grasp']['object_dropped']}")
+    print(f"  tracking (B = 0): RMS {fmt(t['rms_gamma_l_minus_gamma_r_deg_while_b0'], '.2f')} deg, "
+          f"median |err| {fmt(t['median_abs_error_deg_while_b0'], '.2f')} deg; eq.15 vs true RMS {fmt(t['eq15_minus_true_rms_deg'], '.2f')} deg")
+    print(f"  wall: B = 1 for {w['time_with_b_s']:.1f} s in {w['b_rises']} episodes")
+    print(f"  force: {fmt(f['min_n'], '.2f')}..{fmt(f['max_n'], '.2f')} N, {fmt(100 * f['within_fd_1p5_fraction'] if f['within_fd_1p5_fraction'] is not None else None, '.1f')}% within f_d +- 1.5 N")
+    print(f"  delay T^l+T^r: p50 {fmt(d['round_trip_T_l_plus_T_r_p50_s'], '.3f')} s, p99 {fmt(d['round_trip_p99_s'], '.3f')} s, max {fmt(d['round_trip_max_s'], '.3f')} s")
+    lp, rp = s["packets"]["local"], s["packets"]["remote"]
+    print(f"  packets: commands sent {lp.get('commands_sent')} / accepted {rp.get('command_accepted')} / rejected {rp.get('command_rejected')}; "
+          f"feedback sent {rp.get('feedback_sent')} / accepted {lp.get('feedback_accepted')} / rejected {lp.get('feedback_rejected')}")
+    ll, rl = s["loop_lateness"]["local"], s["loop_lateness"]["remote"]
+    print(f"  loop lateness p50/p99/max: local {ll.get('lateness_p50_us')}/{ll.get('lateness_p99_us')}/{ll.get('lateness_max_us')} us, "
+          f"remote {rl.get('lateness_p50_us')}/{rl.get('lateness_p99_us')}/{rl.get('lateness_max_us')} us")
+
+
+def main():
+    if len(sys.argv) < 2:
+        print(__doc__)
+        return 2
+    run_dir = sys.argv[1]
+    loc, rem, s = summarize(run_dir)
+    if "--no-figures" not in sys.argv:
+        figures(run_dir, loc, rem)
+    print_summary(s)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
