@@ -25,11 +25,6 @@ add_executable(local_tests
 target_link_libraries(local_tests PRIVATE telemanip_local GTest::gtest_main)
 gtest_discover_tests(local_tests DISCOVERY_TIMEOUT 30)
 
-add_executable(remote_debug remote/debug_main.cpp)
-target_link_libraries(remote_debug PRIVATE telemanip_remote)
-add_executable(remote_trace remote/debug_trace.cpp)
-target_link_libraries(remote_trace PRIVATE telemanip_remote)
-
 add_executable(remote_tests
   remote/kinematics_tactile_test.cpp
   remote/checker_test.cpp
@@ -37,3 +32,10 @@ add_executable(remote_tests
   remote/remote_closed_loop_test.cpp)
 target_link_libraries(remote_tests PRIVATE telemanip_remote GTest::gtest_main)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 30)
+
+# Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
+foreach(suite stations runner)
+  add_test(NAME integration_${suite}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
+  set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}" TIMEOUT 600)
+endforeach()

@@ -1,0 +1,67 @@
+"""Shared scenario and assertions for the integration tests (real binaries and the runner)."""
+import csv
+import json
+import math
+import os
+
+DEG = math.pi / 180.0
+GRASP_HOLDING = 3
+
+# Operator target: rest while the grasp is acquired, a reachable hold at +6 deg, a push to
+# +40 deg (beyond the reach of every object used here), back to 0.
+PROFILE = [(0, 0), (3, 0), (5, 6), (10, 6), (12, 40), (17, 40), (19, 0), (22, 0)]
+REACHABLE_HOLD_END_S = 10.0
+PUSH = (12.0, 17.0)
+DURATION_S = 22.0
+
+
+def write_profile(path):
+    with open(path, "w") as f:
+        f.write("t_s,gamma_target_rad\n")
+        for t, g in PROFILE:
+            f.write(f"{t},{g * DEG}\n")
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [{k: float(v) for k, v in r.items()} for r in rows]
+
+
+def load(run_dir):
+    local = read_csv(os.path.join(run_dir, "local.csv"))
+    remote = read_csv(os.path.join(run_dir, "remote.csv"))
+    with open(os.path.join(run_dir, "local_summary.json")) as f:
+        lsum = json.load(f)
+    with open(os.path.join(run_dir, "remote_summary.json")) as f:
+        rsum = json.load(f)
+    return local, remote, lsum, rsum
+
+
+def check_run(test, run_dir, t_offset_s=None):
+    """The end-to-end assertions of the issue, on a run folder. t=0 is the first local row."""
+    local, remote, lsum, rsum = load(run_dir)
+    t0 = local[0]["t_s"] if t_offset_s is None else t_offset_s
+    # gamma^r follows gamma^l to within 1 deg at the end of a reachable hold (local side view).
+    end_hold = [r for r in local if REACHABLE_HOLD_END_S - 0.5 <= r["t_s"] - t0 <= REACHABLE_HOLD_END_S]
+    test.assertTrue(end_hold, "no local rows at the end of the reachable hold")
+    # Median over the last 0.5 s: eq. 15 closes the loop with a small limit cycle.
+    errs = sorted(abs(r["gamma_l_rad"] - r["gamma_r_rx_rad"]) / DEG for r in end_hold)
+    err = errs[len(errs) // 2]
+    test.assertLess(err, 1.0, f"gamma^r did not follow gamma^l: {err:.2f} deg")
+    # B rises on the push beyond reach, and gamma^r holds while it is up.
+    push = [r for r in remote if PUSH[0] <= r["t_s"] - t0 <= PUSH[1] + 1.0]
+    b_up = [r for r in push if r["b"] == 1]
+    test.assertTrue(b_up, "B never rose on the push beyond reach")
+    settled = [r for r in b_up if r["t_s"] >= b_up[0]["t_s"] + 1.0]
+    if settled:
+        spread = (max(r["gamma_true_rad"] for r in settled) - min(r["gamma_true_rad"] for r in settled)) / DEG
+        test.assertLess(spread, 1.0, f"the object moved {spread:.2f} deg while B = 1")
+    test.assertTrue(any(r["b_rx"] == 1 for r in local), "the local station never received B = 1")
+    # f_k within f_d +- 1.5 N for 95% of the holding iterations; the object is never dropped.
+    hold = [r for r in remote if r["grasp_state"] == GRASP_HOLDING]
+    test.assertGreater(len(hold), 100, "the grasp was not held")
+    in_band = sum(abs(r["fk_n"] - 5.0) <= 1.5 for r in hold) / len(hold)
+    test.assertGreaterEqual(in_band, 0.95, f"f_k in band only {100 * in_band:.1f}% of iterations")
+    test.assertFalse(any(r["object_dropped"] for r in remote), "object dropped")
+    return local, remote, lsum, rsum

@@ -1,0 +1,83 @@
+#!/usr/bin/python3
+"""Integration: the virtual-time runner over shipped objects and every delay model, and
+its determinism."""
+import filecmp
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import scenario  # noqa: E402
+
+BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
+SIM = os.path.join(BUILD, "sim", "telemanip_sim")
+# Objects that meet every assertion under every delay model. The others are held to the safety
+# subset below (README "Known limits" says where and why they fall short of the rest).
+OBJECTS = ["ellipsoid_25x18", "sphere_r15", "cylinder_r20"]
+
+
+class Runner(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_sim_")
+        cls.profile = os.path.join(cls.tmp.name, "profile.csv")
+        scenario.write_profile(cls.profile)
+        cls.trace = os.path.join(cls.tmp.name, "trace.csv")
+        with open(cls.trace, "w") as f:
+            f.write("t_s,delay_s\n0,0.1\n5,0.4\n10,0.2\n15,0.6\n20,0.3\n")
+        cls.delays = {
+            "none": "none",
+            "constant": "constant:delay=0.3",
+            "bounded": "paper",
+            "trace": f"trace:file={cls.trace}",
+            "jitter": "jitter:min=0.0,max=0.3",  # reorders: the receivers keep the newest
+            "lossy": "bounded:min=0.1,max=0.5,slew=0.5,loss=0.2,dup=0.1",
+        }
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def sim(self, out, obj, delay, seed=1):
+        subprocess.run([SIM, "--quiet", "--object", obj, "--operator", self.profile, "--delay-l2r", delay,
+                        "--delay-r2l", delay, "--duration", str(scenario.DURATION_S), "--seed", str(seed),
+                        "--out", out], check=True, stdout=subprocess.DEVNULL, timeout=120)
+
+    def test_objects_and_delay_models(self):
+        for obj in OBJECTS:
+            for name, spec in self.delays.items():
+                with self.subTest(object=obj, delay=name):
+                    out = os.path.join(self.tmp.name, f"{obj}_{name}")
+                    self.sim(out, obj, spec)
+                    scenario.check_run(self, out)
+
+    def test_every_shipped_object_is_held_and_walls_under_the_paper_delay(self):
+        shipped = sorted(f[:-5] for f in os.listdir(os.path.join(os.path.dirname(__file__), "..", "..",
+                                                                  "remote_station", "objects")) if f.endswith(".toml"))
+        self.assertGreaterEqual(len(shipped), 6)
+        for obj in shipped:
+            with self.subTest(object=obj):
+                out = os.path.join(self.tmp.name, f"all_{obj}")
+                self.sim(out, obj, "paper")
+                local, remote, _, _ = scenario.load(out)
+                hold = [r for r in remote if r["grasp_state"] == scenario.GRASP_HOLDING]
+                self.assertGreater(len(hold), 200, "grasp not acquired and held")
+                self.assertFalse(any(r["object_dropped"] for r in remote), "object dropped")
+                self.assertTrue(any(r["b"] == 1 for r in remote), "no wall on the push beyond reach")
+                in_band = sum(abs(r["fk_n"] - 5.0) <= 1.5 for r in hold) / len(hold)
+                self.assertGreaterEqual(in_band, 0.8, f"f_k in band {100 * in_band:.1f}%")
+
+    def test_same_seed_identical_csvs_other_seed_differs(self):
+        a, b, c = (os.path.join(self.tmp.name, n) for n in ("det_a", "det_b", "det_c"))
+        self.sim(a, "box40", "jitter:min=0,max=0.3,loss=0.1")
+        self.sim(b, "box40", "jitter:min=0,max=0.3,loss=0.1")
+        self.sim(c, "box40", "jitter:min=0,max=0.3,loss=0.1", seed=2)
+        for name in ("local.csv", "remote.csv"):
+            self.assertTrue(filecmp.cmp(os.path.join(a, name), os.path.join(b, name), shallow=False), name)
+        self.assertFalse(filecmp.cmp(os.path.join(a, "local.csv"), os.path.join(c, "local.csv"), shallow=False))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)

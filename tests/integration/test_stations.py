@@ -1,0 +1,100 @@
+#!/usr/bin/python3
+"""Integration: both real binaries on localhost over UDP (short runs, small delays)."""
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import scenario  # noqa: E402
+
+BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
+LOCAL = os.path.join(BUILD, "local_station", "local_station")
+REMOTE = os.path.join(BUILD, "remote_station", "remote_station")
+
+
+def free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_for_line(path, text, proc, timeout_s=15.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise RuntimeError(f"process exited early: {open(path).read()}")
+        with open(path) as f:
+            if text in f.read():
+                return
+        time.sleep(0.05)
+    raise TimeoutError(f"'{text}' not in {path}")
+
+
+def run_pair(run_dir, local_key, remote_key, duration_s, delay_l, delay_r, operator, object_name="ellipsoid_25x18"):
+    port = free_udp_port()
+    rlog = open(os.path.join(run_dir, "remote.log"), "w")
+    remote = subprocess.Popen([REMOTE, "--key-file", remote_key, "--bind", f"127.0.0.1:{port}", "--delay", delay_r,
+                               "--object", object_name, "--duration", "0", "--log-dir", run_dir],
+                              stdout=rlog, stderr=subprocess.STDOUT)
+    try:
+        wait_for_line(os.path.join(run_dir, "remote.log"), "listening on", remote)
+        with open(os.path.join(run_dir, "local.log"), "w") as llog:
+            subprocess.run([LOCAL, "--key-file", local_key, "--remote", f"127.0.0.1:{port}", "--delay", delay_l,
+                            "--operator", operator, "--duration", str(duration_s), "--log-dir", run_dir],
+                           stdout=llog, stderr=subprocess.STDOUT, check=True, timeout=duration_s + 30)
+    finally:
+        remote.send_signal(2)
+        remote.wait(timeout=20)
+        rlog.close()
+    return remote.returncode
+
+
+class Stations(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_it_")
+        cls.key = os.path.join(cls.tmp.name, "good.key")
+        cls.other_key = os.path.join(cls.tmp.name, "other.key")
+        subprocess.run([LOCAL, "--keygen", cls.key], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run([REMOTE, "--keygen", cls.other_key], check=True, stdout=subprocess.DEVNULL)
+        cls.profile = os.path.join(cls.tmp.name, "profile.csv")
+        scenario.write_profile(cls.profile)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_paper_behaviour_over_udp_with_right_key(self):
+        run_dir = os.path.join(self.tmp.name, "good")
+        os.makedirs(run_dir)
+        rc = run_pair(run_dir, self.key, self.key, scenario.DURATION_S, "constant:delay=0.05", "constant:delay=0.05",
+                      self.profile)
+        self.assertEqual(rc, 0)
+        local, remote, lsum, rsum = scenario.check_run(self, run_dir)
+        self.assertEqual(rsum["packets"]["command_rejected"], 0)
+        self.assertEqual(lsum["packets"]["feedback_rejected"], 0)
+        self.assertGreater(rsum["packets"]["command_accepted"], 0.9 * scenario.DURATION_S * 1000)
+        # Round trip measured from the echo fields: 2 x 50 ms plus the 10 ms channel period.
+        self.assertGreater(lsum["round_trip_T_l_plus_T_r"]["p50_s"], 0.095)
+        self.assertLess(lsum["round_trip_T_l_plus_T_r"]["p50_s"], 0.125)
+
+    def test_wrong_key_every_datagram_rejected(self):
+        run_dir = os.path.join(self.tmp.name, "wrong")
+        os.makedirs(run_dir)
+        run_pair(run_dir, self.other_key, self.key, 3, "none", "none", "hold")
+        _, remote, lsum, rsum = scenario.load(run_dir)
+        p = rsum["packets"]
+        self.assertGreater(p["command_datagrams"], 2000)
+        self.assertEqual(p["command_accepted"], 0)
+        self.assertEqual(p["command_rejected"], p["command_datagrams"])
+        self.assertEqual(p["rejected_by_reason"]["bad_mac"], p["command_datagrams"])
+        self.assertEqual(lsum["packets"]["feedback_accepted"], 0)  # it never learned where to reply
+        self.assertTrue(all(r["gamma_l_rx_rad"] == 0 for r in remote))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
