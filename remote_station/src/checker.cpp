@@ -78,10 +78,12 @@ CheckerOutput Checker::step(const CheckerInput& in) {
   dg.beta2_rad = angle_between(normal[1], -g);
   const double beta[2] = {dg.beta1_rad, dg.beta2_rad};
 
-  // Learn how beta changes per radian of commanded rotation, from the previous step.
-  if (have_prev_beta_ && std::abs(prev_rotation_) > 1e-6) {
+  // Learn how beta changes per radian of commanded rotation, from the previous step (only
+  // from steps large enough that texel noise does not dominate; clamped).
+  if (have_prev_beta_ && std::abs(prev_rotation_) >= 0.25 * params_.dgamma_rad) {
     for (int i = 0; i < 2; ++i) {
-      const double sample = (beta[i] - prev_beta_[i]) / prev_rotation_;
+      const double sample = std::clamp((beta[i] - prev_beta_[i]) / prev_rotation_, -params_.beta_trend_limit,
+                                       params_.beta_trend_limit);
       beta_per_rad_[i] = trend_known_[i] ? (1.0 - params_.beta_trend_smoothing) * beta_per_rad_[i] +
                                                params_.beta_trend_smoothing * sample
                                          : sample;
@@ -102,11 +104,13 @@ CheckerOutput Checker::step(const CheckerInput& in) {
                           beta[1] + (trend_known_[1] ? beta_per_rad_[1] * rotation : 0.0)};
   dg.beta1_pred_rad = pred[0];
   dg.beta2_pred_rad = pred[1];
-  const bool stepping_back = last_accepted_sign_ * rotation < 0.0;
-  const bool leaving_the_wall = blocked_sign_ * rotation < 0.0;
+  if (std::max(beta[0], beta[1]) < dg.alpha_rad - params_.cone_release_rad) blocked_sign_ = 0.0;
+  // Back toward the orientation the grasp was acquired in (gamma^r = 0, inside the cone then)
+  // is always a way off the wall too.
+  const bool leaving_the_wall = blocked_sign_ * rotation < 0.0 || rotation * in.gamma_r_rad < 0.0;
   for (int i = 0; i < 2; ++i) {
-    const bool increases = trend_known_[i] ? pred[i] > beta[i] : !stepping_back;
-    if (pred[i] >= dg.alpha_rad && increases && rotation != 0.0 && !leaving_the_wall) dg.cone_violation = true;
+    const bool increases = !trend_known_[i] || pred[i] > beta[i];
+    if (rotation != 0.0 && !leaving_the_wall && pred[i] >= dg.alpha_rad && increases) dg.cone_violation = true;
   }
   if (dg.cone_violation) blocked_sign_ = rotation > 0.0 ? 1.0 : -1.0;
 
@@ -119,8 +123,6 @@ CheckerOutput Checker::step(const CheckerInput& in) {
     out.q_d = rot.q_d;
     out.moved = true;
     out.applied_rotation_rad = rotation;
-    if (rotation != 0.0) last_accepted_sign_ = rotation > 0 ? 1.0 : -1.0;
-    if (blocked_sign_ * rotation > 0.0) blocked_sign_ = 0.0;  // moving that way is valid again
     prev_rotation_ = rotation;
     return out;
   }

@@ -44,11 +44,11 @@ LoopResult run_against_ideal_remote(const std::string& spec_l2r, const std::stri
       std::memcpy(&s, b.data(), 8);
       std::memcpy(&v, b.data() + 8, 8);
     };
-    l2r.release_due(now, [&](std::span<const std::uint8_t> b, std::int64_t) {
+    l2r.release_due(now, [&](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) {
       double v; std::uint64_t s; unpack(b, v, s);
       if (s > seq_at_remote) { seq_at_remote = s; gamma_at_remote = v; }
     });
-    r2l.release_due(now, [&](std::span<const std::uint8_t> b, std::int64_t) {
+    r2l.release_due(now, [&](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) {
       double v; std::uint64_t s; unpack(b, v, s);
       if (s > seq_held) { seq_held = s; gamma_r_held = v; }
     });

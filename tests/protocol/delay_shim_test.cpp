@@ -24,7 +24,7 @@ TEST(DelayShim, ConstantDelayReleasesOnTimeInOrder) {
   DelayShim shim(ChannelModel(parse_channel_spec("constant:delay=0.05")));
   std::vector<std::pair<std::uint64_t, std::int64_t>> out;  // id, release time
   for (std::int64_t t = 0; t < 2 * kNsPerSecond; t += kNsPerMs) {
-    shim.release_due(t, [&](std::span<const std::uint8_t> b, std::int64_t) { out.emplace_back(unstamp(b), t); });
+    shim.release_due(t, [&](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) { out.emplace_back(unstamp(b), t); });
     if (t < kNsPerSecond) shim.enqueue(stamp(static_cast<std::uint64_t>(t / kNsPerMs)), t);
   }
   ASSERT_EQ(out.size(), 1000u);
@@ -41,7 +41,8 @@ TEST(DelayShim, BoundedKeepsOrderOver100kPackets) {
   std::uint64_t expected = 0, released = 0;
   for (std::int64_t i = 0; i < 101'000; ++i) {
     const std::int64_t t = i * kNsPerMs;
-    shim.release_due(t, [&](std::span<const std::uint8_t> b, std::int64_t delay_ns) {
+    shim.release_due(t, [&](std::span<const std::uint8_t> b, std::int64_t sent_ns, std::int64_t due_ns) {
+      const std::int64_t delay_ns = due_ns - sent_ns;
       EXPECT_EQ(unstamp(b), expected);
       EXPECT_GE(delay_ns, 100 * kNsPerMs - 1);
       EXPECT_LE(delay_ns, 650 * kNsPerMs + 1);
@@ -59,7 +60,7 @@ TEST(DelayShim, JitterReordersAndDupAndLossAreCounted) {
   std::uint64_t released = 0, out_of_order = 0, last = 0;
   for (std::int64_t i = 0; i < 20'100; ++i) {
     const std::int64_t t = i * kNsPerMs;
-    shim.release_due(t, [&](std::span<const std::uint8_t> b, std::int64_t) {
+    shim.release_due(t, [&](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) {
       const auto id = unstamp(b);
       out_of_order += id < last;
       last = std::max(last, id);

@@ -30,13 +30,13 @@ class DelayShim {
   // Time base: now_ns on the owner's clock; the model sees seconds since the first enqueue.
   void enqueue(std::span<const std::uint8_t> datagram, std::int64_t now_ns);
 
-  // Calls send(bytes, intended_delay_ns) for every datagram due at now_ns, in due order.
+  // Calls send(bytes, sent_ns, due_ns) for every datagram due at now_ns, in due order.
   template <typename Send>
   void release_due(std::int64_t now_ns, Send&& send) {
     while (size_ > 0 && slots_[heap_[0]].due_ns <= now_ns) {
       const std::uint32_t idx = pop_min();
       Slot& s = slots_[idx];
-      send(std::span<const std::uint8_t>(s.bytes.data(), s.length), s.due_ns - s.sent_ns);
+      send(std::span<const std::uint8_t>(s.bytes.data(), s.length), s.sent_ns, s.due_ns);
       free_[free_count_++] = idx;
       ++counters_.released;
     }

@@ -40,7 +40,7 @@ class Link {
 
   // Releases due datagrams, then drains and checks everything received.
   void service(std::int64_t now_ns) {
-    shim_.release_due(now_ns, [this](std::span<const std::uint8_t> b, std::int64_t) { transmit(b); });
+    shim_.release_due(now_ns, [this](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) { transmit(b); });
     while (true) {
       const std::size_t n = transport_.receive(rx_buffer_);
       if (n == 0) break;

@@ -13,8 +13,10 @@
 //   branches the one closest to the measured joints.
 // - Friction cone: beta_i for the next step is predicted from the measured beta plus its
 //   measured change per unit rotation step (the paper's geometric prediction gets the trend
-//   backwards and deadlocks after a wall); a step that does not increase beta is always
-//   allowed, so a movement back toward a valid angle is always accepted.
+//   backwards and deadlocks after a wall); a step that does not increase beta is allowed, and
+//   a step opposite to the one the cone test refused, or back toward the orientation of the
+//   initial grasp (gamma^r = 0), always is, so a movement back toward a valid angle is always
+//   accepted.
 // - With B = 1 the rotation is not made, but a force-only step (s_r = 0) still is when it is
 //   valid, so the grip keeps regulating f_k while the operator pushes against the wall.
 #include <array>
@@ -36,6 +38,8 @@ struct CheckerParams {
   double tanh_scale_per_rad = 180.0 / 3.14159265358979323846;  // eq. (10) argument scale
   double joint_margin_rad = 5.0 * 3.14159265358979323846 / 180.0;  // IK limit margin
   double beta_trend_smoothing = 0.3;  // EMA weight of a new beta-per-step sample
+  double beta_trend_limit = 10.0;     // |d beta / d rotation| clamp (a noisy sample must not explode)
+  double cone_release_rad = 0.05;     // betas this far inside the cone end a wall episode
 };
 
 struct CheckerInput {
@@ -95,9 +99,9 @@ class Checker {
   double prev_rotation_ = 0.0;       // rotation commanded at the previous iteration
   double beta_per_rad_[2] = {0, 0};  // learned d beta / d rotation
   bool trend_known_[2] = {false, false};
-  double last_accepted_sign_ = 0.0;
-  // Sign of the rotation last refused by the cone test: the opposite direction is "back toward
-  // a valid angle" and always passes the cone test, so a wall can never deadlock the grasp.
+  // Direction of the rotation last refused by the cone test, kept until both betas are back
+  // well inside the cone: a step the other way leaves the wall and always passes, so a wall
+  // can never deadlock the grasp however noisy the learned trend is.
   double blocked_sign_ = 0.0;
 };
 
