@@ -1,0 +1,112 @@
+#!/usr/bin/python3
+"""delay_relay: timestamped datagrams through it, both directions; the delay distribution
+against the spec."""
+import os
+import socket
+import struct
+import subprocess
+import time
+import unittest
+
+BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
+RELAY = os.path.join(BUILD, "netem_scripts", "delay_relay")
+N = 1500  # datagrams per run, 1 ms apart
+
+
+def free_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def through_relay(fwd_spec, back_spec):
+    """Sends N stamped datagrams client -> relay -> server, the server echoes each one back
+    through the relay. Returns [(seq, one_way_s)] for each direction and the relay's log."""
+    listen, target = free_port(), free_port()
+    server = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    server.bind(("127.0.0.1", target))
+    server.setblocking(False)
+    client = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    client.bind(("127.0.0.1", 0))
+    client.setblocking(False)
+    relay = subprocess.Popen([RELAY, "--listen", f"127.0.0.1:{listen}", "--forward", f"127.0.0.1:{target}",
+                              "--delay-fwd", fwd_spec, "--delay-back", back_spec],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    fwd, back = [], []
+    try:
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline:  # wait until the relay forwards a probe
+            client.sendto(struct.pack("<qq", -1, time.monotonic_ns()), ("127.0.0.1", listen))
+            time.sleep(0.02)
+            try:
+                server.recvfrom(64)
+                break
+            except BlockingIOError:
+                pass
+        time.sleep(1.0)
+        while True:  # drain probes
+            try:
+                server.recvfrom(64)
+            except BlockingIOError:
+                break
+        start = time.monotonic_ns()
+        sent = 0
+        end = start + int((N / 1000 + 2.5) * 1e9)
+        while time.monotonic_ns() < end:
+            now = time.monotonic_ns()
+            if sent < N and now >= start + sent * 1_000_000:
+                client.sendto(struct.pack("<qq", sent, now), ("127.0.0.1", listen))
+                sent += 1
+            for sock, out in ((server, fwd), (client, back)):
+                while True:
+                    try:
+                        data, addr = sock.recvfrom(64)
+                    except BlockingIOError:
+                        break
+                    seq, t = struct.unpack("<qq", data[:16])
+                    if seq < 0:
+                        continue
+                    arrived = time.monotonic_ns()
+                    if sock is server:
+                        out.append((seq, (arrived - t) / 1e9))
+                        sock.sendto(struct.pack("<qq", seq, arrived), addr)  # echo, stamped now
+                    else:
+                        out.append((seq, (arrived - t) / 1e9))
+            time.sleep(0.0002)
+    finally:
+        relay.send_signal(2)
+        log, _ = relay.communicate(timeout=10)
+        server.close()
+        client.close()
+    return fwd, back, log
+
+
+class Relay(unittest.TestCase):
+    def test_constant_delay_within_2ms(self):
+        fwd, back, log = through_relay("constant:delay=0.05", "constant:delay=0.02")
+        self.assertGreater(len(fwd), 0.99 * N, log)
+        self.assertGreater(len(back), 0.99 * N, log)
+        for name, samples, d in (("fwd", fwd, 0.05), ("back", back, 0.02)):
+            delays = sorted(x for _, x in samples)
+            self.assertGreaterEqual(delays[0], d - 1e-4, name)
+            self.assertLessEqual(delays[len(delays) * 99 // 100], d + 0.002, name)
+        self.assertIn("actual-intended", log)
+
+    def test_bounded_delay_in_range_and_in_order(self):
+        fwd, back, log = through_relay("bounded:min=0.02,max=0.2,slew=0.5,period=1", "none")
+        self.assertGreater(len(fwd), 0.99 * N, log)
+        delays = [x for _, x in fwd]
+        self.assertGreaterEqual(min(delays), 0.02 - 1e-4)
+        self.assertLessEqual(max(delays), 0.2 + 0.002 + 0.003)  # + scheduling on a shared 2-core VM
+        seqs = [s for s, _ in fwd]
+        self.assertEqual(seqs, sorted(seqs), "bounded delay must keep the order")
+        self.assertGreater(max(delays) - min(delays), 0.05, "the delay did not vary")
+
+    def test_loss_rate(self):
+        fwd, _, log = through_relay("constant:delay=0.01,loss=0.2,seed=4", "none")
+        rate = 1 - len(fwd) / N
+        self.assertAlmostEqual(rate, 0.2, delta=0.035, msg=log)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
