@@ -1,1 +1,5 @@
-# filled in by later work
+find_package(benchmark REQUIRED)
+# The counting operator new/delete pair trips GCC's mismatched-new-delete heuristic.
+add_executable(bench_components bench_components.cpp)
+target_link_libraries(bench_components PRIVATE telemanip_local telemanip_remote benchmark::benchmark)
+target_compile_options(bench_components PRIVATE -Wno-mismatched-new-delete)

@@ -1,0 +1,173 @@
+// Per-step cost of each hot component, and proof that none of them allocates: a counting
+// global operator new; each benchmark fails (SkipWithError) if its timed loop allocated.
+#include <benchmark/benchmark.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "telemanip/local/local_controller.hpp"
+#include "telemanip/protocol/delay_shim.hpp"
+#include "telemanip/protocol/message_receiver.hpp"
+#include "telemanip/protocol/message_sender.hpp"
+#include "telemanip/remote/checker.hpp"
+#include "telemanip/remote/mujoco_hand.hpp"
+#include "telemanip/remote/sdh2_geometry.hpp"
+#include "telemanip/remote/tactile_pad.hpp"
+
+namespace {
+std::atomic<std::uint64_t> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace telemanip;
+
+namespace {
+
+// Runs body over the benchmark's loop and marks the run failed if it allocated.
+template <typename Body>
+void measured(benchmark::State& state, Body&& body) {
+  body();  // warm-up outside the count (lazy statics)
+  const auto before = g_allocations.load();
+  for (auto _ : state) body();
+  const auto allocs = g_allocations.load() - before;
+  state.counters["allocs"] = static_cast<double>(allocs);
+  if (allocs != 0) state.SkipWithError("the hot path allocated");
+}
+
+protocol::Key key() {
+  protocol::Key k{};
+  k.fill(3);
+  return k;
+}
+
+void BM_EncodeAndMac(benchmark::State& state) {
+  protocol::Authenticator auth(key());
+  protocol::MessageSender tx(auth, 7);
+  protocol::CommandMsg m;
+  std::int64_t t = 0;
+  measured(state, [&] {
+    m.gamma_l_rad = 1e-9 * static_cast<double>(++t);
+    benchmark::DoNotOptimize(tx.seal(m, t).data());
+  });
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_EncodeAndMac);
+
+void BM_VerifyAndDecode(benchmark::State& state) {
+  protocol::Authenticator auth(key());
+  protocol::MessageSender tx(auth, 7);
+  protocol::MessageReceiver<protocol::CommandMsg> rx(auth);
+  // A ring of pre-sealed datagrams with increasing sequence numbers, replayed per lap into
+  // fresh receivers is not possible without allocation; so each datagram is sealed once and
+  // checked by a receiver that accepts it (sequence increases) - sealing is outside the count.
+  constexpr int kRing = 4096;
+  static std::array<protocol::DatagramBuffer, kRing> ring{};
+  static std::array<std::size_t, kRing> len{};
+  std::int64_t t = 0, i = 0;
+  protocol::CommandMsg m;
+  auto refill = [&] {
+    for (int k = 0; k < kRing; ++k) {
+      const auto b = tx.seal(m, ++t);
+      std::copy(b.begin(), b.end(), ring[k].begin());
+      len[k] = b.size();
+    }
+  };
+  refill();
+  std::int64_t accepted = 0;
+  measured(state, [&] {
+    if (i == kRing) {
+      state.PauseTiming();
+      refill();
+      i = 0;
+      state.ResumeTiming();
+    }
+    accepted += rx.on_datagram(std::span<const std::uint8_t>(ring[i].data(), len[i]), t) == protocol::DecodeStatus::kOk;
+    ++i;
+  });
+  state.counters["accepted_fraction"] = static_cast<double>(accepted) / static_cast<double>(state.iterations() + 1);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_VerifyAndDecode);
+
+void BM_ShimEnqueueRelease(benchmark::State& state) {
+  protocol::DelayShim shim(protocol::ChannelModel(protocol::parse_channel_spec("paper")));
+  std::array<std::uint8_t, 76> d{};
+  std::int64_t now = 0;
+  std::uint64_t released = 0;
+  measured(state, [&] {
+    now += 1'000'000;
+    shim.enqueue(d, now);
+    shim.release_due(now, [&](std::span<const std::uint8_t>, std::int64_t, std::int64_t) { ++released; });
+  });
+  benchmark::DoNotOptimize(released);
+}
+BENCHMARK(BM_ShimEnqueueRelease);
+
+void BM_LocalControllerStep(benchmark::State& state) {
+  local::LocalController c(local::ControllerParams{});
+  local::ControllerInput in;
+  double q = 0;
+  measured(state, [&] {
+    in.q_l_rad = (q += 1e-6);
+    benchmark::DoNotOptimize(c.step(in, 0.001));
+  });
+}
+BENCHMARK(BM_LocalControllerStep);
+
+remote::CheckerInput pinch_input() {
+  using namespace remote;
+  const double tilt = 10 * sdh2::kDeg;
+  const double s = sdh2::kPadPlanarLength_m + sdh2::kPadRadius_m * tilt;
+  CheckerInput in;
+  const JointPair q{-3 * sdh2::kDeg, tilt + 3 * sdh2::kDeg};
+  in.q = {q, q};
+  in.q_d = in.q;
+  for (auto& c : in.contact) {
+    c.valid = true;
+    c.at = {s, 0};
+    c.force_n = 5;
+  }
+  in.gamma_l_rad = 0.1;
+  return in;
+}
+
+void BM_CheckerStep(benchmark::State& state) {
+  remote::Checker c(remote::CheckerParams{});
+  const auto in = pinch_input();
+  measured(state, [&] { benchmark::DoNotOptimize(c.step(in)); });
+}
+BENCHMARK(BM_CheckerStep);
+
+void BM_TactileSynthesisAndEstimate(benchmark::State& state) {
+  remote::TactileSynthesizer synth(remote::PatchModel{0.0035, 2.0});
+  remote::TactileFrame frame;
+  const remote::PadContact c{{0.027, 0.0004}, 5.0};
+  measured(state, [&] {
+    synth.synthesize({&c, 1}, frame);
+    benchmark::DoNotOptimize(remote::estimate_contact(frame));
+  });
+}
+BENCHMARK(BM_TactileSynthesisAndEstimate);
+
+void BM_MujocoHandStep(benchmark::State& state) {
+  remote::MujocoHand hand(remote::load_object("box40"));
+  hand.configure(0.001);
+  hand.activate();
+  auto q = hand.pregrasp_pose();
+  hand.set_joint_targets(q);
+  std::int64_t now = 0;
+  measured(state, [&] { hand.cycle(now += 1'000'000); });
+}
+BENCHMARK(BM_MujocoHandStep);
+
+}  // namespace
+
+BENCHMARK_MAIN();
