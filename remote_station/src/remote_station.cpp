@@ -45,6 +45,9 @@ void RemoteStation::step(std::int64_t now_ns) {
     status_.grasp = GraspState::kClosing;
   }
   if (hand_.cycle(now_ns) != HandStatus::kOk) ++hand_errors_;
+  // The socket is drained every servo tick so that a burst (or a flood) never overflows the
+  // kernel's receive buffer; the Checker still uses the newest command at its own rate.
+  link_.service(now_ns);
   if (now_ns >= next_channel_ns_) {
     next_channel_ns_ += s_to_ns(cfg_.channel_period_s);
     channel_tick(now_ns);
@@ -56,7 +59,6 @@ void RemoteStation::step(std::int64_t now_ns) {
 }
 
 void RemoteStation::channel_tick(std::int64_t now_ns) {
-  link_.service(now_ns);
   auto& rx = link_.receiver();
   if (rx.take_fresh()) {
     have_command_ = true;

@@ -2,7 +2,8 @@
 // One servo tick of the robot's station, the same code in remote_station and in the
 // virtual-time runner. Multi-rate, as in the paper's Fig. 1:
 //   every Delta_r1 (1 ms):   the hand's servo / physics (HandDriver::cycle)
-//   every Delta_r3 (10 ms):  read the channel, watchdog, send feedback
+//   every Delta_r3 (10 ms):  take the newest command, watchdog, send feedback (the socket itself
+//                            is drained every servo tick)
 //   every Delta_r2 (50 ms):  tactile frame -> contacts -> grasp sequencer / Checker -> setpoint
 // Grasp acquisition (seed 004 stages a2-a3) before commands are accepted: close until both
 // pads report contact, raise the force to f_d, record q(0), then hold and follow gamma^l.
