@@ -34,11 +34,13 @@ target_link_libraries(remote_tests PRIVATE telemanip_remote GTest::gtest_main)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 30)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
-foreach(suite stations runner relay netem_scripts netns bad_config)
+foreach(suite stations runner relay netem_scripts netns bad_config attacks faults)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
   set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"
                        TIMEOUT 600 SKIP_RETURN_CODE 77)
 endforeach()
+# The flood test asserts loop lateness: nothing else runs beside it.
+set_tests_properties(integration_attacks PROPERTIES RUN_SERIAL TRUE)
 # Both use the fixed namespace names tm_local/tm_remote.
 set_tests_properties(integration_netem_scripts integration_netns PROPERTIES RESOURCE_LOCK netns)

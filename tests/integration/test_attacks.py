@@ -1,0 +1,195 @@
+#!/usr/bin/python3
+"""Bad input and attacks against the real binaries on localhost: spoofed, replayed, truncated,
+oversized, random, wrong-version and NaN datagrams are all rejected and counted by reason while
+the run tracks and holds the object as well as without them; a flood of 20,000 garbage
+datagrams per second for 5 s at each station leaves the loops on time, every datagram counted,
+and the memory flat."""
+import hashlib
+import hmac
+import os
+import random
+import re
+import socket
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import scenario  # noqa: E402
+from test_stations import LOCAL, REMOTE, free_udp_port, wait_for_line  # noqa: E402
+
+
+def mac(key, body):
+    return hmac.new(key, body, hashlib.sha512).digest()[:32]
+
+
+def command(key, session, seq, send_ns, gamma=0.0, q=0.0, version=1):
+    body = bytes([0x54, 0x4D, version, 1]) + struct.pack("<QQq", session, seq, send_ns) + struct.pack("<dd", gamma, q)
+    return body + mac(key, body)
+
+
+def rss_kb(pid):
+    with open(f"/proc/{pid}/status") as f:
+        return int(re.search(r"VmRSS:\s+(\d+)", f.read()).group(1))
+
+
+class Capture(threading.Thread):
+    """Records UDP payloads sent to a port on lo (AF_PACKET, needs root): real datagrams to replay."""
+
+    def __init__(self, port, limit=200):
+        super().__init__(daemon=True)
+        self.port, self.limit, self.payloads = port, limit, []
+        self.sock = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.ntohs(0x0003))
+        self.sock.bind(("lo", 0))
+        self.sock.settimeout(0.2)
+        self.stop = False
+
+    def run(self):
+        while not self.stop and len(self.payloads) < self.limit:
+            try:
+                frame = self.sock.recv(2048)
+            except socket.timeout:
+                continue
+            if len(frame) < 42 or frame[12:14] != b"\x08\x00" or frame[23] != 17:
+                continue
+            ihl = (frame[14] & 0x0F) * 4
+            udp = 14 + ihl
+            dport = struct.unpack("!H", frame[udp + 2:udp + 4])[0]
+            if dport == self.port:
+                self.payloads.append(frame[udp + 8:])
+        self.sock.close()
+
+
+class Attacks(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_attack_")
+        cls.key_path = os.path.join(cls.tmp.name, "k.key")
+        subprocess.run([LOCAL, "--keygen", cls.key_path], check=True, stdout=subprocess.DEVNULL)
+        cls.key = bytes.fromhex(open(cls.key_path).read().strip())
+        cls.profile = os.path.join(cls.tmp.name, "profile.csv")
+        scenario.write_profile(cls.profile)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def start_pair(self, run_dir, duration_s, operator):
+        port = free_udp_port()
+        rlog = open(os.path.join(run_dir, "remote.log"), "w")
+        remote = subprocess.Popen([REMOTE, "--key-file", self.key_path, "--bind", f"127.0.0.1:{port}",
+                                   "--delay", "constant:delay=0.05", "--object", "ellipsoid_25x18", "--duration", "0",
+                                   "--log-dir", run_dir], stdout=rlog, stderr=subprocess.STDOUT)
+        wait_for_line(os.path.join(run_dir, "remote.log"), "listening on", remote)
+        llog = open(os.path.join(run_dir, "local.log"), "w")
+        local = subprocess.Popen([LOCAL, "--key-file", self.key_path, "--remote", f"127.0.0.1:{port}", "--delay",
+                                  "constant:delay=0.05", "--operator", operator, "--duration", str(duration_s),
+                                  "--log-dir", run_dir], stdout=llog, stderr=subprocess.STDOUT)
+        wait_for_line(os.path.join(run_dir, "local.log"), "bind port", local)
+        local_port = int(re.search(r"bind port (\d+)", open(os.path.join(run_dir, "local.log")).read()).group(1))
+        return remote, local, port, local_port
+
+    def test_attack_mix_is_rejected_by_reason_and_the_run_still_tracks(self):
+        if os.geteuid() != 0:
+            self.skipTest("capturing datagrams to replay needs root (AF_PACKET)")
+        run_dir = os.path.join(self.tmp.name, "mix")
+        os.makedirs(run_dir)
+        remote, local, port, _ = self.start_pair(run_dir, scenario.DURATION_S, self.profile)
+        cap = Capture(port)
+        cap.start()
+        sent = {"bad_mac": 0, "replay": 0, "truncated": 0, "oversized": 0, "bad_magic": 0, "bad_version": 0,
+                "non_finite": 0, "stale_session": 0}
+        rng = random.Random(5)
+        other_key = bytes(32)
+        try:
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            cap.join(timeout=10)
+            self.assertGreater(len(cap.payloads), 50, "captured nothing to replay")
+            deadline = time.monotonic() + scenario.DURATION_S - 4
+            while time.monotonic() < deadline:
+                now = time.monotonic_ns()
+                burst = [
+                    ("bad_mac", command(other_key, 99, rng.randrange(1, 2**60), now, gamma=1.0)),   # spoofed
+                    ("replay", rng.choice(cap.payloads)),                                             # captured, replayed
+                    ("truncated", rng.choice(cap.payloads)[:rng.randrange(1, 75)]),
+                    ("oversized", bytes(rng.randrange(257, 1400))),
+                    ("bad_magic", bytes(rng.getrandbits(8) for _ in range(76)).replace(b"TM", b"XX")),
+                    ("bad_version", command(self.key, 7, 1, now, version=9)),
+                    ("non_finite", command(self.key, 7, 1, now, gamma=float("nan"))),
+                    ("stale_session", command(self.key, rng.randrange(2, 2**60), 1, 1000)),           # an "old capture"
+                ]
+                for reason, d in burst:
+                    s.sendto(d, ("127.0.0.1", port))
+                    sent[reason] += 1
+                time.sleep(0.01)
+            local.wait(timeout=scenario.DURATION_S + 30)
+        finally:
+            cap.stop = True
+            if local.poll() is None:
+                local.kill()
+            remote.send_signal(2)
+            remote.wait(timeout=20)
+        self.assertEqual(local.returncode, 0)
+        _, _, lsum, rsum = scenario.check_run(self, run_dir)  # the same assertions as without attack
+        by_reason = rsum["packets"]["rejected_by_reason"]
+        for reason in ("bad_mac", "truncated", "oversized", "bad_version", "non_finite", "stale_session"):
+            self.assertEqual(by_reason[reason], sent[reason], reason)
+        # A random 76-byte datagram is bad magic (or, rarely, something earlier in the checks).
+        self.assertEqual(by_reason["bad_magic"], sent["bad_magic"])
+        # Every replayed capture is rejected: older than the newest (stale) or the same (duplicate).
+        self.assertEqual(by_reason["replay"], sent["replay"])
+        self.assertEqual(rsum["packets"]["command_duplicate"] + rsum["packets"]["command_stale"], sent["replay"])
+        self.assertEqual(rsum["packets"]["sessions_adopted"], 1)
+        self.assertEqual(rsum["packets"]["command_rejected"], sum(sent.values()))
+
+    def test_flood_at_both_stations(self):
+        run_dir = os.path.join(self.tmp.name, "flood")
+        os.makedirs(run_dir)
+        remote, local, port, local_port = self.start_pair(run_dir, 16, "hold")
+        try:
+            time.sleep(5)  # grasp acquired, steady state
+            rss_before = (rss_kb(remote.pid), rss_kb(local.pid))
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            junk = [bytes(random.getrandbits(8) for _ in range(random.randrange(1, 200))) for _ in range(256)]
+            sent = 0
+            start = time.monotonic()
+            tick = 0
+            while time.monotonic() - start < 5.0:  # 20 per ms to each station = 20,000/s each
+                for i in range(20):
+                    d = junk[(sent + i) % 256]
+                    s.sendto(d, ("127.0.0.1", port))
+                    s.sendto(d, ("127.0.0.1", local_port))
+                sent += 20
+                tick += 1
+                wait = start + tick * 0.001 - time.monotonic()
+                if wait > 0:
+                    time.sleep(wait)
+            rate = sent / (time.monotonic() - start)
+            time.sleep(1)
+            rss_after = (rss_kb(remote.pid), rss_kb(local.pid))
+            local.wait(timeout=40)
+        finally:
+            if local.poll() is None:
+                local.kill()
+            remote.send_signal(2)
+            remote.wait(timeout=20)
+        self.assertGreater(rate, 19_000, "the flooder itself fell short of 20,000 datagrams/s")
+        _, _, lsum, rsum = scenario.load(run_dir)
+        self.assertEqual(rsum["packets"]["command_rejected"], sent, "remote: not every datagram counted")
+        self.assertEqual(lsum["packets"]["feedback_rejected"], sent, "local: not every datagram counted")
+        for name, summary in (("local", lsum), ("remote", rsum)):
+            self.assertLess(summary["loop"]["lateness_p99_us"], 1000, f"{name} loop late under flood")
+        for before, after, name in zip(rss_before, rss_after, ("remote", "local")):
+            self.assertLess(after - before, 1024, f"{name} RSS grew {after - before} kB under flood")
+        self.assertFalse(rsum["grasp"]["object_dropped"])
+        print(f"\nflood: {sent} datagrams to each station at {rate:.0f}/s; lateness p99 local "
+              f"{lsum['loop']['lateness_p99_us']} us, remote {rsum['loop']['lateness_p99_us']} us; RSS growth "
+              f"remote {rss_after[0] - rss_before[0]} kB, local {rss_after[1] - rss_before[1]} kB")
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)

@@ -1,0 +1,117 @@
+#!/usr/bin/python3
+"""Faults with the real binaries: kill -9 of either station mid-run and its restart."""
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import scenario  # noqa: E402
+from test_stations import LOCAL, REMOTE, free_udp_port, wait_for_line  # noqa: E402
+
+DELAY = "constant:delay=0.05"
+
+
+class Faults(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_faults_")
+        cls.key = os.path.join(cls.tmp.name, "k.key")
+        subprocess.run([LOCAL, "--keygen", cls.key], check=True, stdout=subprocess.DEVNULL)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def remote(self, run_dir, port, name="remote.log"):
+        log = os.path.join(run_dir, name)
+        p = subprocess.Popen([REMOTE, "--key-file", self.key, "--bind", f"127.0.0.1:{port}", "--delay", DELAY,
+                              "--object", "ellipsoid_25x18", "--duration", "0", "--log-dir", run_dir],
+                             stdout=open(log, "w"), stderr=subprocess.STDOUT)
+        wait_for_line(log, "listening on", p)
+        return p
+
+    def local(self, run_dir, port, duration_s, operator="hold", name="local.log"):
+        return subprocess.Popen([LOCAL, "--key-file", self.key, "--remote", f"127.0.0.1:{port}", "--delay", DELAY,
+                                 "--operator", operator, "--duration", str(duration_s), "--log-dir", run_dir],
+                                stdout=open(os.path.join(run_dir, name), "w"), stderr=subprocess.STDOUT)
+
+    def test_remote_killed_and_restarted(self):
+        run_dir = os.path.join(self.tmp.name, "remote_kill")
+        os.makedirs(run_dir)
+        port = free_udp_port()
+        remote = self.remote(run_dir, port)
+        local = self.local(run_dir, port, 20)
+        try:
+            time.sleep(6)
+            killed_at = time.monotonic_ns() / 1e9  # CLOCK_MONOTONIC, as t_s in the CSVs
+            remote.send_signal(signal.SIGKILL)
+            remote.wait()
+            time.sleep(4)
+            remote = self.remote(run_dir, port, "remote2.log")  # the same port, a new session
+            local.wait(timeout=40)
+        finally:
+            if local.poll() is None:
+                local.kill()
+            remote.send_signal(signal.SIGINT)
+            remote.wait(timeout=20)
+        rows = scenario.read_csv(os.path.join(run_dir, "local.csv"))
+        lost = [r for r in rows if r["t_s"] > killed_at and r["link_ok"] == 0]
+        self.assertTrue(lost, "LINK_LOST never reported")
+        # Within the 1 s timeout (+ the 50 ms the last feedback was in flight, + one 5 ms log row).
+        self.assertLess(lost[0]["t_s"] - killed_at, 1.0 + 0.05 + 0.01)
+        back = [r for r in rows if r["t_s"] > lost[0]["t_s"] and r["link_ok"] == 1]
+        self.assertTrue(back, "the local station never resumed")
+        steps = [abs(b["tau_device_nm"] - a["tau_device_nm"]) for a, b in zip(rows, rows[1:])]
+        self.assertLessEqual(max(steps), 1.8, "torque jump beyond the device saturation")
+        lsum = scenario.load(run_dir)[2]
+        self.assertEqual(lsum["packets"]["sessions_adopted"], 2)
+        self.assertGreaterEqual(lsum["link_lost_events"], 1)
+        self.assertIn("LINK_LOST", open(os.path.join(run_dir, "local.log")).read())
+
+    def test_local_killed_watchdog_holds_then_control_resumes(self):
+        run_dir = os.path.join(self.tmp.name, "local_kill")
+        os.makedirs(run_dir)
+        port = free_udp_port()
+        remote = self.remote(run_dir, port)
+        local = self.local(run_dir, port, 60)
+        profile = os.path.join(run_dir, "to_8deg.csv")
+        with open(profile, "w") as f:
+            f.write(f"t_s,gamma_target_rad\n0,0\n1,{8 * math.pi / 180}\n")
+        try:
+            time.sleep(6)
+            local.send_signal(signal.SIGKILL)
+            killed_at = time.monotonic_ns() / 1e9
+            local.wait()
+            time.sleep(31)
+            restarted_at = time.monotonic_ns() / 1e9
+            local = self.local(run_dir, port, 8, profile, "local2.log")
+            local.wait(timeout=40)
+        finally:
+            if local.poll() is None:
+                local.kill()
+            remote.send_signal(signal.SIGINT)
+            remote.wait(timeout=20)
+        rows = scenario.read_csv(os.path.join(run_dir, "remote.csv"))
+        held = [r for r in rows if killed_at + 1.1 <= r["t_s"] <= restarted_at]
+        self.assertGreater(held[-1]["t_s"] - held[0]["t_s"], 29.0)
+        self.assertTrue(all(r["watchdog"] == 1 for r in held), "watchdog flag missing while no command arrives")
+        self.assertTrue(all(r["grasp_state"] == scenario.GRASP_HOLDING for r in held))
+        self.assertFalse(any(r["object_dropped"] for r in held))
+        in_band = sum(abs(r["fk_n"] - 5.0) <= 1.5 for r in held) / len(held)
+        self.assertGreaterEqual(in_band, 0.99, "force not regulated while the watchdog holds")
+        after = [r for r in rows if r["t_s"] > restarted_at]
+        self.assertTrue(any(r["watchdog"] == 0 for r in after), "control did not resume")
+        # The object moves toward the new command no faster than one Checker step per iteration.
+        dgamma = 0.25 * math.pi / 180
+        steps = [abs(b["gamma_steps_rad"] - a["gamma_steps_rad"]) for a, b in zip(after, after[1:])]
+        self.assertLessEqual(max(steps), dgamma + 1e-9)
+        self.assertGreater(after[-1]["gamma_steps_rad"], held[-1]["gamma_steps_rad"] + 10 * dgamma)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
