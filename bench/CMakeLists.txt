@@ -3,3 +3,8 @@ find_package(benchmark REQUIRED)
 add_executable(bench_components bench_components.cpp)
 target_link_libraries(bench_components PRIVATE telemanip_local telemanip_remote benchmark::benchmark)
 target_compile_options(bench_components PRIVATE -Wno-mismatched-new-delete)
+
+add_executable(bench_loop bench_loop.cpp)
+target_link_libraries(bench_loop PRIVATE telemanip_local)
+add_executable(bench_udp_pingpong bench_udp_pingpong.cpp)
+target_link_libraries(bench_udp_pingpong PRIVATE telemanip_common)

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "telemanip/common/config_error.hpp"
+#include "telemanip/common/latency_histogram.hpp"
 
 namespace telemanip {
 namespace {
@@ -71,6 +72,17 @@ std::string JsonObject::str(int indent) const {
     out += i + 1 < order_.size() ? ",\n" : "\n";
   }
   return out + std::string(static_cast<std::size_t>(indent), ' ') + "}";
+}
+
+JsonObject loop_lateness_json(const LatencyHistogram& lateness, std::uint64_t overruns) {
+  JsonObject loop;
+  loop.add("ticks", lateness.count())
+      .add("lateness_p50_us", lateness.percentile_us(0.5))
+      .add("lateness_p99_us", lateness.percentile_us(0.99))
+      .add("lateness_p999_us", lateness.percentile_us(0.999))
+      .add("lateness_max_us", lateness.max_us())
+      .add("overruns", overruns);
+  return loop;
 }
 
 void write_text_file_atomically(const std::string& path, const std::string& text) {

@@ -112,18 +112,9 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
 
 JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const {
   const auto stab = check_delay_stability(cfg_.controller.d, cfg_.controller.p, cfg_.tbar_l_s, cfg_.tbar_r_s);
-  JsonObject loop;
-  loop.add("ticks", lateness.count())
-      .add("lateness_p50_us", lateness.percentile_us(0.5))
-      .add("lateness_p99_us", lateness.percentile_us(0.99))
-      .add("lateness_p999_us", lateness.percentile_us(0.999))
-      .add("lateness_max_us", lateness.max_us())
-      .add("overruns", overruns);
+  const JsonObject loop = loop_lateness_json(lateness, overruns);
   const auto& rc = link_.receiver().counters();
-  JsonObject rejected;
-  for (std::size_t i = 1; i < rc.rejected.size(); ++i) {
-    rejected.add(protocol::to_string(static_cast<protocol::DecodeStatus>(i)), rc.rejected[i]);
-  }
+  const JsonObject rejected = protocol::rejected_by_reason_json(rc);
   JsonObject packets;
   packets.add("commands_sent", link_.counters().sent)
       .add("send_failed", link_.counters().send_failed)
@@ -155,6 +146,7 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("packets", packets)
       .add("round_trip_T_l_plus_T_r", rtt)
       .add("condition_3", cond)
+      .add("one_way_feedback_delay_fine_p50_us", link_.receiver().one_way_delay_fine().percentile_us(0.5))
       .add("link_lost_events", link_lost_events_)
       .add("device_errors", device_errors_)
       .add("controller_faults", controller_faults_)

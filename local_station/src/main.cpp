@@ -45,11 +45,7 @@ int run(int argc, char** argv) {
   local::add_local_control_options(app, ctl);
   if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
 
-  if (!sec.keygen_file.empty()) {
-    protocol::write_new_key_file(sec.keygen_file);
-    std::printf("wrote new key to %s (mode 0600); copy it to the other station once\n", sec.keygen_file.c_str());
-    return 0;
-  }
+  if (protocol::run_keygen_if_asked(sec)) return 0;
   // Everything is checked before anything is created, so a bad start leaves nothing behind.
   if (remote.empty()) throw ConfigError("--remote ADDR:PORT is required");
   const Endpoint remote_ep = parse_endpoint(remote);

@@ -12,6 +12,13 @@ void add_security_options(CLI::App& app, SecurityOptions& o) {
   app.add_option("--keygen", o.keygen_file, "write a new random key to FILE (mode 0600) and exit");
 }
 
+bool run_keygen_if_asked(const SecurityOptions& o) {
+  if (o.keygen_file.empty()) return false;
+  write_new_key_file(o.keygen_file);
+  std::printf("wrote new key to %s (mode 0600); copy it to the other station once\n", o.keygen_file.c_str());
+  return true;
+}
+
 std::optional<Key> resolve_key(const SecurityOptions& o, const std::string& program) {
   if (o.insecure && !o.key_file.empty()) throw ConfigError("give either --key-file or --insecure, not both");
   if (o.insecure) {

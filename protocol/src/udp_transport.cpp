@@ -54,17 +54,19 @@ bool UdpTransport::send(std::span<const std::uint8_t> datagram) {
 }
 
 std::size_t UdpTransport::receive(std::span<std::uint8_t> buf) {
-  while (true) {
+  // Errors queued on the socket (e.g. ICMP port unreachable after a send while the peer is
+  // down) are consumed one per call to receive_from; a bounded number per call keeps a storm
+  // of them from holding the loop.
+  for (int attempt = 0; attempt < 64; ++attempt) {
     boost::system::error_code ec;
     const std::size_t n = impl_->socket.receive_from(asio::buffer(buf.data(), buf.size()),
                                                      impl_->last_sender, 0, ec);
-    if (!ec) return n == 0 ? 1 : n;  // an empty datagram is still a (truncated) datagram
+    if (!ec) return n == 0 ? 1 : n;  // an empty datagram comes back as a 1-byte, truncated one
     if (ec == asio::error::would_block || ec == asio::error::try_again) return 0;
     if (ec == asio::error::message_size) return buf.size();  // longer than buf: oversized
-    // ICMP port unreachable from an earlier send shows up here on Linux; count and go on.
     ++counters_.receive_errors;
-    if (counters_.receive_errors % 1024 == 0) return 0;
   }
+  return 0;
 }
 
 void UdpTransport::reply_to_last_sender() { impl_->peer = impl_->last_sender; }

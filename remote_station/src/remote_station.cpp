@@ -145,7 +145,10 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
       out.b = false;
       break;
     }
-    case GraspState::kHolding: {
+    case GraspState::kHolding:
+    case GraspState::kLost: {
+      // LOST = no contact on a pad for longer than contact_loss_s; the setpoint is held and the
+      // state returns to HOLDING as soon as both pads report contact again.
       in.gamma_l_rad = have_command_ ? gamma_l_rad_ : 0.0;
       in.gamma_r_rad = estimator_.value(cfg_.estimator);
       in.allow_rotation = have_command_;
@@ -157,6 +160,7 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
         if (now_ns - contact_lost_since_ns_ > s_to_ns(cfg_.contact_loss_s)) status_.grasp = GraspState::kLost;
       } else {
         contact_lost_since_ns_ = -1;
+        status_.grasp = GraspState::kHolding;
       }
       ++holding_iterations_;
       if (std::abs(out.diag.f_k_n - cfg_.checker.f_d_n) <= 1.5) ++in_band_iterations_;
@@ -172,7 +176,6 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
       }
       break;
     }
-    case GraspState::kLost:
     case GraspState::kCount:
       out.b = true;
       break;
@@ -218,18 +221,9 @@ void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const 
 }
 
 JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const {
-  JsonObject loop;
-  loop.add("ticks", lateness.count())
-      .add("lateness_p50_us", lateness.percentile_us(0.5))
-      .add("lateness_p99_us", lateness.percentile_us(0.99))
-      .add("lateness_p999_us", lateness.percentile_us(0.999))
-      .add("lateness_max_us", lateness.max_us())
-      .add("overruns", overruns);
+  const JsonObject loop = loop_lateness_json(lateness, overruns);
   const auto& rc = link_.receiver().counters();
-  JsonObject rejected;
-  for (std::size_t i = 1; i < rc.rejected.size(); ++i) {
-    rejected.add(protocol::to_string(static_cast<protocol::DecodeStatus>(i)), rc.rejected[i]);
-  }
+  const JsonObject rejected = protocol::rejected_by_reason_json(rc);
   JsonObject packets;
   packets.add("feedback_sent", link_.counters().sent)
       .add("send_failed", link_.counters().send_failed)
@@ -269,7 +263,9 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("watchdog_events", watchdog_events_)
       .add("safe_stops", safe_stops_)
       .add("hand_errors", hand_errors_)
-      .add("one_way_command_delay_p50_s", rc.accepted ? link_.receiver().one_way_delay().percentile_s(0.5) : NAN);
+      .add("one_way_command_delay_p50_s", rc.accepted ? link_.receiver().one_way_delay().percentile_s(0.5) : NAN)
+      .add("one_way_command_delay_fine_p50_us",
+           rc.accepted ? link_.receiver().one_way_delay_fine().percentile_us(0.5) : NAN);
   return o;
 }
 

@@ -24,6 +24,10 @@ class JsonObject {
   std::vector<std::pair<std::string, int>> order_;  // key, 0 = field, 1 = child
 };
 
+class LatencyHistogram;
+// {"ticks", "lateness_p50_us", "lateness_p99_us", "lateness_p999_us", "lateness_max_us", "overruns"}
+JsonObject loop_lateness_json(const LatencyHistogram& lateness, std::uint64_t overruns);
+
 // Writes text to path atomically (temp file + rename) so a crash never leaves half a file.
 void write_text_file_atomically(const std::string& path, const std::string& text);
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <span>
 
+#include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/latency_histogram.hpp"
 #include "telemanip/protocol/authenticator.hpp"
 #include "telemanip/protocol/codec.hpp"
@@ -29,6 +30,9 @@ struct ReceiveCounters {
   }
   std::uint64_t rejected_for(DecodeStatus s) const { return rejected[static_cast<std::size_t>(s)]; }
 };
+
+// Rejection counts keyed by reason name, for the summaries.
+JsonObject rejected_by_reason_json(const ReceiveCounters& c);
 
 template <typename Msg>
 class MessageReceiver {
@@ -56,6 +60,7 @@ class MessageReceiver {
     std::int64_t one_way_ns = 0;
     if (!__builtin_sub_overflow(now_ns, msg.header.send_time_ns, &one_way_ns)) {
       one_way_delay_.record(one_way_ns);
+      one_way_fine_.record(one_way_ns);
     }
     return s;
   }
@@ -73,6 +78,8 @@ class MessageReceiver {
   std::uint64_t session_id() const { return guard_.session_id(); }
   // Receive time minus the peer's send time: a one-way delay only where both share a clock.
   const LatencyHistogram& one_way_delay() const { return one_way_delay_; }
+  // The same at 1 us resolution up to 20 ms (software latency with no shim delay).
+  const LatencyHistogram& one_way_delay_fine() const { return one_way_fine_; }
 
  private:
   DecodeStatus apply_guard(const Header& h, std::int64_t now_ns) {
@@ -99,6 +106,7 @@ class MessageReceiver {
   bool fresh_ = false;
   ReceiveCounters counters_;
   LatencyHistogram one_way_delay_{250'000};  // 0.25 ms bins, up to 5 s
+  LatencyHistogram one_way_fine_{1'000};     // 1 us bins, up to 20 ms
 };
 
 }  // namespace telemanip::protocol

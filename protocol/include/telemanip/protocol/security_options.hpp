@@ -17,6 +17,9 @@ struct SecurityOptions {
 
 void add_security_options(CLI::App& app, SecurityOptions& opts);
 
+// With --keygen FILE: writes the key, says so and returns true (the program then exits 0).
+bool run_keygen_if_asked(const SecurityOptions& opts);
+
 // Loads the key, or returns nullopt for --insecure (after printing a loud warning).
 // Throws ConfigError when neither or both are given, or the key file is bad.
 std::optional<Key> resolve_key(const SecurityOptions& opts, const std::string& program);

@@ -1,0 +1,98 @@
+// Loop timing side by side in one process: the real local station loop (simulated device,
+// controller, UDP link, telemetry ring) on one thread and a bare clock_nanosleep
+// absolute-deadline loop on another, both at 1 kHz for the same seconds.
+// Usage: bench_loop [--seconds 30] [--rt]
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/fixed_rate_loop.hpp"
+#include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/local/local_station.hpp"
+#include "telemanip/local/simulated_haptic_device.hpp"
+#include "telemanip/protocol/udp_transport.hpp"
+
+using namespace telemanip;
+
+namespace {
+void maybe_rt(bool rt) {
+  if (!rt) return;
+  sched_param p{};
+  p.sched_priority = 80;
+  pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+}
+
+void print(const char* name, const LatencyHistogram& h) {
+  std::printf("%-14s p50 %7.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  (n=%llu)\n", name, h.percentile_us(0.5),
+              h.percentile_us(0.99), h.percentile_us(0.999), h.max_us(), static_cast<unsigned long long>(h.count()));
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 30;
+  bool rt = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--rt")) rt = true;
+    if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = std::atof(argv[++i]);
+  }
+  if (rt && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) std::perror("mlockall");
+  LatencyHistogram bare_hist;
+  std::thread bare([&] {
+    maybe_rt(rt);
+    timespec next{};
+    clock_gettime(CLOCK_MONOTONIC, &next);
+    const std::int64_t n = static_cast<std::int64_t>(seconds * 1000);
+    for (std::int64_t i = 0; i < n; ++i) {
+      next.tv_nsec += 1'000'000;
+      if (next.tv_nsec >= 1'000'000'000) {
+        next.tv_nsec -= 1'000'000'000;
+        ++next.tv_sec;
+      }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      timespec now{};
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      bare_hist.record((now.tv_sec - next.tv_sec) * 1'000'000'000 + (now.tv_nsec - next.tv_nsec));
+    }
+  });
+  LatencyHistogram station_hist;
+  std::thread station_thread([&] {
+    maybe_rt(rt);
+    // A receiver socket in this process stands in for the remote (it is never read: the kernel
+    // drops what overflows, which costs the sender nothing extra).
+    protocol::UdpTransport sink(parse_endpoint("127.0.0.1:0", true), std::nullopt);
+    protocol::UdpTransport transport(parse_endpoint("127.0.0.1:0", true), Endpoint{"127.0.0.1", sink.local_port()});
+    protocol::Key key{};
+    key.fill(1);
+    protocol::Authenticator auth(key);
+    protocol::LocalLink link(auth, 1, protocol::ChannelModel(protocol::parse_channel_spec("none")), transport, false);
+    local::SimulatedHapticDevice device(local::OperatorProfile::from_name_or_file("sine"), 0.4);
+    device.configure(0.001);
+    device.activate();
+    CsvRecorder recorder("/dev/null", local::local_csv_columns());
+    local::LocalStation station(local::LocalStationConfig{}, device, link, &recorder);
+    MonotonicClock clock;
+    FixedRateLoop loop(clock, kNsPerMs);
+    loop.start();
+    const std::int64_t n = static_cast<std::int64_t>(seconds * 1000);
+    for (std::int64_t i = 0; i < n; ++i) {
+      loop.wait_next();
+      station.step(clock.now_ns(), 0.001);
+    }
+    station_hist = loop.lateness();
+  });
+  bare.join();
+  station_thread.join();
+  std::printf("1 kHz loops side by side for %.0f s, %s\n", seconds, rt ? "SCHED_FIFO 80 + mlockall" : "SCHED_OTHER");
+  print("bare loop", bare_hist);
+  print("local station", station_hist);
+  std::printf("ratio p99 station/bare %.2f, p50 %.2f\n", station_hist.percentile_us(0.99) / bare_hist.percentile_us(0.99),
+              station_hist.percentile_us(0.5) / bare_hist.percentile_us(0.5));
+  return 0;
+}

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Benchmarks against the physical floor, measured side by side in one run on this machine.
+# Prints one table with the ratios. Takes about 3 minutes. Usage: bench/run_bench.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-20}
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build build -j "$(nproc)" --target bench_components bench_loop bench_udp_pingpong local_station remote_station telemanip_sim >/dev/null
+out=$(mktemp -d)
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), kernel $(uname -r)"
+echo
+echo "== per-step cost of the hot components (Google Benchmark; allocs=0 = no allocation in the loop)"
+./build/bench/bench_components --benchmark_min_time=0.3 2>/dev/null | grep -E "^BM_"
+echo
+echo "== 1 kHz loop wake-up lateness, the local station beside a bare clock_nanosleep loop ($secs s each)"
+./build/bench/bench_loop --seconds "$secs"
+./build/bench/bench_loop --seconds "$secs" --rt
+echo
+echo "== software latency, shim 'none', vs a bare UDP ping-pong of the same sizes"
+./build/bench/bench_udp_pingpong --count 20000
+./build/local_station/local_station --keygen "$out/k.key" >/dev/null
+run_pair() {  # rate_hz seconds dir
+  mkdir -p "$3"
+  /usr/bin/time -f "%U %S %e" -o "$3/remote.time" ./build/remote_station/remote_station --key-file "$out/k.key" \
+    --bind 127.0.0.1:47061 --object ellipsoid_25x18 --duration 0 --log-dir "$3" >"$3/remote.log" 2>&1 &
+  local rpid=$!
+  until grep -q "listening on" "$3/remote.log"; do sleep 0.1; done
+  /usr/bin/time -f "%U %S %e" -o "$3/local.time" ./build/local_station/local_station --key-file "$out/k.key" \
+    --remote 127.0.0.1:47061 --operator sine --rate-hz "$1" --duration "$2" --log-dir "$3" >"$3/local.log" 2>&1
+  kill -INT $rpid; wait $rpid || true
+}
+run_pair 1000 "$secs" "$out/r1000"
+/usr/bin/python3 - "$out/r1000" <<'PY'
+import json, sys
+d = sys.argv[1]
+l = json.load(open(f"{d}/local_summary.json")); r = json.load(open(f"{d}/remote_summary.json"))
+print(f"stations, one-way software latency p50: command local loop -> remote loop {r['one_way_command_delay_fine_p50_us']:.1f} us, "
+      f"feedback remote loop -> local loop {l['one_way_feedback_delay_fine_p50_us']:.1f} us (both loops poll the socket every 1 ms)")
+PY
+echo
+echo "== CPU and lateness vs command rate (local station; remote at its defaults), $secs s each"
+for rate in 100 1000 5000; do
+  run_pair "$rate" "$secs" "$out/rate$rate"
+  /usr/bin/python3 - "$out/rate$rate" "$rate" <<'PY'
+import json, sys
+d, rate = sys.argv[1], sys.argv[2]
+def cpu(name):
+    u, s, e = map(float, open(f"{d}/{name}.time").read().split()[-3:])
+    return 100 * (u + s) / e
+l = json.load(open(f"{d}/local_summary.json")); r = json.load(open(f"{d}/remote_summary.json"))
+print(f"rate {rate:>5} Hz: local CPU {cpu('local'):5.1f} % of a core, lateness p50 {l['loop']['lateness_p50_us']:.0f} us p99 {l['loop']['lateness_p99_us']:.0f} us; "
+      f"remote CPU {cpu('remote'):5.1f} %, lateness p99 {r['loop']['lateness_p99_us']:.0f} us")
+PY
+done
+echo
+echo "== virtual-time runner, 60 s 'paper' scenario, N runs in parallel"
+for n in 1 2 4; do
+  start=$(date +%s.%N)
+  for i in $(seq "$n"); do ./build/sim/telemanip_sim --quiet --seed "$i" --out "$out/sim$n-$i" >/dev/null 2>&1 & done
+  wait
+  end=$(date +%s.%N)
+  /usr/bin/python3 -c "n=$n; w=$end-$start; print(f'{n} parallel: {w:.2f} s wall, {60/w:.0f}x real time each, {n*60/w:.0f}x aggregate')"
+done
+rm -rf "$out"
