@@ -27,7 +27,7 @@ run_pair() {  # rate_hz seconds dir
   until grep -q "listening on" "$3/remote.log"; do sleep 0.1; done
   /usr/bin/time -f "%U %S %e" -o "$3/local.time" ./build/local_station/local_station --key-file "$out/k.key" \
     --remote 127.0.0.1:47061 --operator sine --rate-hz "$1" --duration "$2" --log-dir "$3" >"$3/local.log" 2>&1
-  kill -INT $rpid; wait $rpid || true
+  pkill -INT -P $rpid; wait $rpid || true  # the station is the child of /usr/bin/time, which ignores SIGINT
 }
 run_pair 1000 "$secs" "$out/r1000"
 /usr/bin/python3 - "$out/r1000" <<'PY'

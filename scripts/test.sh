@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's test command: installs what is missing, builds with warnings as errors,
 # runs the whole test suite (ctest) and a short libFuzzer smoke run of verify+decode.
-# Usage: scripts/test.sh            (FUZZ_SECONDS=N to change the smoke run, default 20)
+# Usage: scripts/test.sh   (FUZZ_SECONDS=N changes the fuzz smoke run, default 30;
+#                           TELEMANIP_ASAN=1 also runs the whole suite under ASan + UBSan)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,7 +22,7 @@ corpus=$(mktemp -d)
 cp tests/fuzz/corpus_verify_decode/* "$corpus"/
 
 log=$(mktemp)
-if ! ./build-fuzz/tests/fuzz_verify_decode -max_total_time="${FUZZ_SECONDS:-20}" -print_final_stats=1 \
+if ! ./build-fuzz/tests/fuzz_verify_decode -max_total_time="${FUZZ_SECONDS:-30}" -print_final_stats=1 \
     "$corpus" >"$log" 2>&1 || grep -q "SUMMARY:" "$log"; then
   tail -40 "$log"
   echo "fuzz smoke: FINDING (see above)"
@@ -30,3 +31,10 @@ fi
 grep -E "stat::number_of_executed_units" "$log"
 rm -rf "$corpus" "$log"
 echo "fuzz smoke: no findings"
+
+if [ "${TELEMANIP_ASAN:-0}" = 1 ]; then
+  # The whole suite again, built with AddressSanitizer + UndefinedBehaviorSanitizer (Debug).
+  cmake --preset asan >/dev/null
+  cmake --build build-asan -j "$jobs"
+  ctest --preset asan -j "$jobs" --timeout 900
+fi
