@@ -90,6 +90,8 @@ ChannelSpec parse_channel_spec(const std::string& text_in) {
         else if (key == "loss") s.loss = v;
         else if (key == "burst") s.burst = v;
         else if (key == "dup") s.dup = v;
+        else if (key == "outage_every") s.outage_every_s = v;
+        else if (key == "outage_for") s.outage_for_s = v;
         else if (key == "seed") {
           if (v < 0 || v != std::floor(v)) throw ConfigError("delay spec '" + text_in + "': seed must be a whole number >= 0");
           s.seed = static_cast<std::uint64_t>(v);
@@ -118,6 +120,10 @@ ChannelSpec parse_channel_spec(const std::string& text_in) {
   if (s.loss < 0 || s.loss >= 1) fail("loss must be in [0, 1)");
   if (s.dup < 0 || s.dup > 1) fail("dup must be in [0, 1]");
   if (s.burst < 1) fail("burst must be >= 1 packet");
+  if (s.outage_every_s < 0 || s.outage_for_s < 0 || (s.outage_every_s > 0 && s.outage_for_s >= s.outage_every_s) ||
+      ((s.outage_every_s > 0) != (s.outage_for_s > 0))) {
+    fail("outages need 0 < outage_for < outage_every");
+  }
   return s;
 }
 
@@ -199,6 +205,11 @@ double ChannelModel::max_delay_s() const {
 ChannelDecision ChannelModel::decide(double t_s) {
   ChannelDecision d;
   bool lost = false;
+  if (spec_.outage_every_s > 0.0 &&
+      std::fmod(t_s, spec_.outage_every_s) >= spec_.outage_every_s - spec_.outage_for_s) {
+    d.copies = 0;
+    return d;
+  }
   if (spec_.loss > 0.0) {
     if (spec_.burst <= 1.0) {
       lost = uniform01() < spec_.loss;

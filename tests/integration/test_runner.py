@@ -34,6 +34,9 @@ class Runner(unittest.TestCase):
             "trace": f"trace:file={cls.trace}",
             "jitter": "jitter:min=0.0,max=0.3",  # reorders: the receivers keep the newest
             "lossy": "bounded:min=0.1,max=0.5,slew=0.5,loss=0.2,dup=0.1",
+            # 2 s outages at 6-8, 14-16 and 22-24 s: during the reachable move and the push;
+            # tracking must recover by the end of the hold, the wall must still be felt.
+            "outages": "constant:delay=0.1,outage_every=8,outage_for=2",
         }
 
     @classmethod

@@ -109,6 +109,23 @@ TEST(ChannelModel, BurstLossKeepsRateAndMakesBursts) {
   EXPECT_NEAR(lost / double(bursts), 5.0, 0.5);  // mean burst length
 }
 
+TEST(ChannelModel, PeriodicOutagesDropEverythingInTheirWindow) {
+  ChannelModel m(parse_channel_spec("constant:delay=0.1,outage_every=8,outage_for=2"));
+  int lost_in = 0, lost_out = 0, in = 0;
+  for (int i = 0; i < kPackets; ++i) {
+    const double t = i * kSendPeriod;
+    const bool in_outage = std::fmod(t, 8.0) >= 6.0;
+    const bool lost = m.decide(t).copies == 0;
+    in += in_outage;
+    lost_in += in_outage && lost;
+    lost_out += !in_outage && lost;
+  }
+  EXPECT_EQ(lost_in, in);
+  EXPECT_EQ(lost_out, 0);
+  EXPECT_THROW(parse_channel_spec("none:outage_every=2,outage_for=3"), ConfigError);
+  EXPECT_THROW(parse_channel_spec("none:outage_for=1"), ConfigError);
+}
+
 TEST(ChannelModel, JitterIsUniformInRangeAndReorders) {
   ChannelModel m(parse_channel_spec("jitter:min=0.01,max=0.03,seed=1"));
   int reordered = 0;

@@ -7,7 +7,9 @@
 //   none | constant:delay=S | bounded:min=S,max=S,slew=R[,period=S] | paper
 //   trace:file=PATH[,end=loop|hold] | jitter:min=S,max=S
 // and on any model: loss=P (Bernoulli), burst=L (Gilbert-Elliott mean burst length, with
-// loss=P as the long-run loss rate), dup=P, seed=N. Times in seconds, slew in s/s (< 1).
+// loss=P as the long-run loss rate), dup=P, seed=N, and outage_every=S,outage_for=S (nothing
+// gets through during the last outage_for seconds of every outage_every seconds). Times in
+// seconds, slew in s/s (< 1).
 #include <cstdint>
 #include <random>
 #include <string>
@@ -29,6 +31,8 @@ struct ChannelSpec {
   double loss = 0.0;
   double burst = 1.0;  // mean burst length [packets]; 1 = independent losses
   double dup = 0.0;
+  double outage_every_s = 0.0;  // 0 = no outages
+  double outage_for_s = 0.0;
   std::uint64_t seed = 1;
   bool seed_given = false;
   std::string text;  // the spec as given, for logs
