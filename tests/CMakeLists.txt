@@ -40,7 +40,8 @@ foreach(suite stations runner relay netem_scripts netns bad_config attacks fault
   set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"
                        TIMEOUT 600 SKIP_RETURN_CODE 77)
 endforeach()
-# The flood test asserts loop lateness: nothing else runs beside it.
-set_tests_properties(integration_attacks PROPERTIES RUN_SERIAL TRUE)
+# The flood test asserts loop lateness and the relay test its delay distribution: nothing else
+# runs beside them.
+set_tests_properties(integration_attacks integration_relay PROPERTIES RUN_SERIAL TRUE)
 # Both use the fixed namespace names tm_local/tm_remote.
 set_tests_properties(integration_netem_scripts integration_netns PROPERTIES RESOURCE_LOCK netns)
