@@ -1,8 +1,15 @@
 #include "telemanip/common/config_error.hpp"
 
+#include <cmath>
 #include <cstdio>
 
+#include <fmt/format.h>
+
 namespace telemanip {
+
+void require_positive(const char* option, double v) {
+  if (!(v > 0.0) || !std::isfinite(v)) throw ConfigError(fmt::format("--{} must be > 0 (got {})", option, v));
+}
 
 int run_guarded(const char* program, const std::function<int()>& body) {
   try {

@@ -31,9 +31,7 @@ void add_local_control_options(CLI::App& app, LocalControlOptions& o) {
 
 void validate_local_control_options(const LocalControlOptions& o, double outgoing_max_delay_s) {
   const auto& c = o.station.controller;
-  auto positive = [](const char* name, double v) {
-    if (!(v > 0.0)) throw ConfigError(fmt::format("--{} must be > 0 (got {})", name, v));
-  };
+  const auto positive = require_positive;
   positive("k", c.k);
   positive("d", c.d);
   positive("p", c.p);

@@ -36,9 +36,7 @@ void add_remote_control_options(CLI::App& app, RemoteControlOptions& o) {
 
 void finish_remote_control_options(RemoteControlOptions& o) {
   auto& c = o.station.checker;
-  auto positive = [](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) throw ConfigError(fmt::format("--{} must be > 0 (got {})", name, v));
-  };
+  const auto positive = require_positive;
   positive("fd", c.f_d_n);
   positive("lambda", c.lambda_mm_per_n);
   positive("dgamma-deg", o.dgamma_deg);

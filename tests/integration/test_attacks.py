@@ -20,7 +20,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
 import scenario  # noqa: E402
-from test_stations import LOCAL, REMOTE, free_udp_port, wait_for_line  # noqa: E402
+from test_stations import LOCAL, REMOTE, free_udp_port, stop, wait_for_line  # noqa: E402
 
 
 def mac(key, body):
@@ -129,10 +129,7 @@ class Attacks(unittest.TestCase):
             local.wait(timeout=scenario.DURATION_S + 30)
         finally:
             cap.stop = True
-            if local.poll() is None:
-                local.kill()
-            remote.send_signal(2)
-            remote.wait(timeout=20)
+            stop(local, remote)
         self.assertEqual(local.returncode, 0)
         _, _, lsum, rsum = scenario.check_run(self, run_dir)  # the same assertions as without attack
         by_reason = rsum["packets"]["rejected_by_reason"]
@@ -173,10 +170,7 @@ class Attacks(unittest.TestCase):
             rss_after = (rss_kb(remote.pid), rss_kb(local.pid))
             local.wait(timeout=40)
         finally:
-            if local.poll() is None:
-                local.kill()
-            remote.send_signal(2)
-            remote.wait(timeout=20)
+            stop(local, remote)
         self.assertGreater(rate, 19_000, "the flooder itself fell short of 20,000 datagrams/s")
         _, _, lsum, rsum = scenario.load(run_dir)
         self.assertEqual(rsum["packets"]["command_rejected"], sent, "remote: not every datagram counted")

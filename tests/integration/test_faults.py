@@ -11,7 +11,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
 import scenario  # noqa: E402
-from test_stations import LOCAL, REMOTE, free_udp_port, wait_for_line  # noqa: E402
+from test_stations import LOCAL, REMOTE, free_udp_port, stop, wait_for_line  # noqa: E402
 
 DELAY = "constant:delay=0.05"
 
@@ -55,10 +55,7 @@ class Faults(unittest.TestCase):
             remote = self.remote(run_dir, port, "remote2.log")  # the same port, a new session
             local.wait(timeout=40)
         finally:
-            if local.poll() is None:
-                local.kill()
-            remote.send_signal(signal.SIGINT)
-            remote.wait(timeout=20)
+            stop(local, remote)
         rows = scenario.read_csv(os.path.join(run_dir, "local.csv"))
         lost = [r for r in rows if r["t_s"] > killed_at and r["link_ok"] == 0]
         self.assertTrue(lost, "LINK_LOST never reported")
@@ -92,10 +89,7 @@ class Faults(unittest.TestCase):
             local = self.local(run_dir, port, 8, profile, "local2.log")
             local.wait(timeout=40)
         finally:
-            if local.poll() is None:
-                local.kill()
-            remote.send_signal(signal.SIGINT)
-            remote.wait(timeout=20)
+            stop(local, remote)
         rows = scenario.read_csv(os.path.join(run_dir, "remote.csv"))
         held = [r for r in rows if killed_at + 1.1 <= r["t_s"] <= restarted_at]
         self.assertGreater(held[-1]["t_s"] - held[0]["t_s"], 29.0)

@@ -34,6 +34,14 @@ def wait_for_line(path, text, proc, timeout_s=15.0):
     raise TimeoutError(f"'{text}' not in {path}")
 
 
+def stop(local, remote):
+    """Ends a test's stations whatever happened: the local if still running, the remote cleanly."""
+    if local is not None and local.poll() is None:
+        local.kill()
+    remote.send_signal(2)
+    remote.wait(timeout=20)
+
+
 def run_pair(run_dir, local_key, remote_key, duration_s, delay_l, delay_r, operator, object_name="ellipsoid_25x18"):
     port = free_udp_port()
     rlog = open(os.path.join(run_dir, "remote.log"), "w")

@@ -15,6 +15,9 @@ class ConfigError : public std::runtime_error {
 
 constexpr int kExitConfigError = 2;
 
+// Throws ConfigError "--OPTION must be > 0 (got V)" unless v is finite and positive.
+void require_positive(const char* option, double v);
+
 // Runs body(); a ConfigError (or any std::exception escaping set-up) becomes
 // "<program>: error: <what>" on stderr and exit code 2.
 int run_guarded(const char* program, const std::function<int()>& body);
