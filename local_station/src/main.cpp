@@ -97,7 +97,7 @@ int run(int argc, char** argv) {
   const std::int64_t start_ns = clock.now_ns();
   const std::int64_t end_ns = duration_s > 0 ? start_ns + s_to_ns(duration_s) : INT64_MAX;
   local::LinkState last_link = local::LinkState::kWaiting;
-  std::uint64_t last_sessions = 0;
+  std::uint64_t last_sessions = 0, last_faults = 0;
   loop.start();
   while (!stop_requested()) {
     const std::int64_t tick_ns = loop.wait_next();
@@ -108,6 +108,11 @@ int run(int argc, char** argv) {
       last_link = station.status().link;
       // Rare (a state change), so it is logged from here rather than throttled.
       spdlog::warn("link state -> {}", local::to_string(last_link));
+    }
+    if (station.controller_faults() != last_faults) {
+      last_faults = station.controller_faults();
+      spdlog::error("SAFE STATE: the controller produced a non-finite value; device torque 0, nothing sent, "
+                    "integrator restarted ({} so far)", last_faults);
     }
     if (link.receiver().counters().sessions_adopted != last_sessions) {
       last_sessions = link.receiver().counters().sessions_adopted;

@@ -100,7 +100,7 @@ int run(int argc, char** argv) {
   const std::int64_t start_ns = clock.now_ns();
   const std::int64_t end_ns = duration_s > 0 ? start_ns + s_to_ns(duration_s) : INT64_MAX;
   protocol::GraspState last_grasp = protocol::GraspState::kIdle;
-  std::uint64_t last_sessions = 0;
+  std::uint64_t last_sessions = 0, last_safe_stops = 0;
   loop.start();
   while (!stop_requested()) {
     const std::int64_t tick_ns = loop.wait_next();
@@ -110,6 +110,11 @@ int run(int argc, char** argv) {
     if (station.status().grasp != last_grasp) {
       last_grasp = station.status().grasp;
       spdlog::info("grasp -> {}", grasp_name(last_grasp));
+    }
+    if (station.safe_stops() != last_safe_stops) {
+      last_safe_stops = station.safe_stops();
+      spdlog::error("SAFE STOP: the Checker produced a non-finite setpoint; the hand keeps the last finite one "
+                    "({} so far)", last_safe_stops);
     }
     if (link.receiver().counters().sessions_adopted != last_sessions) {
       last_sessions = link.receiver().counters().sessions_adopted;

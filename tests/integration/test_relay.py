@@ -2,6 +2,7 @@
 """delay_relay: timestamped datagrams through it, both directions; the delay distribution
 against the spec."""
 import os
+import select
 import socket
 import struct
 import subprocess
@@ -52,27 +53,31 @@ def through_relay(fwd_spec, back_spec):
         start = time.monotonic_ns()
         sent = 0
         end = start + int((N / 1000 + 2.5) * 1e9)
+        # select() wakes on arrival, so the measured delay is the relay's plus a kernel wake-up,
+        # not a polling period; its timeout paces the sends at 1 ms.
         while time.monotonic_ns() < end:
+            next_send = start + sent * 1_000_000
+            timeout = max(0.0, (next_send - time.monotonic_ns()) / 1e9) if sent < N else 0.05
+            readable, _, _ = select.select([server, client], [], [], timeout)
             now = time.monotonic_ns()
-            if sent < N and now >= start + sent * 1_000_000:
+            if sent < N and now >= next_send:
                 client.sendto(struct.pack("<qq", sent, now), ("127.0.0.1", listen))
                 sent += 1
-            for sock, out in ((server, fwd), (client, back)):
+            for sock in readable:
                 while True:
                     try:
                         data, addr = sock.recvfrom(64)
                     except BlockingIOError:
                         break
+                    arrived = time.monotonic_ns()
                     seq, t = struct.unpack("<qq", data[:16])
                     if seq < 0:
                         continue
-                    arrived = time.monotonic_ns()
                     if sock is server:
-                        out.append((seq, (arrived - t) / 1e9))
+                        fwd.append((seq, (arrived - t) / 1e9))
                         sock.sendto(struct.pack("<qq", seq, arrived), addr)  # echo, stamped now
                     else:
-                        out.append((seq, (arrived - t) / 1e9))
-            time.sleep(0.0002)
+                        back.append((seq, (arrived - t) / 1e9))
     finally:
         relay.send_signal(2)
         log, _ = relay.communicate(timeout=10)

@@ -64,6 +64,8 @@ class RemoteStation {
   void step(std::int64_t now_ns);
 
   const RemoteStatus& status() const { return status_; }
+  // Setpoints refused because they were not finite (the hand keeps the last finite one).
+  std::uint64_t safe_stops() const { return safe_stops_; }
   const protocol::RemoteLink& link() const { return link_; }
   JsonObject summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const;
 
