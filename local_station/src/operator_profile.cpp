@@ -28,6 +28,14 @@ std::vector<std::pair<double, double>> paper_profile() {
                         {44, 25},  {50, 25},  {53, 0},    {60, 0}});
 }
 
+// Pushes far beyond any object's reach and comes back, in both directions: holds inside the
+// reachable range (+5, +5, -5, 0 deg, ending at 16, 39, 62, 70 s) between pushes to +70 and
+// -70 deg, each held 6 s. What the Checker must survive without jamming.
+std::vector<std::pair<double, double>> reach_profile() {
+  return deg_keyframes({{0, 0},   {8, 0},   {10, 5},   {16, 5},   {22, 70}, {28, 70}, {31, 5},
+                        {39, 5},  {45, -70}, {51, -70}, {54, -5}, {62, -5}, {64, 0},  {70, 0}});
+}
+
 std::vector<std::pair<double, double>> sine_profile() {
   // 8 deg amplitude, 12 s period, starting after 4 s at rest (grasp acquisition).
   std::vector<std::pair<double, double>> out{{0.0, 0.0}, {4.0, 0.0}};
@@ -53,7 +61,7 @@ std::vector<std::pair<double, double>> steps_profile() {
 
 std::vector<std::pair<double, double>> load_csv(const std::string& path) {
   std::ifstream f(path);
-  if (!f) throw ConfigError("operator profile '" + path + "': cannot read (not a built-in: paper, sine, steps, hold)");
+  if (!f) throw ConfigError("operator profile '" + path + "': cannot read (not a built-in: paper, reach, sine, steps, hold)");
   std::vector<std::pair<double, double>> out;
   std::string line;
   int line_no = 0;
@@ -103,6 +111,7 @@ OperatorProfile OperatorProfile::from_points(std::string name, std::vector<std::
 OperatorProfile OperatorProfile::from_name_or_file(const std::string& n) {
   if (n == "paper") return from_points(n, paper_profile());
   if (n == "sine") return from_points(n, sine_profile());
+  if (n == "reach") return from_points(n, reach_profile());
   if (n == "steps") return from_points(n, steps_profile());
   if (n == "hold") return from_points(n, {{0.0, 0.0}});
   return from_points(n, load_csv(n));

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "mujoco_model_xml.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/config_error.hpp"
@@ -16,12 +18,16 @@ namespace telemanip::remote {
 
 using namespace sdh2;
 
+namespace {
+constexpr int kMaxPadContacts = 32;  // per pad and step: 6 pieces, one contact each for convex pairs
+}
+
 struct MujocoHand::Impl {
   MujocoHandParams params;
   mjModel* m = nullptr;
   mjData* d = nullptr;
   int joint_qpos[2][2] = {{0, 0}, {0, 0}};
-  int pad_geom[2] = {-1, -1};
+  std::vector<std::int8_t> geom_pad;  // geom id -> pad (0 left, 1 right) or -1
   int dist_body[2] = {-1, -1};
   int object_body = -1;
   int object_geom = -1;
@@ -33,8 +39,9 @@ struct MujocoHand::Impl {
   TactileSynthesizer synth[2];
   TactileFrame frame[2];
   std::int64_t next_frame_ns = 0;
-  std::array<PadContact, 8> contacts[2];
+  std::array<PadContact, kMaxPadContacts> contacts[2];
   int ncontacts[2] = {0, 0};
+  std::array<PadTruth, 2> truth_at_frame{};
   double ref_yaw = 0.0;
   double start_pos[3] = {0, 0, 0};
 
@@ -43,6 +50,9 @@ struct MujocoHand::Impl {
     if (d) mj_deleteData(d);
     if (m) mj_deleteModel(m);
   }
+  // The contacts on each pad, in pad coordinates with their normal forces; returns how many
+  // did not fit (never expected: 6 pieces per pad, one contact each for convex pairs).
+  int collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const;
   double yaw() const {
     const mjtNum* q = d->xquat + 4 * object_body;  // w x y z
     // Rotation about z of the object's x axis, projected on the pinch plane.
@@ -93,8 +103,15 @@ MujocoHand::MujocoHand(const ObjectSpec& object, const MujocoHandParams& params)
       impl_->joint_qpos[f][j] = impl_->m->jnt_qposadr[id];
     }
   }
-  impl_->pad_geom[0] = mj_name2id(impl_->m, mjOBJ_GEOM, "L_pad");
-  impl_->pad_geom[1] = mj_name2id(impl_->m, mjOBJ_GEOM, "R_pad");
+  impl_->geom_pad.assign(static_cast<std::size_t>(impl_->m->ngeom), -1);
+  for (int f = 0; f < 2; ++f) {
+    for (int c = 0; c < kPadColumns; ++c) {
+      const std::string name = fmt::format("{}{}{}", f == 0 ? "L" : "R", kPadGeomInfix, c);
+      const int id = mj_name2id(impl_->m, mjOBJ_GEOM, name.c_str());
+      if (id < 0) throw ConfigError("hand model has no pad geom " + name);
+      impl_->geom_pad[static_cast<std::size_t>(id)] = static_cast<std::int8_t>(f);
+    }
+  }
   impl_->dist_body[0] = mj_name2id(impl_->m, mjOBJ_BODY, "L_dist");
   impl_->dist_body[1] = mj_name2id(impl_->m, mjOBJ_BODY, "R_dist");
   impl_->object_body = mj_name2id(impl_->m, mjOBJ_BODY, "object");
@@ -164,30 +181,70 @@ HandStatus MujocoHand::read_tactile(TactileFrame& left, TactileFrame& right) {
   return HandStatus::kOk;
 }
 
-void MujocoHand::gather_contacts() {
-  auto& I = *impl_;
-  I.ncontacts[0] = I.ncontacts[1] = 0;
-  for (int i = 0; i < I.d->ncon; ++i) {
-    const mjContact& c = I.d->contact[i];
-    int pad = -1;
-    if (c.geom1 == I.pad_geom[0] || c.geom2 == I.pad_geom[0]) pad = 0;
-    if (c.geom1 == I.pad_geom[1] || c.geom2 == I.pad_geom[1]) pad = 1;
-    if (pad < 0 || I.ncontacts[pad] >= static_cast<int>(I.contacts[pad].size())) continue;
+namespace {
+// Sums the truth of one pad from its contacts.
+std::array<PadTruth, 2> truth_of(const std::array<PadContact, kMaxPadContacts>* contacts, const int* n) {
+  std::array<PadTruth, 2> t{};
+  for (int pad = 0; pad < 2; ++pad) {
+    double s_acc = 0.0, w_acc = 0.0;
+    for (int i = 0; i < n[pad]; ++i) {
+      const auto& c = contacts[pad][static_cast<std::size_t>(i)];
+      t[pad].normal_force_n += c.normal_force_n;
+      s_acc += c.normal_force_n * c.at.s_m;
+      w_acc += c.normal_force_n * c.at.w_m;
+    }
+    t[pad].contacts = n[pad];
+    if (t[pad].normal_force_n > 0.0) {
+      t[pad].centre_of_pressure = {s_acc / t[pad].normal_force_n, w_acc / t[pad].normal_force_n};
+    }
+  }
+  return t;
+}
+}  // namespace
+
+int MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const {
+  n[0] = n[1] = 0;
+  int dropped = 0;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    int pad = geom_pad[static_cast<std::size_t>(c.geom1)];
+    if (pad < 0) pad = geom_pad[static_cast<std::size_t>(c.geom2)];
+    if (pad < 0) continue;
+    if (n[pad] >= kMaxPadContacts) {
+      ++dropped;
+      continue;
+    }
     mjtNum force[6];
-    mj_contactForce(I.m, I.d, i, force);
+    mj_contactForce(m, d, i, force);
     // Contact position in the distal body frame: a inward (mirrored for the right finger).
-    const mjtNum* xp = I.d->xpos + 3 * I.dist_body[pad];
-    const mjtNum* xm = I.d->xmat + 9 * I.dist_body[pad];
-    double r[3] = {c.pos[0] - xp[0], c.pos[1] - xp[1], c.pos[2] - xp[2]};
+    const mjtNum* xp = d->xpos + 3 * dist_body[pad];
+    const mjtNum* xm = d->xmat + 9 * dist_body[pad];
+    const double r[3] = {c.pos[0] - xp[0], c.pos[1] - xp[1], c.pos[2] - xp[2]};
     double local[3];
     for (int k = 0; k < 3; ++k) local[k] = xm[k] * r[0] + xm[3 + k] * r[1] + xm[6 + k] * r[2];
     const double a = pad == 0 ? local[0] : -local[0];
-    PadContact& pc = I.contacts[pad][static_cast<std::size_t>(I.ncontacts[pad]++)];
+    PadContact& pc = out[pad][static_cast<std::size_t>(n[pad]++)];
     pc.at.s_m = pad_arc_length_of(Eigen::Vector2d(a, local[1]));
     pc.at.w_m = local[2];
     pc.normal_force_n = std::abs(force[0]);
   }
+  return dropped;
 }
+
+void MujocoHand::gather_contacts() {
+  auto& I = *impl_;
+  I.collect_pad_contacts(I.contacts, I.ncontacts);
+  I.truth_at_frame = truth_of(I.contacts, I.ncontacts);
+}
+
+std::array<PadTruth, 2> MujocoHand::pads_now() const {
+  std::array<PadContact, kMaxPadContacts> contacts[2];
+  int n[2];
+  impl_->collect_pad_contacts(contacts, n);
+  return truth_of(contacts, n);
+}
+
+std::array<PadTruth, 2> MujocoHand::pads_at_last_frame() const { return impl_->truth_at_frame; }
 
 HandStatus MujocoHand::cycle(std::int64_t now_ns) {
   auto& I = *impl_;

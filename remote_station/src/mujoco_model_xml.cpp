@@ -3,6 +3,8 @@
 #include "mujoco_model_xml.hpp"
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -15,25 +17,47 @@ using namespace sdh2;
 
 namespace {
 
-// Pad profile in the distal (a, b) plane, extruded over the pad width: convex by design.
-std::string pad_mesh_vertices(double mirror) {
+// One texel column of the pad: the pad profile in the distal (a, b) plane from row 1 to the
+// column's last row, extruded over the column's width [w_lo, w_hi]. Convex by design.
+// Why slices: MuJoCo 2.2.2 returns ONE contact point per geom pair, so a single pad geom
+// pressed on a face that is straight along the rotation axis (a line contact across the
+// pad) puts the whole force at an arbitrary point of that line, often off the sensing area.
+// One piece per texel column yields one contact per column the line crosses, spread over
+// the pad as the real pressure is. The slices share one profile, so the surface is
+// seamless in the rolling direction (s).
+std::string pad_column_vertices(double mirror, double w_lo, double w_hi, double s_end) {
   std::string v;
   auto add = [&](double a, double b, double z) { v += fmt::format("{:.6f} {:.6f} {:.6f}  ", mirror * a, b, z); };
-  constexpr int kArcSamples = 24;
-  for (double z : {-kPadHalfWidth_m, kPadHalfWidth_m}) {
+  // 12 chords on the R = 60 mm arc: 6 um from the true arc, far below a contact's
+  // penetration; fewer vertices make each collision test cheaper (measured: 24 -> 12, -5 %).
+  constexpr int kArcSamples = 12;
+  const double arc_len = s_end - kPadPlanarLength_m;
+  for (double z : {w_lo, w_hi}) {
     add(0.0, kPadStartB_m, z);
+    add(kPadSurfaceOffset_m, kPadStartB_m, z);
     for (int i = 0; i <= kArcSamples; ++i) {
-      const double s = kPadPlanarLength_m + (kPadLength_m - kPadPlanarLength_m) * i / kArcSamples;
-      const auto p = pad_point_in_distal(i == 0 ? 0.0 : s);
+      const auto p = pad_point_in_distal(kPadPlanarLength_m + arc_len * i / kArcSamples);
       add(p.x(), p.y(), z);
-      if (i == 0) {
-        const auto q = pad_point_in_distal(kPadPlanarLength_m);
-        add(q.x(), q.y(), z);
-      }
     }
-    add(0.0, pad_point_in_distal(kPadLength_m).y(), z);
+    add(0.0, pad_point_in_distal(s_end).y(), z);
   }
   return v;
+}
+
+// The pad's pieces: PadColumn c spans w in [w_lo, w_hi] and rows 1..rows.
+struct PadColumn {
+  double w_lo, w_hi, s_end;
+};
+std::vector<PadColumn> pad_columns() {
+  std::vector<PadColumn> cols;
+  const double h = kTexelPitch_m;
+  const double wide = kPadWideRows * h, all = kPadRows * h;
+  for (int c = 0; c < kPadColumns; ++c) {
+    const double w_lo = (c - 0.5 * kPadColumns) * h;
+    const bool outer = c == 0 || c == kPadColumns - 1;  // rows 9-13 are only 4 texels wide
+    cols.push_back({w_lo, w_lo + h, outer ? wide : all});
+  }
+  return cols;
 }
 
 std::string object_geom(const ObjectSpec& o) {
@@ -60,6 +84,30 @@ std::string object_mesh_asset(const ObjectSpec& o) {
   return fmt::format(R"(<mesh name="object_mesh" vertex="{}"/>)", v);
 }
 
+std::string pad_mesh_assets() {
+  std::string out;
+  const auto cols = pad_columns();
+  for (const auto& [prefix, mirror] : {std::pair{"L", 1.0}, std::pair{"R", -1.0}}) {
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      out += fmt::format(R"(    <mesh name="{}_pad{}_mesh" vertex="{}"/>
+)",
+                         prefix, c, pad_column_vertices(mirror, cols[c].w_lo, cols[c].w_hi, cols[c].s_end));
+    }
+  }
+  return out;
+}
+
+std::string pad_geoms(const char* prefix) {
+  std::string out;
+  const auto n = pad_columns().size();
+  for (std::size_t c = 0; c < n; ++c) {
+    out += fmt::format(R"(<geom name="{0}{1}{2}" type="mesh" mesh="{0}_pad{2}_mesh" mass="{3}" friction="0.1 0.005 0.0001" condim="4" solref="0.005 1" rgba="0.2 0.2 0.2 1"/>
+        )",
+                       prefix, kPadGeomInfix, c, 0.005 / static_cast<double>(n));
+  }
+  return out;
+}
+
 std::string finger(const char* prefix, double mirror, const MujocoHandParams& p) {
   // mirror = +1: left finger, flexion rotates about -z; -1: right finger, about +z.
   return fmt::format(R"(
@@ -69,11 +117,11 @@ std::string finger(const char* prefix, double mirror, const MujocoHandParams& p)
       <body name="{0}_dist" pos="0 {4} 0">
         <joint name="{0}_q2" type="hinge" axis="0 0 {3}" range="-90 90" armature="0.002" damping="0.02"/>
         <geom type="capsule" fromto="0 0 0 0 {5} 0" size="0.008" mass="0.1" contype="0" conaffinity="0" rgba="0.5 0.5 0.55 1"/>
-        <geom name="{0}_pad" type="mesh" mesh="{0}_pad_mesh" mass="0.005" friction="0.1 0.005 0.0001" condim="4" solref="0.005 1" rgba="0.2 0.2 0.2 1"/>
+        {6}
       </body>
     </body>)",
                      prefix, -mirror * kBaseHalfSpacing_m, kBaseToProximalJoint_m, -mirror, kProximalLength_m,
-                     kDistalLength_m);
+                     kDistalLength_m, pad_geoms(prefix));
   (void)p;
 }
 
@@ -89,9 +137,7 @@ std::string make_hand_xml(const ObjectSpec& o, const MujocoHandParams& p, double
   <compiler angle="degree" autolimits="true"/>
   <option timestep="0.001" cone="elliptic" noslip_iterations="{noslip}" gravity="0 0 0"/>
   <asset>
-    <mesh name="L_pad_mesh" vertex="{left_pad}"/>
-    <mesh name="R_pad_mesh" vertex="{right_pad}"/>
-    {object_mesh}
+{pad_meshes}    {object_mesh}
   </asset>
   <worldbody>
     <light pos="0 0.1 0.5" dir="0 0 -1"/>
@@ -111,8 +157,8 @@ std::string make_hand_xml(const ObjectSpec& o, const MujocoHandParams& p, double
   </actuator>
 </mujoco>
 )",
-                     fmt::arg("noslip", p.noslip_iterations), fmt::arg("left_pad", pad_mesh_vertices(1.0)),
-                     fmt::arg("right_pad", pad_mesh_vertices(-1.0)), fmt::arg("object_mesh", object_mesh_asset(o)),
+                     fmt::arg("noslip", p.noslip_iterations), fmt::arg("pad_meshes", pad_mesh_assets()),
+                     fmt::arg("object_mesh", object_mesh_asset(o)),
                      fmt::arg("left", finger("L", 1.0, p)), fmt::arg("right", finger("R", -1.0, p)),
                      fmt::arg("object_y", object_y_m), fmt::arg("object_geom", object_geom(o)),
                      fmt::arg("a1", actuator("L_q1", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)),

@@ -9,12 +9,17 @@ namespace telemanip::remote {
 
 using protocol::GraspState;
 
+namespace {
+constexpr double kForceBand_n = 1.5;  // "within f_d +- 1.5 N", the band the summaries report
+}
+
 std::vector<std::string> remote_csv_columns() {
   return {"t_s",       "gamma_l_rx_rad", "gamma_r_rad", "gamma_true_rad", "gamma_steps_rad", "gamma_eq15_rad",
           "b",         "f1_n",           "f2_n",        "fk_n",           "beta1_rad",       "beta2_rad",
           "alpha_rad", "dk_mm",          "grasp_state", "object_dropped", "s_r",             "beta1_pred_rad",
           "beta2_pred_rad", "p1x_mm",    "p1y_mm",      "p2x_mm",         "p2y_mm",          "q_l1_rad",
-          "q_l2_rad",  "q_r1_rad",       "q_r2_rad",    "watchdog",       "command_age_s",   "ik_status", "b_cause"};
+          "q_l2_rad",  "q_r1_rad",       "q_r2_rad",    "watchdog",       "command_age_s",   "ik_status", "b_cause",
+          "f1_true_n", "f2_true_n", "f1_error_n", "f2_error_n", "p1_error_mm", "p2_error_mm"};
 }
 
 RemoteStation::RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, SimulationTruth* truth,
@@ -163,8 +168,10 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
         status_.grasp = GraspState::kHolding;
       }
       ++holding_iterations_;
-      if (std::abs(out.diag.f_k_n - cfg_.checker.f_d_n) <= 1.5) ++in_band_iterations_;
+      if (std::abs(out.diag.f_k_n - cfg_.checker.f_d_n) <= kForceBand_n) ++in_band_iterations_;
       if (out.b) ++b_iterations_;
+      count_b_episode(now_ns, out.b);
+      audit_contacts(in.contact);
       f_min_ = std::min(f_min_, out.diag.f_k_n);
       f_max_ = std::max(f_max_, out.diag.f_k_n);
       if (truth_) {
@@ -203,20 +210,54 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   record(now_ns, &out, q);
 }
 
+void RemoteStation::count_b_episode(std::int64_t now_ns, bool b) {
+  if (!b) return;
+  if (last_b_ns_ < 0 || now_ns - last_b_ns_ > s_to_ns(kBEpisodeGap_s) + s_to_ns(cfg_.checker_period_s)) ++b_episodes_;
+  last_b_ns_ = now_ns;
+}
+
+void RemoteStation::audit_contacts(const std::array<ContactEstimate, 2>& sensed) {
+  if (!truth_) return;
+  const auto now = truth_->pads_now();
+  const auto at_frame = truth_->pads_at_last_frame();
+  status_.f1_true_n = now[0].normal_force_n;
+  status_.f2_true_n = now[1].normal_force_n;
+  const double grip = 0.5 * (status_.f1_true_n + status_.f2_true_n);
+  if (std::abs(grip - cfg_.checker.f_d_n) <= kForceBand_n) ++true_in_band_iterations_;
+  f_true_min_ = std::min(f_true_min_, grip);
+  f_true_max_ = std::max(f_true_max_, grip);
+  double* force_err[2] = {&status_.f1_error_n, &status_.f2_error_n};
+  double* point_err[2] = {&status_.p1_error_mm, &status_.p2_error_mm};
+  for (int i = 0; i < 2; ++i) {
+    *force_err[i] = sensed[i].force_n - at_frame[i].normal_force_n;
+    force_err_sq_ += *force_err[i] * *force_err[i];
+    ++force_err_samples_;
+    *point_err[i] = NAN;
+    if (sensed[i].valid && at_frame[i].normal_force_n > 0.0) {
+      const double ds = sensed[i].at.s_m - at_frame[i].centre_of_pressure.s_m;
+      const double dw = sensed[i].at.w_m - at_frame[i].centre_of_pressure.w_m;
+      *point_err[i] = std::hypot(ds, dw) * 1e3;
+      contact_error_um_.record(static_cast<std::int64_t>(std::lround(*point_err[i] * 1e3)));
+    }
+  }
+}
+
 void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q) {
   if (!recorder_) return;
   const auto& d = out->diag;
   const auto& rx = link_.receiver();
   const double cmd_age = rx.has_message() ? ns_to_s(now_ns - rx.newest().header.send_time_ns) : NAN;
   const double ik = static_cast<double>(std::max(static_cast<int>(d.ik_left), static_cast<int>(d.ik_right)));
-  const std::array<double, 31> row{ns_to_s(now_ns), status_.gamma_l_rad, status_.gamma_r_rad, status_.gamma_true_rad,
+  const std::array<double, 37> row{ns_to_s(now_ns), status_.gamma_l_rad, status_.gamma_r_rad, status_.gamma_true_rad,
                                    estimator_.steps_rad(), estimator_.eq15_rad(), out->b ? 1.0 : 0.0, d.f1_n, d.f2_n,
                                    d.f_k_n, d.beta1_rad, d.beta2_rad, d.alpha_rad, d.d_k_mm,
                                    static_cast<double>(status_.grasp), status_.dropped ? 1.0 : 0.0, d.s_r,
                                    d.beta1_pred_rad, d.beta2_pred_rad, d.p1.x() * 1e3, d.p1.y() * 1e3, d.p2.x() * 1e3,
                                    d.p2.y() * 1e3, q[0].proximal_rad, q[0].distal_rad, q[1].proximal_rad,
                                    q[1].distal_rad, (status_.flags & protocol::kFlagCommandTimeout) ? 1.0 : 0.0,
-                                   cmd_age, ik, static_cast<double>(status_.b_cause)};
+                                   cmd_age, ik, static_cast<double>(status_.b_cause),
+                                   status_.f1_true_n, status_.f2_true_n, status_.f1_error_n, status_.f2_error_n,
+                                   status_.p1_error_mm, status_.p2_error_mm};
   recorder_->push(row);
 }
 
@@ -250,7 +291,20 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("gamma_true_min_rad", gamma_true_min_)
       .add("gamma_true_max_rad", gamma_true_max_)
       .add("eq15_rms_error_rad", truth_ ? std::sqrt(est_err_sq_ / n) : NAN)
-      .add("steps_rms_error_rad", truth_ ? std::sqrt(steps_err_sq_ / n) : NAN);
+      .add("steps_rms_error_rad", truth_ ? std::sqrt(steps_err_sq_ / n) : NAN)
+      .add("b_episodes", b_episodes_);
+  // The simulator's truth (NaN for a real hand): what the object feels, and how far the
+  // tactile reading is from it.
+  JsonObject truth;
+  truth.add("grip_within_fd_1p5_fraction", truth_ ? static_cast<double>(true_in_band_iterations_) / n : NAN)
+      .add("grip_min_n", truth_ && holding_iterations_ ? f_true_min_ : NAN)
+      .add("grip_max_n", truth_ && holding_iterations_ ? f_true_max_ : NAN)
+      .add("pad_force_error_rms_n",
+           truth_ ? std::sqrt(force_err_sq_ / static_cast<double>(std::max<std::uint64_t>(force_err_samples_, 1))) : NAN)
+      .add("contact_point_error_p50_mm", truth_ ? contact_error_um_.percentile_us(0.5) : NAN)
+      .add("contact_point_error_p90_mm", truth_ ? contact_error_um_.percentile_us(0.9) : NAN)
+      .add("contact_point_error_max_mm", truth_ ? static_cast<double>(contact_error_um_.max_ns()) * 1e-3 : NAN);
+  grasp.add("truth", truth);
   JsonObject o;
   o.add("station", "remote")
       .add("duration_s", duration_s)

@@ -11,7 +11,7 @@ namespace telemanip::remote {
 using namespace sdh2;
 
 namespace {
-int row_width(int row) { return row < 8 ? 6 : 4; }
+int row_width(int row) { return row < kPadWideRows ? kPadColumns : kPadColumns - 2; }
 
 std::array<Texel, kTexels> make_layout() {
   std::array<Texel, kTexels> t{};
@@ -55,6 +55,14 @@ int texel_at(double s_m, double w_m) {
   return starts[r] + static_cast<int>(c_f);
 }
 
+int texel_nearest(double s_m, double w_m) {
+  constexpr double kInside = 1e-9;  // keeps a clamped point off the far boundary
+  s_m = std::clamp(s_m, 0.0, kPadLength_m - kInside);
+  const int r = std::min(static_cast<int>(s_m / kTexelPitch_m), kPadRows - 1);
+  const double half = 0.5 * row_width(r) * kTexelPitch_m - kInside;
+  return texel_at(s_m, std::clamp(w_m, -half, half));
+}
+
 TactileSynthesizer::TactileSynthesizer(PatchModel model, std::uint64_t seed) : model_(model), rng_(seed) {
   // Polar sampling of the unit patch: 16 rings x 32 angles, weights = pressure x ring area.
   constexpr int kRings = 16, kAngles = 32;
@@ -75,12 +83,19 @@ TactileSynthesizer::TactileSynthesizer(PatchModel model, std::uint64_t seed) : m
 
 void TactileSynthesizer::synthesize(std::span<const PadContact> contacts, TactileFrame& frame) {
   force_.fill(0.0);
+  // The patch grows with the pad's whole load, not with each contact's share of it: a line
+  // contact split into one contact per pad column is one elongated patch, as wide in s as a
+  // point contact of the same total force.
+  double total_n = 0.0;
+  for (const auto& c : contacts) total_n += c.normal_force_n > 0.0 ? c.normal_force_n : 0.0;
+  const double radius = model_.radius_at_5n_m * std::cbrt(total_n / 5.0);
   for (const auto& c : contacts) {
     if (!(c.normal_force_n > 0.0)) continue;
-    const double radius = model_.radius_at_5n_m * std::cbrt(c.normal_force_n / 5.0);
     for (const auto& s : samples_) {
-      const int t = texel_at(c.at.s_m + radius * s.u, c.at.w_m + radius * s.v);
-      if (t >= 0) force_[static_cast<std::size_t>(t)] += c.normal_force_n * s.weight;
+      // The pad ends where its texels end (the collision pieces do too), so the part of a
+      // patch that overhangs an edge is pressed into the texels along that edge.
+      const int t = texel_nearest(c.at.s_m + radius * s.u, c.at.w_m + radius * s.v);
+      force_[static_cast<std::size_t>(t)] += c.normal_force_n * s.weight;
     }
   }
   for (int i = 0; i < kTexels; ++i) {

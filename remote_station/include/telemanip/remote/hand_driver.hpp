@@ -2,6 +2,7 @@
 // The narrow interface between the remote control loop and a robot hand, with the same
 // lifecycle as the haptic side. An SDHLibrary-based driver implements it for a real SDH2:
 // see the README section "Writing a real hand driver". Per-cycle calls never throw.
+#include <array>
 #include <string>
 
 #include "telemanip/remote/checker.hpp"
@@ -28,6 +29,14 @@ class HandDriver {
   virtual std::string name() const = 0;
 };
 
+// What the simulator's contact solver applies on one distal pad: the ground truth that a
+// tactile reading is judged against (never seen by the Checker).
+struct PadTruth {
+  double normal_force_n = 0.0;  // sum of the normal forces of all contacts on the pad [N]
+  PadPoint centre_of_pressure;  // normal-force-weighted mean contact point on the pad [m]
+  int contacts = 0;             // contact points the solver used
+};
+
 // What only a simulator knows. Kept out of HandDriver on purpose: the Checker and the
 // estimator never see it (the object is unknown to the controller); the remote station
 // hands it to the telemetry recorder only.
@@ -41,6 +50,10 @@ class SimulationTruth {
   virtual void release_fixture() = 0;
   // Marks the current object orientation as gamma = 0.
   virtual void mark_reference_orientation() = 0;
+  // The pads [left, right] now, and at the instant the newest tactile frame was taken (the
+  // instant a reading must be compared at).
+  virtual std::array<PadTruth, 2> pads_now() const = 0;
+  virtual std::array<PadTruth, 2> pads_at_last_frame() const = 0;
 };
 
 }  // namespace telemanip::remote

@@ -50,6 +50,8 @@ class MujocoHand final : public HandDriver, public SimulationTruth {
   bool object_dropped() const override;
   void release_fixture() override;
   void mark_reference_orientation() override;
+  std::array<PadTruth, 2> pads_now() const override;
+  std::array<PadTruth, 2> pads_at_last_frame() const override;
 
   // The pose the hand starts in (open, pre-grasp).
   HandJoints pregrasp_pose() const;

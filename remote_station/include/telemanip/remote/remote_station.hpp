@@ -7,6 +7,7 @@
 //   every Delta_r2 (50 ms):  tactile frame -> contacts -> grasp sequencer / Checker -> setpoint
 // Grasp acquisition (seed 004 stages a2-a3) before commands are accepted: close until both
 // pads report contact, raise the force to f_d, record q(0), then hold and follow gamma^l.
+#include <cmath>
 #include <cstdint>
 
 #include "telemanip/common/csv_recorder.hpp"
@@ -50,6 +51,11 @@ struct RemoteStatus {
   double s_r = 0.0;
   double gamma_steps_rad = 0.0;
   double gamma_eq15_rad = 0.0;
+  // Simulator truth (NaN for a real hand): the normal force each pad applies now [N], and the
+  // reading's errors against the truth at the instant its frame was taken.
+  double f1_true_n = NAN, f2_true_n = NAN;
+  double f1_error_n = NAN, f2_error_n = NAN;     // measured - true [N]
+  double p1_error_mm = NAN, p2_error_mm = NAN;   // |sensed - true centre of pressure| on the pad [mm]
 };
 
 std::vector<std::string> remote_csv_columns();
@@ -74,6 +80,9 @@ class RemoteStation {
   void checker_tick(std::int64_t now_ns);
   void apply(const HandJoints& q_d);
   void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q);
+  // Compares the reading with the simulator's truth (no-op for a real hand).
+  void audit_contacts(const std::array<ContactEstimate, 2>& sensed);
+  void count_b_episode(std::int64_t now_ns, bool b);
 
   RemoteStationConfig cfg_;
   HandDriver& hand_;
@@ -106,6 +115,16 @@ class RemoteStation {
   double steps_err_sq_ = 0.0;
   double grasp_time_s_ = -1.0;
   double gamma_true_min_ = 0.0, gamma_true_max_ = 0.0;
+  // Against the simulator's truth, over the holding iterations.
+  std::uint64_t true_in_band_iterations_ = 0;
+  double f_true_min_ = 1e9, f_true_max_ = 0.0;
+  double force_err_sq_ = 0.0;
+  std::uint64_t force_err_samples_ = 0;
+  LatencyHistogram contact_error_um_{1};  // one bin per micrometre: its "ns" are um, its "us" mm
+  // B episodes: a rise of B more than kBEpisodeGap_s after it last fell starts a new one.
+  static constexpr double kBEpisodeGap_s = 0.1;
+  std::uint64_t b_episodes_ = 0;
+  std::int64_t last_b_ns_ = -1;
 };
 
 }  // namespace telemanip::remote

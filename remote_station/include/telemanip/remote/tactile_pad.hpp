@@ -4,9 +4,10 @@
 //
 // Images are synthesised from contacts (pad position, normal force) with a Hertz-like
 // contact-patch pressure model, p(r) ~ sqrt(1 - r^2/a^2), patch radius a growing with the
-// cube root of the force; the patch is sampled and each sample's share of the force is
-// added to the texel under it, so the texel forces sum to the contact force exactly (below
-// saturation, with the patch on the pad). MuJoCo touch sensors are not used (PAPER-NOTES).
+// cube root of the pad's total force; the patch is sampled and each sample's share of the
+// force is added to the texel under it (the nearest texel where the patch overhangs the
+// pad's edge), so the texel forces sum to the contact forces exactly below saturation.
+// MuJoCo touch sensors are not used (PAPER-NOTES).
 #include <array>
 #include <cstdint>
 #include <random>
@@ -30,6 +31,8 @@ struct Texel {
 const std::array<Texel, kTexels>& texel_layout();
 // Index of the texel covering (s, w), or -1 where there is none.
 int texel_at(double s_m, double w_m);
+// Index of the texel nearest to (s, w): the point is first clamped into the sensing area.
+int texel_nearest(double s_m, double w_m);
 
 struct TactileFrame {
   std::int64_t stamp_ns = 0;           // when the frame was taken [ns]
@@ -49,7 +52,7 @@ struct PatchModel {
 class TactileSynthesizer {
  public:
   explicit TactileSynthesizer(PatchModel model = {}, std::uint64_t seed = 1);
-  // Writes the image of the given contacts (any number, usually 0 or 1) into frame.raw.
+  // Writes the image of the given contacts (any number: one per pad piece in touch) into frame.raw.
   void synthesize(std::span<const PadContact> contacts, TactileFrame& frame);
 
  private:
