@@ -28,6 +28,7 @@ gtest_discover_tests(local_tests DISCOVERY_TIMEOUT 30)
 add_executable(remote_tests
   remote/kinematics_tactile_test.cpp
   remote/checker_test.cpp
+  remote/checker_wall_test.cpp
   remote/object_spec_test.cpp
   remote/remote_closed_loop_test.cpp)
 target_link_libraries(remote_tests PRIVATE telemanip_remote GTest::gtest_main)

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
+
+#include "telemanip/remote/sdh2_geometry.hpp"
 
 namespace telemanip::remote {
 
@@ -14,7 +14,56 @@ double angle_between(const Vector2d& a, const Vector2d& b) {
   return std::atan2(std::abs(a.x() * b.y() - a.y() * b.x()), a.dot(b));
 }
 constexpr FingerSide kSides[2] = {FingerSide::kLeft, FingerSide::kRight};
+
+// Distance of a joint angle to the nearer of its limits [rad] (negative outside).
+double limit_distance(double q_rad) { return std::min(q_rad - sdh2::kJointMin_rad, sdh2::kJointMax_rad - q_rad); }
+
+// The joint closest to its limit: its distance [rad] and its finger.
+struct WorstJoint {
+  double distance_rad = 1e9;
+  int finger = 0;
+};
+WorstJoint worst_joint(const HandJoints& q) {
+  WorstJoint w;
+  for (int f = 0; f < 2; ++f) {
+    for (double v : {q[f].proximal_rad, q[f].distal_rad}) {
+      if (limit_distance(v) < w.distance_rad) w = {limit_distance(v), f};
+    }
+  }
+  return w;
+}
+
+// A step may end where its worst joint keeps the required distance to its limit, or where
+// its worst joint is no closer to a limit than the worst joint is now. So from every state
+// the Checker can reach, the way back and the force-only step exist.
+bool admissible(const WorstJoint& after, const WorstJoint& now, double required_rad) {
+  return after.distance_rad >= required_rad || after.distance_rad >= now.distance_rad - 1e-12;
+}
 }  // namespace
+
+const char* to_string(BCause c) {
+  switch (c) {
+    case BCause::kNone: return "none";
+    case BCause::kReach: return "reach";
+    case BCause::kFrictionCone: return "friction_cone";
+    case BCause::kNoContact: return "no_contact";
+  }
+  return "?";
+}
+
+GraspGeometry measure_grasp(const std::array<ContactEstimate, 2>& contact, const HandJoints& q) {
+  GraspGeometry g;
+  g.valid = contact[0].valid && contact[1].valid;
+  if (!g.valid) return g;
+  // Contact points P_i from the tactile barycentre through the hand FK; pad normals likewise.
+  for (int i = 0; i < 2; ++i) {
+    g.pad_ab[i] = pad_point_in_distal(contact[i].at.s_m);
+    (i == 0 ? g.p1 : g.p2) = distal_to_world(kSides[i], q[i], g.pad_ab[i]);
+    g.normal[i] = distal_dir_to_world(kSides[i], q[i], pad_normal_in_distal(contact[i].at.s_m));
+  }
+  g.d_k_mm = (g.p2 - g.p1).norm() * 1e3;  // eq. (4)
+  return g;
+}
 
 double Checker::alpha_rad() const { return std::atan(params_.mu); }
 
@@ -23,26 +72,52 @@ double Checker::delta_d_mm(double e_n, double lambda) {
   return lambda * e_n;
 }
 
-Checker::Plan Checker::plan(const CheckerInput& in, const Vector2d& c, double d_k_m, double phi, double rotation,
-                            const Vector2d pad_ab[2], double e_n) const {
+Checker::Plan Checker::plan(const CheckerInput& in, const GraspGeometry& g, double phi, double rotation, double e_n,
+                            double required_margin_rad) const {
   Plan p;
+  const double d_k_m = g.d_k_mm * 1e-3;
+  const Vector2d c = 0.5 * (g.p1 + g.p2);  // eq. (5)
   // eqs. (6)-(9): auxiliary points on the circle of diameter d_k about C_k.
   const Vector2d u(std::cos(phi + rotation), std::sin(phi + rotation));
   const Vector2d aux[2] = {c - 0.5 * d_k_m * u, c + 0.5 * d_k_m * u};
   // eqs. (12)-(13): new distance [mm].
-  p.d_next_mm = std::max(d_k_m * 1e3 + delta_d_mm(e_n, params_.lambda_mm_per_n), 1.0);
+  p.d_next_mm = std::max(g.d_k_mm + delta_d_mm(e_n, params_.lambda_mm_per_n), 1.0);
+  HandJoints q_ik = in.q;
+  bool no_solution[2] = {false, false};
   for (int i = 0; i < 2; ++i) {
     // eq. (14): P_{i,k+1} = C_k + d_{k+1}/2 * delta_i.
     const Vector2d delta = (aux[i] - c).normalized();
     p.next[i] = c + 0.5 * p.d_next_mm * 1e-3 * delta;
-    const IkResult ik = finger_ik(kSides[i], p.next[i], pad_ab[i], in.q[i], params_.joint_margin_rad);
-    p.ik[i] = ik.status;
+    const IkResult ik = finger_ik(kSides[i], p.next[i], g.pad_ab[i], in.q[i], 0.0);
+    no_solution[i] = ik.status == IkStatus::kNoSolution;
+    if (!no_solution[i]) q_ik[i] = ik.q;
     // Incremental: move the setpoint by the joint change that moves the contact.
-    p.q_d[i].proximal_rad = in.q_d[i].proximal_rad + (ik.q.proximal_rad - in.q[i].proximal_rad);
-    p.q_d[i].distal_rad = in.q_d[i].distal_rad + (ik.q.distal_rad - in.q[i].distal_rad);
-    if (p.ik[i] == IkStatus::kOk && !within_limits(p.q_d[i], 0.0)) p.ik[i] = IkStatus::kOutsideLimits;
+    p.q_d[i].proximal_rad = in.q_d[i].proximal_rad + (q_ik[i].proximal_rad - in.q[i].proximal_rad);
+    p.q_d[i].distal_rad = in.q_d[i].distal_rad + (q_ik[i].distal_rad - in.q[i].distal_rad);
+    p.ik[i] = IkStatus::kOk;
+  }
+  // The joints the IK reaches must keep the margin (or not lose ground), and the commanded
+  // ones must stay inside the hard limits (or not lose ground).
+  const WorstJoint measured = worst_joint(q_ik), commanded = worst_joint(p.q_d);
+  if (!admissible(measured, worst_joint(in.q), required_margin_rad)) p.ik[measured.finger] = IkStatus::kOutsideLimits;
+  if (!admissible(commanded, worst_joint(in.q_d), 0.0)) p.ik[commanded.finger] = IkStatus::kOutsideLimits;
+  for (int i = 0; i < 2; ++i) {
+    if (no_solution[i]) p.ik[i] = IkStatus::kNoSolution;
   }
   return p;
+}
+
+// True while a latched B episode freezes the rotation. The latch ends when the command
+// reverses past the release deadband (then the step back retraces valid ground).
+bool Checker::rotation_frozen(const CheckerInput& in) {
+  if (latched_sign_ == 0.0) return false;
+  const double toward_command = latched_sign_ * (in.gamma_l_rad - in.gamma_r_rad);
+  if (toward_command < -params_.release_deadband_rad || !in.allow_rotation) {
+    latched_sign_ = 0.0;
+    latched_cause_ = BCause::kNone;
+    return false;
+  }
+  return true;
 }
 
 CheckerOutput Checker::step(const CheckerInput& in) {
@@ -53,29 +128,22 @@ CheckerOutput Checker::step(const CheckerInput& in) {
   dg.f1_n = in.contact[0].force_n;
   dg.f2_n = in.contact[1].force_n;
   dg.f_k_n = 0.5 * (dg.f1_n + dg.f2_n);
-  dg.contacts_ok = in.contact[0].valid && in.contact[1].valid;
-  if (!dg.contacts_ok) {
+  const GraspGeometry g = measure_grasp(in.contact, in.q);
+  dg.contacts_ok = g.valid;
+  if (!g.valid) {
     // No contact point to plan from: hold the setpoint and report the movement invalid.
     out.b = true;
+    out.cause = BCause::kNoContact;
     return out;
   }
-  // Contact points P_i from the tactile barycentre through the hand FK; pad normals likewise.
-  Vector2d pad_ab[2], normal[2];
-  for (int i = 0; i < 2; ++i) {
-    pad_ab[i] = pad_point_in_distal(in.contact[i].at.s_m);
-    const Vector2d p = distal_to_world(kSides[i], in.q[i], pad_ab[i]);
-    (i == 0 ? dg.p1 : dg.p2) = p;
-    normal[i] = distal_dir_to_world(kSides[i], in.q[i], pad_normal_in_distal(in.contact[i].at.s_m));
-  }
-  // eqs. (4)-(5), phi.
-  const Vector2d line = dg.p2 - dg.p1;
-  const double d_k_m = line.norm();
-  dg.d_k_mm = d_k_m * 1e3;
-  const Vector2d c = dg.p1 + 0.5 * line;
+  dg.p1 = g.p1;
+  dg.p2 = g.p2;
+  const Vector2d line = g.p2 - g.p1;
+  dg.d_k_mm = g.d_k_mm;
   dg.phi_rad = std::atan2(line.y(), line.x());
-  const Vector2d g = line / std::max(d_k_m, 1e-9);
-  dg.beta1_rad = angle_between(normal[0], g);
-  dg.beta2_rad = angle_between(normal[1], -g);
+  const Vector2d unit = line / std::max(line.norm(), 1e-9);
+  dg.beta1_rad = angle_between(g.normal[0], unit);
+  dg.beta2_rad = angle_between(g.normal[1], -unit);
   const double beta[2] = {dg.beta1_rad, dg.beta2_rad};
 
   // Learn how beta changes per radian of commanded rotation, from the previous step (only
@@ -94,10 +162,15 @@ CheckerOutput Checker::step(const CheckerInput& in) {
   prev_beta_[0] = beta[0];
   prev_beta_[1] = beta[1];
 
-  // eq. (10), eq. (11).
-  dg.s_r = in.allow_rotation ? -std::tanh(params_.tanh_scale_per_rad * (in.gamma_r_rad - in.gamma_l_rad)) : 0.0;
-  const double rotation = dg.s_r * params_.dgamma_rad;
+  // eq. (10) with a deadband, eq. (11).
+  const double error_rad = in.gamma_r_rad - in.gamma_l_rad;
+  dg.s_r = in.allow_rotation && std::abs(error_rad) >= params_.sr_deadband_rad
+               ? -std::tanh(params_.tanh_scale_per_rad * error_rad)
+               : 0.0;
   const double e_n = dg.f_k_n - params_.f_d_n;
+  const bool frozen = rotation_frozen(in);
+  dg.latched = frozen;
+  const double rotation = frozen ? 0.0 : dg.s_r * params_.dgamma_rad;
 
   // Friction-cone prediction for this rotation.
   const double pred[2] = {beta[0] + (trend_known_[0] ? beta_per_rad_[0] * rotation : 0.0),
@@ -105,31 +178,41 @@ CheckerOutput Checker::step(const CheckerInput& in) {
   dg.beta1_pred_rad = pred[0];
   dg.beta2_pred_rad = pred[1];
   if (std::max(beta[0], beta[1]) < dg.alpha_rad - params_.cone_release_rad) blocked_sign_ = 0.0;
-  // Back toward the orientation the grasp was acquired in (gamma^r = 0, inside the cone then)
-  // is always a way off the wall too.
-  const bool leaving_the_wall = blocked_sign_ * rotation < 0.0 || rotation * in.gamma_r_rad < 0.0;
+  const bool retracing = blocked_sign_ * rotation < 0.0;
   for (int i = 0; i < 2; ++i) {
     const bool increases = !trend_known_[i] || pred[i] > beta[i];
-    if (rotation != 0.0 && !leaving_the_wall && pred[i] >= dg.alpha_rad && increases) dg.cone_violation = true;
+    if (rotation != 0.0 && !retracing && pred[i] >= dg.alpha_rad && increases) dg.cone_violation = true;
   }
   if (dg.cone_violation) blocked_sign_ = rotation > 0.0 ? 1.0 : -1.0;
 
-  const Plan rot = plan(in, c, d_k_m, dg.phi_rad, rotation, pad_ab, e_n);
-  dg.ik_left = rot.ik[0];
-  dg.ik_right = rot.ik[1];
-  dg.d_next_mm = rot.d_next_mm;
-  const bool reachable = rot.ik[0] == IkStatus::kOk && rot.ik[1] == IkStatus::kOk;
-  if (reachable && !dg.cone_violation) {
-    out.q_d = rot.q_d;
-    out.moved = true;
-    out.applied_rotation_rad = rotation;
-    prev_rotation_ = rotation;
-    return out;
+  if (rotation != 0.0) {
+    const Plan rot = plan(in, g, dg.phi_rad, rotation, e_n, params_.joint_margin_rad + params_.rotation_reserve_rad);
+    dg.ik_left = rot.ik[0];
+    dg.ik_right = rot.ik[1];
+    dg.d_next_mm = rot.d_next_mm;
+    const bool reachable = rot.ik[0] == IkStatus::kOk && rot.ik[1] == IkStatus::kOk;
+    if (reachable && !dg.cone_violation) {
+      out.q_d = rot.q_d;
+      out.moved = true;
+      out.applied_rotation_rad = rotation;
+      prev_rotation_ = rotation;
+      return out;
+    }
+    // Refused: latch B for this push.
+    latched_sign_ = rotation > 0.0 ? 1.0 : -1.0;
+    latched_cause_ = reachable ? BCause::kFrictionCone : BCause::kReach;
   }
-  // Not valid: B = 1, hold the orientation, but keep regulating the force if that is valid.
-  out.b = rotation != 0.0 || !reachable;
+  // No rotation now (refused, frozen, or none asked): B = 1 while an episode is latched; the
+  // force is regulated with a force-only step whenever that is valid.
+  out.b = latched_sign_ != 0.0;
+  out.cause = out.b ? latched_cause_ : BCause::kNone;
   prev_rotation_ = 0.0;
-  const Plan hold = plan(in, c, d_k_m, dg.phi_rad, 0.0, pad_ab, e_n);
+  const Plan hold = plan(in, g, dg.phi_rad, 0.0, e_n, params_.joint_margin_rad);
+  if (rotation == 0.0) {
+    dg.ik_left = hold.ik[0];
+    dg.ik_right = hold.ik[1];
+    dg.d_next_mm = hold.d_next_mm;
+  }
   if (hold.ik[0] == IkStatus::kOk && hold.ik[1] == IkStatus::kOk) {
     out.q_d = hold.q_d;
     out.moved = true;

@@ -17,10 +17,12 @@ void GammaEstimator::reset(const HandJoints& q_at_grasp) {
   initialised_ = true;
 }
 
-void GammaEstimator::update(const HandJoints& q, double d_k_mm, double applied_rotation_rad) {
-  if (!initialised_) return;
-  eq15_rad_ = eq15(q0_, q, d_k_mm, radius_m_);
-  steps_rad_ += applied_rotation_rad;
+void GammaEstimator::observe(const HandJoints& q, double d_k_mm) {
+  if (initialised_) eq15_rad_ = eq15(q0_, q, d_k_mm, radius_m_);
+}
+
+void GammaEstimator::add_step(double applied_rotation_rad) {
+  if (initialised_) steps_rad_ += applied_rotation_rad;
 }
 
 }  // namespace telemanip::remote

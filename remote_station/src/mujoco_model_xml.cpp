@@ -18,28 +18,36 @@ using namespace sdh2;
 namespace {
 
 // One texel column of the pad: the pad profile in the distal (a, b) plane from row 1 to the
-// column's last row, extruded over the column's width [w_lo, w_hi]. Convex by design.
+// column's last row, extruded over the column's width [w_lo, w_hi], with a shallow ridge
+// (kColumnCrown_m) along the column's centre line. Convex by design.
 // Why slices: MuJoCo 2.2.2 returns ONE contact point per geom pair, so a single pad geom
 // pressed on a face that is straight along the rotation axis (a line contact across the
 // pad) puts the whole force at an arbitrary point of that line, often off the sensing area.
 // One piece per texel column yields one contact per column the line crosses, spread over
 // the pad as the real pressure is. The slices share one profile, so the surface is
 // seamless in the rolling direction (s).
+// Why the ridge: against a face that is flat across the column, the collision test would
+// still put the column's contact anywhere in its 3.4 mm width; the ridge (0.5 deg of slope)
+// makes it the column's centre line, so a line contact is sampled at the texel centres.
+constexpr double kColumnCrown_m = 30e-6;
+
 std::string pad_column_vertices(double mirror, double w_lo, double w_hi, double s_end) {
   std::string v;
-  auto add = [&](double a, double b, double z) { v += fmt::format("{:.6f} {:.6f} {:.6f}  ", mirror * a, b, z); };
+  auto add = [&](const Eigen::Vector2d& ab, double z) {
+    v += fmt::format("{:.7f} {:.7f} {:.7f}  ", mirror * ab.x(), ab.y(), z);
+  };
   // 12 chords on the R = 60 mm arc: 6 um from the true arc, far below a contact's
   // penetration; fewer vertices make each collision test cheaper (measured: 24 -> 12, -5 %).
   constexpr int kArcSamples = 12;
   const double arc_len = s_end - kPadPlanarLength_m;
-  for (double z : {w_lo, w_hi}) {
-    add(0.0, kPadStartB_m, z);
-    add(kPadSurfaceOffset_m, kPadStartB_m, z);
-    for (int i = 0; i <= kArcSamples; ++i) {
-      const auto p = pad_point_in_distal(kPadPlanarLength_m + arc_len * i / kArcSamples);
-      add(p.x(), p.y(), z);
-    }
-    add(0.0, pad_point_in_distal(s_end).y(), z);
+  const double w_mid = 0.5 * (w_lo + w_hi);
+  for (double z : {w_lo, w_mid, w_hi}) {
+    const double crown = z == w_mid ? kColumnCrown_m : 0.0;
+    auto surface = [&](double s_m) -> Eigen::Vector2d { return pad_point_in_distal(s_m) + crown * pad_normal_in_distal(s_m); };
+    add(Eigen::Vector2d(0.0, kPadStartB_m), z);
+    add(surface(0.0), z);
+    for (int i = 0; i <= kArcSamples; ++i) add(surface(kPadPlanarLength_m + arc_len * i / kArcSamples), z);
+    add(Eigen::Vector2d(0.0, pad_point_in_distal(s_end).y()), z);
   }
   return v;
 }

@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "telemanip/common/clock.hpp"
 
@@ -155,11 +157,13 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
       // LOST = no contact on a pad for longer than contact_loss_s; the setpoint is held and the
       // state returns to HOLDING as soon as both pads report contact again.
       in.gamma_l_rad = have_command_ ? gamma_l_rad_ : 0.0;
+      const GraspGeometry grasp = measure_grasp(in.contact, q);
+      estimator_.observe(q, grasp.valid ? grasp.d_k_mm : last_out_.diag.d_k_mm);
       in.gamma_r_rad = estimator_.value(cfg_.estimator);
       in.allow_rotation = have_command_;
       out = checker_.step(in);
       if (out.moved) apply(out.q_d);
-      estimator_.update(q, out.diag.contacts_ok ? out.diag.d_k_mm : last_out_.diag.d_k_mm, out.applied_rotation_rad);
+      estimator_.add_step(out.applied_rotation_rad);
       if (!out.diag.contacts_ok) {
         if (contact_lost_since_ns_ < 0) contact_lost_since_ns_ = now_ns;
         if (now_ns - contact_lost_since_ns_ > s_to_ns(cfg_.contact_loss_s)) status_.grasp = GraspState::kLost;
@@ -203,16 +207,14 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   status_.gamma_eq15_rad = estimator_.eq15_rad();
   status_.beta1_rad = out.diag.beta1_rad;
   status_.beta2_rad = out.diag.beta2_rad;
-  status_.b_cause = !out.b ? 0
-                    : !out.diag.contacts_ok ? 3
-                    : (out.diag.ik_left != IkStatus::kOk || out.diag.ik_right != IkStatus::kOk) ? 1
-                    : 2;
+  status_.b_cause = out.b ? out.cause : BCause::kNone;
   record(now_ns, &out, q);
 }
 
 void RemoteStation::count_b_episode(std::int64_t now_ns, bool b) {
   if (!b) return;
-  if (last_b_ns_ < 0 || now_ns - last_b_ns_ > s_to_ns(kBEpisodeGap_s) + s_to_ns(cfg_.checker_period_s)) ++b_episodes_;
+  // The gap is the time B was 0 between two B = 1 iterations.
+  if (last_b_ns_ < 0 || now_ns - last_b_ns_ - s_to_ns(cfg_.checker_period_s) >= s_to_ns(kBEpisodeGap_s)) ++b_episodes_;
   last_b_ns_ = now_ns;
 }
 
@@ -237,6 +239,7 @@ void RemoteStation::audit_contacts(const std::array<ContactEstimate, 2>& sensed)
       const double ds = sensed[i].at.s_m - at_frame[i].centre_of_pressure.s_m;
       const double dw = sensed[i].at.w_m - at_frame[i].centre_of_pressure.w_m;
       *point_err[i] = std::hypot(ds, dw) * 1e3;
+      if (getenv("DBGC")) fprintf(stderr, "DBG %d s %.2f ds %.3f w %.2f dw %.3f n %d F %.2f\n", i, sensed[i].at.s_m*1e3, ds*1e3, at_frame[i].centre_of_pressure.w_m*1e3, dw*1e3, at_frame[i].contacts, at_frame[i].normal_force_n);
       contact_error_um_.record(static_cast<std::int64_t>(std::lround(*point_err[i] * 1e3)));
     }
   }
@@ -255,7 +258,7 @@ void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const 
                                    d.beta1_pred_rad, d.beta2_pred_rad, d.p1.x() * 1e3, d.p1.y() * 1e3, d.p2.x() * 1e3,
                                    d.p2.y() * 1e3, q[0].proximal_rad, q[0].distal_rad, q[1].proximal_rad,
                                    q[1].distal_rad, (status_.flags & protocol::kFlagCommandTimeout) ? 1.0 : 0.0,
-                                   cmd_age, ik, static_cast<double>(status_.b_cause),
+                                   cmd_age, ik, static_cast<double>(static_cast<int>(status_.b_cause)),
                                    status_.f1_true_n, status_.f2_true_n, status_.f1_error_n, status_.f2_error_n,
                                    status_.p1_error_mm, status_.p2_error_mm};
   recorder_->push(row);

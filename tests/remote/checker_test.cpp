@@ -4,57 +4,17 @@
 
 #include <gtest/gtest.h>
 
+#include "pinch_fixture.hpp"
 #include "telemanip/remote/gamma_estimator.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
 
 using namespace telemanip::remote;
 using Eigen::Vector2d;
 
-namespace {
+using telemanip::test::contacts_after;
+using telemanip::test::input_for;
+using telemanip::test::symmetric_pinch;
 constexpr double kDeg = sdh2::kDeg;
-
-// A symmetric pinch of a 40 mm object: both pads tilted 10 deg inward, contact where the pad
-// normal is horizontal (on the curved part), as the grasp sequencer leaves it.
-struct Pinch {
-  HandJoints q;
-  std::array<ContactEstimate, 2> contact;
-};
-
-Pinch symmetric_pinch(double half_width_m = 0.020, double force_n = 5.0) {
-  const double tilt = 10 * kDeg;
-  const double s = sdh2::kPadPlanarLength_m + sdh2::kPadRadius_m * tilt;
-  const Vector2d ab = pad_point_in_distal(s);
-  double lo = -60 * kDeg, hi = 60 * kDeg;
-  for (int i = 0; i < 80; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (distal_to_world(FingerSide::kLeft, {mid, tilt - mid}, ab).x() < -half_width_m) lo = mid; else hi = mid;
-  }
-  Pinch p;
-  p.q = {JointPair{lo, tilt - lo}, JointPair{lo, tilt - lo}};
-  for (auto& c : p.contact) {
-    c.valid = true;
-    c.at = {s, 0.0};
-    c.force_n = force_n;
-  }
-  return p;
-}
-
-CheckerInput input_for(const Pinch& p, double gamma_l_deg, double gamma_r_deg) {
-  CheckerInput in;
-  in.contact = p.contact;
-  in.q = p.q;
-  in.q_d = p.q;
-  in.gamma_l_rad = gamma_l_deg * kDeg;
-  in.gamma_r_rad = gamma_r_deg * kDeg;
-  return in;
-}
-
-// Where the output setpoint puts the held pad points (ideal servo: q = q_d).
-std::array<Vector2d, 2> contacts_after(const Pinch& p, const CheckerOutput& out) {
-  const Vector2d ab = pad_point_in_distal(p.contact[0].at.s_m);
-  return {distal_to_world(FingerSide::kLeft, out.q_d[0], ab), distal_to_world(FingerSide::kRight, out.q_d[1], ab)};
-}
-}  // namespace
 
 TEST(Checker, Eq4And5DistanceAndMidpoint) {
   const auto p = symmetric_pinch(0.020);
@@ -143,8 +103,9 @@ TEST(Checker, GraspLineOutsideFrictionConeGivesBAndStepBackIsAccepted) {
   in.contact[1].at.s_m += 0.009;
   auto o3 = c.step(in);
   ASSERT_GT(o3.diag.beta1_rad, c.alpha_rad());
-  EXPECT_TRUE(o3.b) << "pushing further out of the cone must be refused";
-  EXPECT_TRUE(o3.diag.cone_violation);
+  EXPECT_TRUE(o2.diag.cone_violation || o3.diag.cone_violation) << "pushing out of the cone must be refused";
+  EXPECT_TRUE(o3.b);
+  EXPECT_EQ(o3.cause, BCause::kFrictionCone);
   EXPECT_EQ(o3.applied_rotation_rad, 0.0);
   // Commanding back toward a valid angle is accepted although beta is still above alpha.
   in.gamma_l_rad = -10 * kDeg;
@@ -174,7 +135,8 @@ TEST(GammaEstimator, CounterClockwiseCheckerStepRaisesEq15) {
   Checker c(CheckerParams{});
   const auto out = c.step(input_for(p, 20, 0));
   ASSERT_GT(out.applied_rotation_rad, 0.0);
-  est.update(out.q_d, out.diag.d_k_mm, out.applied_rotation_rad);
+  est.observe(out.q_d, out.diag.d_k_mm);
+  est.add_step(out.applied_rotation_rad);
   EXPECT_GT(est.eq15_rad(), 0.0);
   EXPECT_NEAR(est.steps_rad(), out.applied_rotation_rad, 1e-12);
   // A symmetric squeeze (both fingers close equally) leaves the estimate at zero.

@@ -55,11 +55,12 @@ TEST_P(ShippedObject, FollowsHoldsAtTheWallAndComesBack) {
   ASSERT_TRUE(h.acquire(10.0)) << "grasp not acquired";
   const std::size_t holding_from = h.samples.size();
 
-  const auto up = leg(h, 8.0, +10.0);
-  EXPECT_NEAR(up.gamma_r_end_deg, 10.0, 0.5);
+  // +-5 deg of estimate lies inside every shipped object's reach (README reach table).
+  const auto up = leg(h, 8.0, +5.0);
+  EXPECT_NEAR(up.gamma_r_end_deg, 5.0, 0.5);
   EXPECT_GT(up.true_end_deg, 0.5);  // the object really turned the same way
-  const auto down = leg(h, 8.0, -10.0);
-  EXPECT_NEAR(down.gamma_r_end_deg, -10.0, 0.5);
+  const auto down = leg(h, 8.0, -5.0);
+  EXPECT_NEAR(down.gamma_r_end_deg, -5.0, 0.5);
   EXPECT_LT(down.true_end_deg, -0.5);
 
   const auto wall = leg(h, 8.0, +60.0);
@@ -85,4 +86,5 @@ TEST_P(ShippedObject, FollowsHoldsAtTheWallAndComesBack) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Objects, ShippedObject,
-                         ::testing::Values("ellipsoid_25x18", "box_heavy", "sphere_r15", "cylinder_r20"));
+                         ::testing::Values("box40", "box_heavy", "box_slippery", "cylinder_r20", "ellipsoid_25x18",
+                                           "prism_hex", "sphere_r15"));

@@ -14,11 +14,18 @@
 // - Friction cone: beta_i for the next step is predicted from the measured beta plus its
 //   measured change per unit rotation step (the paper's geometric prediction gets the trend
 //   backwards and deadlocks after a wall); a step that does not increase beta is allowed, and
-//   a step opposite to the one the cone test refused, or back toward the orientation of the
-//   initial grasp (gamma^r = 0), always is, so a movement back toward a valid angle is always
-//   accepted.
-// - With B = 1 the rotation is not made, but a force-only step (s_r = 0) still is when it is
-//   valid, so the grip keeps regulating f_k while the operator pushes against the wall.
+//   so is a step opposite to the one the cone test last refused (it retraces valid ground).
+//   No step passes on the sign of the gamma^r estimate: after a slip the estimate and the
+//   object disagree.
+// - Reach never jams: a step is reachable when its IK lies inside the joint limits shrunk by
+//   the margin (plus a reserve for rotation steps), or when it moves no joint closer to its
+//   limit than it is now. The way back and the force-only step therefore always exist, and
+//   the reserve keeps room for the force-only steps after the last rotation (B cause: reach).
+// - One push beyond reach is one B episode: B latches with the refused direction and the
+//   rotation stays frozen until the command reverses past release_deadband_rad; errors
+//   inside sr_deadband_rad give s_r = 0, so B cannot flicker where s_r changes sign.
+// - With B = 1, from any cause, the rotation is not made but a force-only step (s_r = 0) is,
+//   so the grip keeps regulating f_k while the operator pushes against the wall.
 #include <array>
 
 #include <Eigen/Core>
@@ -39,15 +46,33 @@ struct CheckerParams {
   double joint_margin_rad = 5.0 * 3.14159265358979323846 / 180.0;  // IK limit margin
   double beta_trend_smoothing = 0.3;  // EMA weight of a new beta-per-step sample
   double beta_trend_limit = 10.0;     // |d beta / d rotation| clamp (a noisy sample must not explode)
-  double cone_release_rad = 0.05;     // betas this far inside the cone end a wall episode
+  double cone_release_rad = 0.05;     // betas this far inside the cone forget the refused direction
+  double rotation_reserve_rad = 3.0 * 3.14159265358979323846 / 180.0;  // extra margin for rotation steps
+  double sr_deadband_rad = 0.1 * 3.14159265358979323846 / 180.0;       // |gamma^r - gamma^l| below: s_r = 0
+  double release_deadband_rad = 0.5 * 3.14159265358979323846 / 180.0;  // a latched B ends when the
+                                                                       // command reverses this far
 };
+
+// Why B = 1 (the paper's two reasons, and the state with no contact to plan from).
+enum class BCause { kNone = 0, kReach = 1, kFrictionCone = 2, kNoContact = 3 };
+const char* to_string(BCause c);
+
+// The grasp as the tactile pads and the hand FK measure it (eqs. 4-5).
+struct GraspGeometry {
+  bool valid = false;  // both pads report a contact
+  Eigen::Vector2d p1 = Eigen::Vector2d::Zero(), p2 = Eigen::Vector2d::Zero();  // contacts [m]
+  Eigen::Vector2d pad_ab[2];   // the contact points in each distal frame [m]
+  Eigen::Vector2d normal[2];   // inward pad normals at the contacts (world)
+  double d_k_mm = 0.0;
+};
+GraspGeometry measure_grasp(const std::array<ContactEstimate, 2>& contact, const HandJoints& q);
 
 struct CheckerInput {
   std::array<ContactEstimate, 2> contact;  // from the tactile pads [left, right]
   HandJoints q;                            // measured joints
   HandJoints q_d;                          // the setpoint currently commanded
   double gamma_l_rad = 0.0;                // newest gamma^l(t - T^l) received
-  double gamma_r_rad = 0.0;                // current orientation estimate
+  double gamma_r_rad = 0.0;                // orientation estimate from this iteration's joints
   bool allow_rotation = true;              // false: force regulation only (grasp acquisition)
 };
 
@@ -63,11 +88,13 @@ struct CheckerDiagnostics {
   IkStatus ik_left = IkStatus::kOk, ik_right = IkStatus::kOk;
   bool cone_violation = false;
   bool contacts_ok = false;
+  bool latched = false;  // B held from an earlier refusal until the command reverses
 };
 
 struct CheckerOutput {
   HandJoints q_d;                 // the setpoint to command
   bool b = false;                 // 1 = the commanded movement is not valid
+  BCause cause = BCause::kNone;
   bool moved = false;             // a new setpoint was produced (rotation or force-only)
   double applied_rotation_rad = 0.0;  // s_r Delta_gamma actually commanded (0 when refused)
   CheckerDiagnostics diag;
@@ -90,8 +117,9 @@ class Checker {
     Eigen::Vector2d next[2];
     double d_next_mm;
   };
-  Plan plan(const CheckerInput& in, const Eigen::Vector2d& c, double d_k_m, double phi, double rotation,
-            const Eigen::Vector2d pad_ab[2], double e_n) const;
+  Plan plan(const CheckerInput& in, const GraspGeometry& g, double phi, double rotation, double e_n,
+            double required_margin_rad) const;
+  bool rotation_frozen(const CheckerInput& in);
 
   CheckerParams params_;
   bool have_prev_beta_ = false;
@@ -103,6 +131,9 @@ class Checker {
   // well inside the cone: a step the other way leaves the wall and always passes, so a wall
   // can never deadlock the grasp however noisy the learned trend is.
   double blocked_sign_ = 0.0;
+  // The latched B episode: the refused direction (0 = none) and why.
+  double latched_sign_ = 0.0;
+  BCause latched_cause_ = BCause::kNone;
 };
 
 }  // namespace telemanip::remote

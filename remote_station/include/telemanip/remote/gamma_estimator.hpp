@@ -16,8 +16,11 @@ class GammaEstimator {
  public:
   explicit GammaEstimator(double fingertip_radius_m = 0.060) : radius_m_(fingertip_radius_m) {}
   void reset(const HandJoints& q_at_grasp);
-  // Updates both estimates from the measured joints, d_k and the rotation just commanded.
-  void update(const HandJoints& q, double d_k_mm, double applied_rotation_rad);
+  // eq. 15 from the joints and d_k measured now: called before the Checker step, so the
+  // Checker compares gamma^l with this iteration's gamma^r, not the previous one's.
+  void observe(const HandJoints& q, double d_k_mm);
+  // Adds the rotation step the Checker just commanded (the steps estimator).
+  void add_step(double applied_rotation_rad);
   double eq15_rad() const { return eq15_rad_; }
   double steps_rad() const { return steps_rad_; }
   double value(EstimatorKind k) const { return k == EstimatorKind::kEq15 ? eq15_rad_ : steps_rad_; }

@@ -1,0 +1,130 @@
+// The Checker at its walls: one latched B episode per push, the s_r deadband, no jam at a
+// joint limit, and no step that passes the cone test on the sign of the estimate alone.
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "pinch_fixture.hpp"
+#include "telemanip/remote/checker.hpp"
+#include "telemanip/remote/sdh2_geometry.hpp"
+
+using namespace telemanip::remote;
+using telemanip::test::input_for;
+using telemanip::test::symmetric_pinch;
+
+namespace {
+constexpr double kDeg = sdh2::kDeg;
+
+double min_limit_distance(const HandJoints& q) {
+  double d = 1e9;
+  for (const auto& f : q) {
+    for (double v : {f.proximal_rad, f.distal_rad}) {
+      d = std::min({d, v - sdh2::kJointMin_rad, sdh2::kJointMax_rad - v});
+    }
+  }
+  return d;
+}
+
+// Rolls both contacts apart along the pads until the grasp line leaves the friction cone,
+// while the operator pushes counter-clockwise: the Checker refuses and latches B.
+CheckerInput push_out_of_the_cone(Checker& c) {
+  auto in = input_for(symmetric_pinch(), 10, 0);
+  EXPECT_FALSE(c.step(in).b);  // a valid step teaches the beta trend
+  for (int i = 0; i < 2; ++i) {
+    in.contact[0].at.s_m -= 0.009;
+    in.contact[1].at.s_m += 0.009;
+    c.step(in);
+  }
+  return in;
+}
+}  // namespace
+
+TEST(CheckerWall, ErrorsInsideTheSrDeadbandMakeNoStepAndNoB) {
+  CheckerParams params;
+  Checker c(params);
+  const auto p = symmetric_pinch();
+  const double inside_deg = 0.5 * params.sr_deadband_rad / kDeg;
+  const auto out = c.step(input_for(p, inside_deg, 0.0));
+  EXPECT_EQ(out.diag.s_r, 0.0);
+  EXPECT_EQ(out.applied_rotation_rad, 0.0);
+  EXPECT_FALSE(out.b);
+  EXPECT_TRUE(out.moved);  // the force-only step still runs
+  const double outside_deg = 2.0 * params.sr_deadband_rad / kDeg;
+  EXPECT_GT(c.step(input_for(p, outside_deg, 0.0)).applied_rotation_rad, 0.0);
+}
+
+TEST(CheckerWall, ARefusedPushLatchesBUntilTheCommandReversesPastTheDeadband) {
+  CheckerParams params;
+  params.rotation_reserve_rad = 80 * kDeg;  // every rotation is beyond reach, force-only steps are not
+  Checker c(params);
+  auto weak = symmetric_pinch(0.020, 3.0);
+  auto in = input_for(weak, 10, 0);
+  const auto o1 = c.step(in);
+  EXPECT_TRUE(o1.b);
+  EXPECT_EQ(o1.cause, BCause::kReach);
+  EXPECT_EQ(o1.applied_rotation_rad, 0.0);
+  EXPECT_TRUE(o1.moved) << "the grip must keep being regulated while B = 1";
+  EXPECT_LT(o1.diag.d_next_mm, o1.diag.d_k_mm) << "too little force closes the grasp, wall or not";
+  // The command comes back, but not past the release deadband: still the same episode.
+  in.gamma_l_rad = -0.5 * params.release_deadband_rad;
+  const auto o2 = c.step(in);
+  EXPECT_TRUE(o2.b);
+  EXPECT_TRUE(o2.diag.latched);
+  EXPECT_EQ(o2.applied_rotation_rad, 0.0);
+  EXPECT_EQ(o2.cause, BCause::kReach);
+  // Past the deadband: the latch ends and the new direction is planned (and, with this
+  // reserve, refused again: a new episode in the other direction).
+  in.gamma_l_rad = -2.0 * params.release_deadband_rad;
+  const auto o3 = c.step(in);
+  EXPECT_FALSE(o3.diag.latched);
+  EXPECT_LT(o3.diag.s_r, 0.0);
+  EXPECT_TRUE(o3.b);
+}
+
+TEST(CheckerWall, AtAJointLimitTheWayBackAndTheForceOnlyStepRemain) {
+  // Walk one rotation step with an ideal servo, then declare the reached state deeper in the
+  // joint margin than allowed (as after a hard push, servo overshoot or a slip).
+  const auto start = symmetric_pinch();
+  Checker free_checker{CheckerParams{}};
+  const auto first = free_checker.step(input_for(start, 10, 0));
+  ASSERT_GT(first.applied_rotation_rad, 0.0);
+  const double reached = min_limit_distance(first.q_d);
+  ASSERT_LT(reached, min_limit_distance(start.q)) << "the step must approach a limit for this test";
+
+  CheckerParams params;
+  params.joint_margin_rad = reached + 0.5 * kDeg;
+  params.rotation_reserve_rad = 0.0;
+  Checker c(params);
+  auto in = input_for(start, 10, 0);
+  in.q = first.q_d;
+  in.q_d = first.q_d;
+  const auto further = c.step(in);
+  EXPECT_TRUE(further.b) << "a step deeper into the margin is beyond reach";
+  EXPECT_EQ(further.cause, BCause::kReach);
+  EXPECT_TRUE(further.moved) << "the force-only step must remain possible";
+  in.gamma_l_rad = -10 * kDeg;  // the operator comes back
+  const auto back = c.step(in);
+  EXPECT_FALSE(back.b) << "the way back must remain possible";
+  EXPECT_LT(back.applied_rotation_rad, 0.0);
+}
+
+TEST(CheckerWall, NoStepPassesTheConeTestOnTheSignOfTheEstimate) {
+  Checker c{CheckerParams{}};
+  auto in = push_out_of_the_cone(c);
+  ASSERT_GT(c.step(in).diag.beta1_rad, c.alpha_rad());
+  // The operator comes back: the step retraces the refused direction and passes.
+  in.gamma_l_rad = -10 * kDeg;
+  const auto back = c.step(in);
+  ASSERT_FALSE(back.b);
+  ASSERT_LT(back.applied_rotation_rad, 0.0);
+  // After a slip the estimate reads -5 deg while the object still sits at the wall; a
+  // command to 0 asks for the refused direction again. "Toward gamma^r = 0" is no reason to
+  // skip the cone test: it must be refused.
+  in.gamma_r_rad = -5 * kDeg;
+  in.gamma_l_rad = 0.0;
+  const auto toward_zero = c.step(in);
+  EXPECT_TRUE(toward_zero.diag.cone_violation);
+  EXPECT_TRUE(toward_zero.b);
+  EXPECT_EQ(toward_zero.applied_rotation_rad, 0.0);
+}
