@@ -2,6 +2,7 @@ add_library(telemanip_local
   src/operator_profile.cpp
   src/simulated_haptic_device.cpp
   src/local_controller.cpp
+  src/wall_spring.cpp
   src/local_station.cpp
   src/local_options.cpp)
 target_include_directories(telemanip_local PUBLIC include)

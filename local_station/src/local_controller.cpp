@@ -22,16 +22,8 @@ ControllerOutput LocalController::step(const ControllerInput& in, double dt_s) {
   // eq. (1).
   double tau_l = -P.k * (gamma_l - theta_);
 
-  // Optional wall spring while B = 1.
-  if (in.b && !prev_b_) {
-    wall_anchor_ = gamma_l;
-    wall_direction_ = gamma_l >= in.gamma_r_rad ? 1.0 : -1.0;
-  }
-  prev_b_ = in.b;
-  if (in.b && P.wall_stiffness > 0.0) {
-    const double beyond = (gamma_l - wall_anchor_) * wall_direction_;
-    if (beyond > 0.0) tau_l -= P.wall_stiffness * beyond * wall_direction_;
-  }
+  const double tau_wall = wall_.torque(gamma_l, in.b, in.gamma_r_rad, in.b_direction);
+  tau_l += tau_wall;
 
   // Joint velocity by finite difference, low-passed (~50 Hz), for link-lost damping only.
   const double q_dot = (in.q_l_rad - prev_q_) / dt_s;
@@ -59,6 +51,7 @@ ControllerOutput LocalController::step(const ControllerInput& in, double dt_s) {
   out.theta_rad = theta_;
   out.theta_dot_rad_s = theta_dot_;
   out.tau_l = tau_l;
+  out.tau_wall = tau_wall;
   out.tau_device_nm = tau_device;
   return out;
 }

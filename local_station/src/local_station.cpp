@@ -19,7 +19,8 @@ const char* to_string(LinkState s) {
 std::vector<std::string> local_csv_columns() {
   return {"t_s",          "q_l_rad",        "gamma_l_rad",    "theta_rad",   "tau_l",
           "tau_device_nm", "gamma_r_rx_rad", "b_rx",           "link_ok",     "gamma_target_rad",
-          "operator_torque_nm", "rtt_s",     "grasp_state_rx", "remote_flags", "controller_fault"};
+          "operator_torque_nm", "rtt_s",     "grasp_state_rx", "remote_flags", "controller_fault",
+          "tau_wall"};
 }
 
 LocalStation::LocalStation(const LocalStationConfig& cfg, HapticDevice& device, protocol::LocalLink& link,
@@ -72,6 +73,9 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   in.q_l_rad = q;
   in.gamma_r_rad = status_.gamma_r_rad;
   in.b = status_.b;
+  in.b_direction = (status_.remote_flags & protocol::kFlagRefusedPositive)   ? 1.0
+                   : (status_.remote_flags & protocol::kFlagRefusedNegative) ? -1.0
+                                                                             : 0.0;
   in.link_ok = link_state == LinkState::kOk;
   const ControllerOutput out = controller_.step(in, dt_s);
   if (out.fault) ++controller_faults_;
@@ -92,6 +96,9 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   status_.gamma_l_rad = out.gamma_l_rad;
   status_.tau_device_nm = out.tau_device_nm;
   if (status_.b) ++b_ticks_;
+  // Mean |tau^l| with and without B: how much more the operator feels at a wall.
+  tau_abs_sum_[status_.b ? 1 : 0] += std::abs(out.tau_l);
+  ++tau_ticks_[status_.b ? 1 : 0];
 
   if (recorder_ && now_ns >= next_log_ns_) {
     // Keep the row schedule on its own grid, re-anchored only after a long stall.
@@ -101,11 +108,12 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
       gamma_target = sim_telemetry_->gamma_target_rad();
       op_torque = sim_telemetry_->operator_torque_nm();
     }
-    const std::array<double, 15> row{ns_to_s(now_ns), q, out.gamma_l_rad, out.theta_rad, out.tau_l,
+    const std::array<double, 16> row{ns_to_s(now_ns), q, out.gamma_l_rad, out.theta_rad, out.tau_l,
                                      out.tau_device_nm, status_.gamma_r_rad, status_.b ? 1.0 : 0.0,
                                      link_state == LinkState::kOk ? 1.0 : 0.0, gamma_target, op_torque,
                                      status_.rtt_s, static_cast<double>(status_.grasp_state),
-                                     static_cast<double>(status_.remote_flags), out.fault ? 1.0 : 0.0};
+                                     static_cast<double>(status_.remote_flags), out.fault ? 1.0 : 0.0,
+                                     out.tau_wall};
     recorder_->push(row);
   }
 }
@@ -151,6 +159,9 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("device_errors", device_errors_)
       .add("controller_faults", controller_faults_)
       .add("time_with_b_s", static_cast<double>(b_ticks_) * (ticks_ ? duration_s / static_cast<double>(ticks_) : 0.0))
+      .add("tau_l_abs_mean_b1", tau_ticks_[1] ? tau_abs_sum_[1] / static_cast<double>(tau_ticks_[1]) : NAN)
+      .add("tau_l_abs_mean_b0", tau_ticks_[0] ? tau_abs_sum_[0] / static_cast<double>(tau_ticks_[0]) : NAN)
+      .add("wall_stiffness", cfg_.controller.wall_stiffness)
       .add("final_gamma_l_rad", status_.gamma_l_rad)
       .add("final_gamma_r_rad", status_.gamma_r_rad);
   return o;

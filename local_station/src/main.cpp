@@ -58,10 +58,10 @@ int run(int argc, char** argv) {
   auto profile = local::OperatorProfile::from_name_or_file(ctl.operator_profile);
   const auto key = protocol::resolve_key(sec, "local_station");
   protocol::UdpTransport transport(bind_ep, remote_ep);
-  prepare_log_dir(log_dir);
-
   const double dt_s = 1.0 / rate_hz;
   local::SimulatedHapticDevice device(std::move(profile), ctl.station.controller.fk_scale);
+  local::validate_wall_passivity(ctl, device, dt_s);
+  prepare_log_dir(log_dir);
   if (device.configure(dt_s) != local::DeviceStatus::kOk || device.activate() != local::DeviceStatus::kOk) {
     throw ConfigError("haptic device failed to configure/activate");
   }

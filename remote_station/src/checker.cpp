@@ -206,6 +206,7 @@ CheckerOutput Checker::step(const CheckerInput& in) {
   // force is regulated with a force-only step whenever that is valid.
   out.b = latched_sign_ != 0.0;
   out.cause = out.b ? latched_cause_ : BCause::kNone;
+  out.refused_direction = latched_sign_;
   prev_rotation_ = 0.0;
   const Plan hold = plan(in, g, dg.phi_rad, 0.0, e_n, params_.joint_margin_rad);
   if (rotation == 0.0) {

@@ -77,7 +77,9 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
   // The watchdog keeps the last gamma^l target and keeps regulating force: it only flags.
   status_.flags = static_cast<std::uint16_t>((status_.flags & protocol::kFlagSafeStop) |
                                              (timed_out ? protocol::kFlagCommandTimeout : 0) |
-                                             (have_command_ ? 0 : protocol::kFlagNoCommandYet));
+                                             (have_command_ ? 0 : protocol::kFlagNoCommandYet) |
+                                             (status_.b && status_.b_direction > 0.0 ? protocol::kFlagRefusedPositive : 0) |
+                                             (status_.b && status_.b_direction < 0.0 ? protocol::kFlagRefusedNegative : 0));
   protocol::FeedbackMsg fb;
   fb.gamma_r_rad = status_.gamma_r_rad;
   fb.b = status_.b ? 1 : 0;
@@ -208,6 +210,7 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   status_.beta1_rad = out.diag.beta1_rad;
   status_.beta2_rad = out.diag.beta2_rad;
   status_.b_cause = out.b ? out.cause : BCause::kNone;
+  status_.b_direction = out.b ? out.refused_direction : 0.0;
   record(now_ns, &out, q);
 }
 

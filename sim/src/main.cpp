@@ -63,6 +63,9 @@ int run(int argc, char** argv) {
   auto profile = local::OperatorProfile::from_name_or_file(lctl.operator_profile);
   const auto object = remote::load_object(rctl.object);
   remote::MujocoHand hand(object, rctl.hand);
+  const double dt_local = 1.0 / rate_hz;
+  local::SimulatedHapticDevice device(std::move(profile), lctl.station.controller.fk_scale);
+  local::validate_wall_passivity(lctl, device, dt_local);
   prepare_log_dir(out_dir);
 
   // The link code path is the real one, MAC included, with a fixed key and fixed session ids
@@ -74,8 +77,6 @@ int run(int argc, char** argv) {
   protocol::LocalLink local_link(auth, 0x1111, std::move(l2r), pipe.a(), false);
   protocol::RemoteLink remote_link(auth, 0x2222, std::move(r2l), pipe.b(), false);
 
-  const double dt_local = 1.0 / rate_hz;
-  local::SimulatedHapticDevice device(std::move(profile), lctl.station.controller.fk_scale);
   device.configure(dt_local);
   device.activate();
   constexpr double kServoDt = 0.001;

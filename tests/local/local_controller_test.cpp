@@ -63,22 +63,25 @@ TEST(LocalController, SaturatesAtDeviceLimit) {
   EXPECT_DOUBLE_EQ(std::abs(out.tau_device_nm), 0.1);
 }
 
-TEST(LocalController, WallSpringActsOnlyBeyondAnchorWhileB) {
+TEST(LocalController, WallSpringAddsToEq1BeyondTheFrozenGammaR) {
   ControllerParams p;
   p.wall_stiffness = 10.0;
   LocalController with_wall(p);
   p.wall_stiffness = 0.0;
   LocalController without(p);
   ControllerInput in;
-  in.q_l_rad = 0.5;  // gamma^l = 0.2 where B rises
+  in.q_l_rad = 0.5;  // gamma^l = 0.2 when B rises; the remote froze at gamma^r = 0.1
   in.gamma_r_rad = 0.1;
   in.b = true;
-  with_wall.step(in, kDt);
+  in.b_direction = 1.0;
+  const auto a0 = with_wall.step(in, kDt);
   without.step(in, kDt);
-  in.q_l_rad = 0.75;  // pushed 0.1 rad further
+  EXPECT_NEAR(a0.tau_wall, -10.0 * 0.1, 1e-12);
+  in.q_l_rad = 0.75;  // gamma^l = 0.3: 0.2 rad beyond the anchor
   const auto a = with_wall.step(in, kDt);
   const auto b = without.step(in, kDt);
-  EXPECT_NEAR(a.tau_l - b.tau_l, -10.0 * 0.1, 1e-9);
+  EXPECT_NEAR(a.tau_l - b.tau_l, -10.0 * 0.2, 1e-9);
+  EXPECT_NEAR(a.tau_wall, -10.0 * 0.2, 1e-12);
   in.b = false;
   const auto c2 = with_wall.step(in, kDt);
   const auto d2 = without.step(in, kDt);

@@ -31,6 +31,9 @@ class HapticDevice {
   // Torque on that joint [Nm]; the device saturates at max_torque_nm().
   virtual DeviceStatus write(double torque_nm) = 0;
   virtual double max_torque_nm() const = 0;
+  // The joint's physical viscous damping [Nm s/rad], from identification; 0 = unknown. The
+  // station checks the wall spring's passivity against it at start.
+  virtual double joint_damping_nms_per_rad() const { return 0.0; }
   virtual std::string name() const = 0;
 };
 

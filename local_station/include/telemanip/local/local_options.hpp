@@ -1,6 +1,7 @@
 #pragma once
 // The local station's control options, shared by local_station and the virtual-time runner
 // so both take the same option names and config files. Defaults are the paper's values.
+#include <limits>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -13,12 +14,19 @@ struct LocalControlOptions {
   LocalStationConfig station;
   std::string operator_profile = "paper";
   bool allow_unsafe_gains = false;
+  // --wall-stiffness [Nm/rad of gamma]; NaN = auto: half the passivity bound at the loop rate,
+  // at most kDefaultWallStiffness (12.5 at 1 kHz on the simulated PHANTOM joint).
+  double wall_stiffness = std::numeric_limits<double>::quiet_NaN();
 };
+inline constexpr double kDefaultWallStiffness = 12.5;
 
 void add_local_control_options(CLI::App& app, LocalControlOptions& o);
 
 // Range checks and condition (3) against the configured bounds and this station's own
 // outgoing delay bound; throws ConfigError with one line naming the numbers.
 void validate_local_control_options(const LocalControlOptions& o, double outgoing_max_delay_s);
+// The wall spring's sampled-spring passivity against the device's damping (WallSpring).
+// Resolves --wall-stiffness into o.station.controller.wall_stiffness and checks it.
+void validate_wall_passivity(LocalControlOptions& o, const HapticDevice& device, double loop_period_s);
 
 }  // namespace telemanip::local

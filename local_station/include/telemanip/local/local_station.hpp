@@ -77,6 +77,8 @@ class LocalStation {
   std::uint64_t controller_faults_ = 0;
   std::uint64_t b_ticks_ = 0;
   std::uint64_t ticks_ = 0;
+  double tau_abs_sum_[2] = {0.0, 0.0};   // sum of |tau^l| over ticks with B = 0 / B = 1 [Nm]
+  std::uint64_t tau_ticks_[2] = {0, 0};
   LatencyHistogram rtt_hist_{250'000};  // 0.25 ms bins, up to 5 s
   ControllerOutput last_out_;
   double last_q_ = 0.0;

@@ -40,6 +40,7 @@ class SimulatedHapticDevice final : public HapticDevice, public SimulatedTelemet
   // Applies the torque for one period and advances the rotor and the operator by dt.
   DeviceStatus write(double torque_nm) override;
   double max_torque_nm() const override { return rotor_.max_torque_nm; }
+  double joint_damping_nms_per_rad() const override { return rotor_.viscous_nms_per_rad; }
   std::string name() const override { return "simulated PHANTOM Premium 1.5 HF base joint"; }
 
   // Telemetry of the simulation (a real device has no such thing).

@@ -20,6 +20,8 @@ enum FeedbackFlags : std::uint16_t {
   kFlagCommandTimeout = 1u << 0,  // no valid command for longer than the watchdog timeout
   kFlagSafeStop = 1u << 1,        // a non-finite value was caught; station holds its safe state
   kFlagNoCommandYet = 1u << 2,    // no command received since start
+  kFlagRefusedPositive = 1u << 3, // B = 1 refuses a rotation toward larger gamma
+  kFlagRefusedNegative = 1u << 4, // B = 1 refuses a rotation toward smaller gamma
 };
 
 struct Header {

@@ -95,6 +95,7 @@ struct CheckerOutput {
   HandJoints q_d;                 // the setpoint to command
   bool b = false;                 // 1 = the commanded movement is not valid
   BCause cause = BCause::kNone;
+  double refused_direction = 0.0;  // with B = 1: sign of the refused rotation (+1 / -1)
   bool moved = false;             // a new setpoint was produced (rotation or force-only)
   double applied_rotation_rad = 0.0;  // s_r Delta_gamma actually commanded (0 when refused)
   CheckerDiagnostics diag;

@@ -46,7 +46,8 @@ struct RemoteStatus {
   protocol::GraspState grasp = protocol::GraspState::kIdle;
   std::uint16_t flags = 0;
   bool dropped = false;
-  BCause b_cause = BCause::kNone;  // logged as its number: 0 none, 1 reach, 2 friction cone, 3 no contact
+  BCause b_cause = BCause::kNone;
+  double b_direction = 0.0;  // sign of the refused rotation while B = 1  // logged as its number: 0 none, 1 reach, 2 friction cone, 3 no contact
   double beta1_rad = 0.0, beta2_rad = 0.0;
   double s_r = 0.0;
   double gamma_steps_rad = 0.0;
