@@ -36,7 +36,7 @@ target_link_libraries(remote_tests PRIVATE telemanip_remote GTest::gtest_main)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 30)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
-foreach(suite stations runner relay netem_scripts netns bad_config attacks faults)
+foreach(suite stations runner contact_truth relay netem_scripts netns bad_config attacks faults)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
   set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"

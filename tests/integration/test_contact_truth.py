@@ -1,0 +1,65 @@
+#!/usr/bin/python3
+"""Integration: what the object feels, by the simulator's truth, on every shipped object under
+the paper delay. The `reach` operator pushes to +70 and -70 deg of gamma^l and comes back; the
+`paper` operator meets the wall at +-25 deg. The bars of the contact issue (README figures come
+from tools/contact_audit.py, which computes the same numbers)."""
+import os
+import sys
+import tempfile
+import unittest
+from concurrent.futures import ThreadPoolExecutor
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "tools"))
+import contact_audit  # noqa: E402
+
+BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(HERE, "..", "..", "build"))
+SIM = os.path.join(BUILD, "sim", "telemanip_sim")
+
+
+class ContactTruth(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_truth_")
+        cls.objects = contact_audit.shipped_objects()
+        with ThreadPoolExecutor(2) as pool:
+            cls.reach = list(pool.map(
+                lambda o: contact_audit.audit_reach(SIM, o, os.path.join(cls.tmp.name, "reach_" + o)), cls.objects))
+            cls.wall = list(pool.map(
+                lambda o: contact_audit.audit_wall(SIM, o, os.path.join(cls.tmp.name, "paper_" + o)), cls.objects))
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_every_shipped_object_is_audited(self):
+        self.assertGreaterEqual(len(self.reach), 7)
+
+    def test_true_grip_measurement_and_contact_points(self):
+        for r in self.reach:
+            with self.subTest(object=r["object"]):
+                self.assertGreaterEqual(r["grip_in_band"], 0.98, "true grip outside f_d +- 1.5 N too often")
+                self.assertLessEqual(r["pad_force_rms_n"], 0.3, "pad reading differs from the true pad force")
+                self.assertLessEqual(r["contact_p90_mm"], 0.5, "sensed contact point off the true centre of pressure")
+                self.assertFalse(r["dropped"], "object dropped")
+
+    def test_pushes_beyond_reach_are_one_clean_wall_and_the_hand_comes_back(self):
+        for r in self.reach:
+            with self.subTest(object=r["object"]):
+                for t, e in zip(contact_audit.REACH_HOLD_ENDS_S, r["hold_end_errors_deg"]):
+                    self.assertLess(abs(e), 1.0, f"gamma^r {e:+.2f} deg from gamma^l at the end of the hold at {t} s")
+                self.assertLess(r["true_motion_while_b_deg"], 1.0, "the object moved while B = 1")
+                self.assertEqual(r["b_episodes_per_push"], 1.0, "B episodes per push beyond reach")
+
+    def test_the_wall_is_felt_in_the_paper_scenario(self):
+        met = [w for w in self.wall if w["shortfall_deg"]]
+        self.assertTrue(any(w["object"] == "box40" for w in met), "the demo object must meet the wall")
+        for w in met:
+            with self.subTest(object=w["object"]):
+                self.assertGreaterEqual(w["tau_ratio"], 2.0, "mean |tau^l| with B = 1 over B = 0")
+                for s in w["shortfall_deg"]:
+                    self.assertGreaterEqual(s, 3.0, "gamma^l must stop at least 3 deg short of the target")
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
