@@ -53,15 +53,17 @@ def check_run(test, run_dir, t_offset_s=None):
     push = [r for r in remote if PUSH[0] <= r["t_s"] - t0 <= PUSH[1] + 1.0]
     b_up = [r for r in push if r["b"] == 1]
     test.assertTrue(b_up, "B never rose on the push beyond reach")
-    settled = [r for r in b_up if r["t_s"] >= b_up[0]["t_s"] + 1.0]
-    if settled:
-        spread = (max(r["gamma_true_rad"] for r in settled) - min(r["gamma_true_rad"] for r in settled)) / DEG
-        test.assertLess(spread, 1.0, f"the object moved {spread:.2f} deg while B = 1")
+    # The true angle holds while B = 1 (the whole episode: B is latched for one push).
+    spread = (max(r["gamma_true_rad"] for r in b_up) - min(r["gamma_true_rad"] for r in b_up)) / DEG
+    test.assertLess(spread, 1.0, f"the object moved {spread:.2f} deg while B = 1")
     test.assertTrue(any(r["b_rx"] == 1 for r in local), "the local station never received B = 1")
     # f_k within f_d +- 1.5 N for 95% of the holding iterations; the object is never dropped.
     hold = [r for r in remote if r["grasp_state"] == GRASP_HOLDING]
     test.assertGreater(len(hold), 100, "the grasp was not held")
     in_band = sum(abs(r["fk_n"] - 5.0) <= 1.5 for r in hold) / len(hold)
     test.assertGreaterEqual(in_band, 0.95, f"f_k in band only {100 * in_band:.1f}% of iterations")
+    # What the object feels (the simulator's truth), not only what the pads report.
+    true_in_band = sum(abs(0.5 * (r["f1_true_n"] + r["f2_true_n"]) - 5.0) <= 1.5 for r in hold) / len(hold)
+    test.assertGreaterEqual(true_in_band, 0.95, f"true grip in band only {100 * true_in_band:.1f}% of iterations")
     test.assertFalse(any(r["object_dropped"] for r in remote), "object dropped")
     return local, remote, lsum, rsum

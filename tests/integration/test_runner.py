@@ -13,9 +13,8 @@ import scenario  # noqa: E402
 
 BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
 SIM = os.path.join(BUILD, "sim", "telemanip_sim")
-# Objects that meet every assertion under every delay model. The others are held to the safety
-# subset below (README "Known limits" says where and why they fall short of the rest).
-OBJECTS = ["ellipsoid_25x18", "sphere_r15", "cylinder_r20"]
+# Every assertion under every delay model, on objects with faces (line contacts) and without.
+OBJECTS = ["box40", "box_heavy", "prism_hex", "ellipsoid_25x18", "sphere_r15", "cylinder_r20"]
 
 
 class Runner(unittest.TestCase):
@@ -69,8 +68,8 @@ class Runner(unittest.TestCase):
                 self.assertGreater(len(hold), 200, "grasp not acquired and held")
                 self.assertFalse(any(r["object_dropped"] for r in remote), "object dropped")
                 self.assertTrue(any(r["b"] == 1 for r in remote), "no wall on the push beyond reach")
-                in_band = sum(abs(r["fk_n"] - 5.0) <= 1.5 for r in hold) / len(hold)
-                self.assertGreaterEqual(in_band, 0.8, f"f_k in band {100 * in_band:.1f}%")
+                in_band = sum(abs(0.5 * (r["f1_true_n"] + r["f2_true_n"]) - 5.0) <= 1.5 for r in hold) / len(hold)
+                self.assertGreaterEqual(in_band, 0.98, f"true grip in band {100 * in_band:.1f}%")
 
     def test_same_seed_identical_csvs_other_seed_differs(self):
         a, b, c = (os.path.join(self.tmp.name, n) for n in ("det_a", "det_b", "det_c"))
