@@ -8,3 +8,6 @@ add_executable(bench_loop bench_loop.cpp)
 target_link_libraries(bench_loop PRIVATE telemanip_local)
 add_executable(bench_udp_pingpong bench_udp_pingpong.cpp)
 target_link_libraries(bench_udp_pingpong PRIVATE telemanip_common)
+# One remote servo tick with the object held (the harness of the remote closed-loop tests).
+add_executable(bench_remote_tick bench_remote_tick.cpp)
+target_link_libraries(bench_remote_tick PRIVATE telemanip_remote)

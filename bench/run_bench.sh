@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-20}
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build -j "$(nproc)" --target bench_components bench_loop bench_udp_pingpong local_station remote_station telemanip_sim >/dev/null
+cmake --build build -j "$(nproc)" --target bench_components bench_loop bench_udp_pingpong bench_remote_tick local_station remote_station telemanip_sim >/dev/null
 out=$(mktemp -d)
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), kernel $(uname -r)"
 echo
@@ -52,6 +52,9 @@ print(f"rate {rate:>5} Hz: local CPU {cpu('local'):5.1f} % of a core, lateness p
       f"remote CPU {cpu('remote'):5.1f} %, lateness p99 {r['loop']['lateness_p99_us']:.0f} us")
 PY
 done
+echo
+echo "== one remote servo tick with the object held (6 pad pieces per finger), 20 s of sweeps each"
+for o in box40 cylinder_r20 sphere_r15; do ./build/bench/bench_remote_tick "$o" 20; done
 echo
 echo "== virtual-time runner, 60 s 'paper' scenario, N runs in parallel"
 for n in 1 2 4; do

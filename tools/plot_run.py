@@ -53,16 +53,13 @@ def summarize(run_dir):
     rsum = load_json(os.path.join(run_dir, "remote_summary.json"))
     holding = [i for i, g in enumerate(rem["grasp_state"]) if g == GRASP_HOLDING]
     valid = [i for i in holding if rem["b"][i] == 0]
-    fd = 5.0
+    g = rsum.get("grasp", {})
+    truth = g.get("truth", {})
+    fd = g.get("f_d_n", 5.0)
     force = [rem["fk_n"][i] for i in holding]
     err = [(rem["gamma_l_rx_rad"][i] - rem["gamma_r_rad"][i]) * DEG for i in valid]
     est_err = [(rem["gamma_r_rad"][i] - rem["gamma_true_rad"][i]) * DEG for i in holding]
-    dt_checker = (rem["t_s"][-1] - rem["t_s"][0]) / max(1, len(rem["t_s"]) - 1) if len(rem["t_s"]) > 1 else 0.05
     rtt = [x for x in loc["rtt_s"] if x > 0]
-    b_rises, prev = 0, 0
-    for b in rem["b"]:
-        b_rises += b == 1 and prev == 0
-        prev = b
     summary = {
         "run_dir": os.path.abspath(run_dir),
         "duration_s": rem["t_s"][-1] - rem["t_s"][0] if rem["t_s"] else 0,
@@ -78,13 +75,15 @@ def summarize(run_dir):
             "true_angle_range_deg": [min(rem["gamma_true_rad"][i] for i in holding) * DEG,
                                      max(rem["gamma_true_rad"][i] for i in holding) * DEG] if holding else None,
         },
-        "wall": {"time_with_b_s": sum(rem["b"][i] for i in holding) * dt_checker, "b_rises": b_rises},
+        # Band, episodes and truth are the remote station's own figures (remote_summary.json).
+        "wall": {"time_with_b_s": g.get("time_with_b_s"), "b_episodes": g.get("b_episodes")},
         "force": {
             "f_d_n": fd,
             "min_n": min(force) if force else None,
             "max_n": max(force) if force else None,
-            "within_fd_1p5_fraction": sum(abs(f - fd) <= 1.5 for f in force) / len(force) if force else None,
+            "within_fd_1p5_fraction": g.get("force_within_fd_1p5_fraction"),
         },
+        "truth": truth,
         "delay": {
             "round_trip_T_l_plus_T_r_p50_s": percentile(rtt, 0.5),
             "round_trip_p99_s": percentile(rtt, 0.99),
@@ -100,7 +99,7 @@ def summarize(run_dir):
     return loc, rem, summary
 
 
-def figures(run_dir, loc, rem):
+def figures(run_dir, loc, rem, fd):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -125,6 +124,8 @@ def figures(run_dir, loc, rem):
     fig, ax = plt.subplots(figsize=(9, 3.6))
     ax.plot(tl, loc["tau_l"], label=r"$\tau^l$ (eq. 1)")
     ax.plot(tl, loc["tau_device_nm"], lw=1, label="device torque [Nm]")
+    if "tau_wall" in loc:
+        ax.plot(tl, loc["tau_wall"], lw=1, label="wall spring part of $\\tau^l$")
     ax.set_xlabel("t [s]"); ax.set_ylabel("torque"); ax.grid(alpha=.3)
     ax2 = ax.twinx()
     ax2.fill_between(tl, loc["b_rx"], step="post", color="tab:red", alpha=.15, label="B received")
@@ -144,9 +145,12 @@ def figures(run_dir, loc, rem):
     save(fig, "fig08_friction_cone.png")
 
     fig, ax = plt.subplots(figsize=(9, 3.6))
-    ax.plot(tr, rem["fk_n"], label=r"$f_k$")
-    ax.axhline(5.0, color="k", ls="--", label=r"$f_d$")
-    ax.axhspan(3.5, 6.5, color="tab:green", alpha=.08, label=r"$f_d \pm 1.5$ N")
+    ax.plot(tr, rem["fk_n"], label=r"$f_k$ (pads' reading)")
+    if "f1_true_n" in rem:
+        grip = [0.5 * (a + b) for a, b in zip(rem["f1_true_n"], rem["f2_true_n"])]
+        ax.plot(tr, grip, "--", lw=1, label="true grip (simulator only)")
+    ax.axhline(fd, color="k", ls="--", label=r"$f_d$")
+    ax.axhspan(fd - 1.5, fd + 1.5, color="tab:green", alpha=.08, label=r"$f_d \pm 1.5$ N")
     ax.set_xlabel("t [s]"); ax.set_ylabel("force [N]"); ax.grid(alpha=.3); ax.legend(loc="best", fontsize=8)
     ax.set_title("Fig. 9: grasping force and desired force")
     save(fig, "fig09_force.png")
@@ -168,8 +172,13 @@ def print_summary(s):
     print(f"  grasp acquired after {fmt(s['grasp']['acquired_after_s'], '.2f')} s, object dropped: {s['grasp']['object_dropped']}")
     print(f"  tracking (B = 0): RMS {fmt(t['rms_gamma_l_minus_gamma_r_deg_while_b0'], '.2f')} deg, "
           f"median |err| {fmt(t['median_abs_error_deg_while_b0'], '.2f')} deg; eq.15 vs true RMS {fmt(t['eq15_minus_true_rms_deg'], '.2f')} deg")
-    print(f"  wall: B = 1 for {w['time_with_b_s']:.1f} s in {w['b_rises']} episodes")
+    print(f"  wall: B = 1 for {fmt(w['time_with_b_s'], '.1f')} s in {w['b_episodes']} episodes")
     print(f"  force: {fmt(f['min_n'], '.2f')}..{fmt(f['max_n'], '.2f')} N, {fmt(100 * f['within_fd_1p5_fraction'] if f['within_fd_1p5_fraction'] is not None else None, '.1f')}% within f_d +- 1.5 N")
+    tr = s.get("truth") or {}
+    if tr.get("grip_within_fd_1p5_fraction") is not None:
+        print(f"  true grip (simulator): {fmt(tr['grip_min_n'], '.2f')}..{fmt(tr['grip_max_n'], '.2f')} N, "
+              f"{fmt(100 * tr['grip_within_fd_1p5_fraction'], '.1f')}% within f_d +- 1.5 N; pad reading - truth RMS "
+              f"{fmt(tr['pad_force_error_rms_n'], '.3f')} N; contact point error p90 {fmt(tr['contact_point_error_p90_mm'], '.2f')} mm")
     print(f"  delay T^l+T^r: p50 {fmt(d['round_trip_T_l_plus_T_r_p50_s'], '.3f')} s, p99 {fmt(d['round_trip_p99_s'], '.3f')} s, max {fmt(d['round_trip_max_s'], '.3f')} s")
     lp, rp = s["packets"]["local"], s["packets"]["remote"]
     print(f"  packets: commands sent {lp.get('commands_sent')} / accepted {rp.get('command_accepted')} / rejected {rp.get('command_rejected')}; "
@@ -186,7 +195,7 @@ def main():
     run_dir = sys.argv[1]
     loc, rem, s = summarize(run_dir)
     if "--no-figures" not in sys.argv:
-        figures(run_dir, loc, rem)
+        figures(run_dir, loc, rem, s["force"]["f_d_n"])
     print_summary(s)
     return 0
 

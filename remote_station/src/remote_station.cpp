@@ -289,6 +289,7 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("final_state", static_cast<int>(status_.grasp))
       .add("object_dropped", status_.dropped)
       .add("holding_iterations", holding_iterations_)
+      .add("f_d_n", cfg_.checker.f_d_n)
       .add("force_min_n", holding_iterations_ ? f_min_ : 0.0)
       .add("force_max_n", f_max_)
       .add("force_within_fd_1p5_fraction", static_cast<double>(in_band_iterations_) / n)

@@ -35,19 +35,27 @@ class RemoteHarness {
 
   // Runs until t_end_s with gamma_l(t) commanded every 10 ms (no command while it returns NaN).
   void run_until(double t_end_s, const std::function<double(double)>& gamma_l_of_t) {
-    for (; now_ns_ <= s_to_ns(t_end_s); now_ns_ += kNsPerMs) {
-      if (now_ns_ % (10 * kNsPerMs) == 0) {
-        const double g = gamma_l_of_t(ns_to_s(now_ns_));
-        if (!std::isnan(g)) {
-          protocol::CommandMsg c;
-          c.gamma_l_rad = g;
-          local_link_.send(c, now_ns_);
-        }
-        local_link_.service(now_ns_);
-      }
+    while (now_ns_ <= s_to_ns(t_end_s)) {
+      command(gamma_l_of_t);
       station_->step(now_ns_);
       if (now_ns_ % (50 * kNsPerMs) == 0) samples.push_back({ns_to_s(now_ns_), station_->status()});
+      now_ns_ += kNsPerMs;
     }
+  }
+  // One servo tick of the station alone (for timing it); commands as run_until does.
+  void command(const std::function<double(double)>& gamma_l_of_t) {
+    if (now_ns_ % (10 * kNsPerMs) != 0) return;
+    const double g = gamma_l_of_t(ns_to_s(now_ns_));
+    if (!std::isnan(g)) {
+      protocol::CommandMsg c;
+      c.gamma_l_rad = g;
+      local_link_.send(c, now_ns_);
+    }
+    local_link_.service(now_ns_);
+  }
+  void station_tick() {
+    station_->step(now_ns_);
+    now_ns_ += kNsPerMs;
   }
   // Holds until the grasp is acquired (or t_max), commanding nothing.
   bool acquire(double t_max_s = 10.0) {
