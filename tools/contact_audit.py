@@ -95,7 +95,7 @@ def audit_wall(sim, obj, out, extra=()):
         end = [r for r in local if t - 0.1 <= r["t_s"] - t0 <= t]
         if end and end[-1]["b_rx"] == 1:  # a push that met the wall
             shortfall.append((abs(end[-1]["gamma_target_rad"]) - abs(end[-1]["gamma_l_rad"])) * DEG)
-    b1, b0 = lsum["tau_l_abs_mean_b1"], lsum["tau_l_abs_mean_b0"]
+    b1, b0 = lsum.get("tau_l_abs_mean_b1"), lsum.get("tau_l_abs_mean_b0")
     return {
         "object": obj,
         "tau_ratio": b1 / b0 if b1 is not None and b0 else None,

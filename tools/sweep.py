@@ -5,7 +5,7 @@ table (CSV) and one figure of the outcome.
 Usage: tools/sweep.py [--out DIR] [--duration S] [--objects a,b] [--delays "name=SPEC;..."]
                       [--operators a,b] [--jobs N]
 Defaults: every shipped object, delays none / constant 0.3 s / paper / jitter 0-0.3 s /
-paper with 20 % loss, operators paper and sine, 60 s each, 2 runs in parallel.
+paper with 20 % loss, operators paper, sine and reach, 60 s each, 2 runs in parallel.
 Writes DIR/sweep.csv and DIR/sweep.png; each run's folder is kept under DIR/runs/.
 """
 import argparse
@@ -44,6 +44,10 @@ def one(out, obj, delay_name, spec, operator, duration):
         "eq15_vs_true_rms_deg": s["tracking"]["eq15_minus_true_rms_deg"],
         "time_with_b_s": s["wall"]["time_with_b_s"],
         "force_in_band": s["force"]["within_fd_1p5_fraction"],
+        "true_grip_in_band": s["truth"].get("grip_within_fd_1p5_fraction"),
+        "pad_force_err_rms_n": s["truth"].get("pad_force_error_rms_n"),
+        "contact_err_p90_mm": s["truth"].get("contact_point_error_p90_mm"),
+        "b_episodes": s["wall"]["b_episodes"],
         "force_min_n": s["force"]["min_n"], "force_max_n": s["force"]["max_n"],
         "rtt_p50_s": s["delay"]["round_trip_T_l_plus_T_r_p50_s"],
         "final_err_deg": abs(last["gamma_l_rx_rad"] - last["gamma_r_rad"]) * plot_run.DEG,
@@ -58,7 +62,7 @@ def figure(rows, path):
     import matplotlib.pyplot as plt
     objects = sorted({r["object"] for r in rows})
     cols = sorted({(r["delay"], r["operator"]) for r in rows})
-    grid = [[next((r["force_in_band"] for r in rows if r["object"] == o and (r["delay"], r["operator"]) == c), float("nan"))
+    grid = [[next((r["true_grip_in_band"] for r in rows if r["object"] == o and (r["delay"], r["operator"]) == c), float("nan"))
              for c in cols] for o in objects]
     fig, ax = plt.subplots(figsize=(1.3 * len(cols) + 3, 0.55 * len(objects) + 2))
     im = ax.imshow(grid, vmin=0.8, vmax=1.0, cmap="RdYlGn", aspect="auto")
@@ -67,11 +71,11 @@ def figure(rows, path):
             r = next((r for r in rows if r["object"] == o and (r["delay"], r["operator"]) == c), None)
             if r:
                 mark = "DROP" if r["dropped"] else ("stuck" if r["final_b"] or r["final_err_deg"] > 1.0 else "")
-                ax.text(j, i, f"{100 * r['force_in_band']:.0f}%\n{mark}", ha="center", va="center", fontsize=7)
+                ax.text(j, i, f"{100 * r['true_grip_in_band']:.0f}%\n{mark}", ha="center", va="center", fontsize=7)
     ax.set_xticks(range(len(cols)), [f"{d}\n{op}" for d, op in cols], fontsize=7)
     ax.set_yticks(range(len(objects)), objects, fontsize=8)
-    fig.colorbar(im, label="fraction of Checker iterations with f_k in f_d ± 1.5 N")
-    ax.set_title("Sweep: force band per run ('stuck' = not back at the final command, 'DROP' = object dropped)")
+    fig.colorbar(im, label="holding iterations with the TRUE grip in f_d ± 1.5 N")
+    ax.set_title("Sweep: true grip band per run ('stuck' = not back at the final command, 'DROP' = object dropped)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -84,7 +88,7 @@ def main():
                                                           if f.endswith(".toml"))))
     ap.add_argument("--delays", default=";".join(f"{k}={v}" for k, v in DEFAULT_DELAYS.items()),
                     help="NAME=SPEC entries separated by semicolons")
-    ap.add_argument("--operators", default="paper,sine")
+    ap.add_argument("--operators", default="paper,sine,reach")
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
     delays = dict(item.split("=", 1) for item in a.delays.split(";"))
@@ -96,7 +100,7 @@ def main():
         for f in concurrent.futures.as_completed(futures):
             rows.append(f.result())
             r = rows[-1]
-            print(f"{r['object']:>16} {r['delay']:>13} {r['operator']:>6}: force {100 * r['force_in_band']:.1f}% "
+            print(f"{r['object']:>16} {r['delay']:>13} {r['operator']:>6}: true grip {100 * r['true_grip_in_band']:.1f}% "
                   f"track {r['median_track_err_deg']:.2f} deg, B {r['time_with_b_s']:.1f} s, final err {r['final_err_deg']:.2f} deg"
                   f"{'  DROPPED' if r['dropped'] else ''}")
     rows.sort(key=lambda r: (r["object"], r["delay"], r["operator"]))
