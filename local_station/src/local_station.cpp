@@ -126,6 +126,7 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
   JsonObject packets;
   packets.add("commands_sent", link_.counters().sent)
       .add("send_failed", link_.counters().send_failed)
+      .add("receive_capped", link_.counters().receive_capped)
       .add("shim_lost", link_.shim().counters().lost)
       .add("shim_duplicated", link_.shim().counters().duplicated)
       .add("shim_overflow", link_.shim().counters().overflow)

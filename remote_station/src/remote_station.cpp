@@ -274,6 +274,7 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
   JsonObject packets;
   packets.add("feedback_sent", link_.counters().sent)
       .add("send_failed", link_.counters().send_failed)
+      .add("receive_capped", link_.counters().receive_capped)
       .add("shim_lost", link_.shim().counters().lost)
       .add("shim_duplicated", link_.shim().counters().duplicated)
       .add("command_datagrams", rc.datagrams)

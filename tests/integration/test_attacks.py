@@ -6,9 +6,11 @@ datagrams per second for 5 s at each station leaves the loops on time, every dat
 and the memory flat."""
 import hashlib
 import hmac
+import multiprocessing
 import os
 import random
 import re
+import signal
 import socket
 import struct
 import subprocess
@@ -78,17 +80,17 @@ class Attacks(unittest.TestCase):
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
-    def start_pair(self, run_dir, duration_s, operator):
+    def start_pair(self, run_dir, duration_s, operator, rt=False):
         port = free_udp_port()
         rlog = open(os.path.join(run_dir, "remote.log"), "w")
         remote = subprocess.Popen([REMOTE, "--key-file", self.key_path, "--bind", f"127.0.0.1:{port}",
                                    "--delay", "constant:delay=0.05", "--object", "ellipsoid_25x18", "--duration", "0",
-                                   "--log-dir", run_dir], stdout=rlog, stderr=subprocess.STDOUT)
+                                   "--log-dir", run_dir] + (["--rt"] if rt else []), stdout=rlog, stderr=subprocess.STDOUT)
         wait_for_line(os.path.join(run_dir, "remote.log"), "listening on", remote)
         llog = open(os.path.join(run_dir, "local.log"), "w")
         local = subprocess.Popen([LOCAL, "--key-file", self.key_path, "--remote", f"127.0.0.1:{port}", "--delay",
                                   "constant:delay=0.05", "--operator", operator, "--duration", str(duration_s),
-                                  "--log-dir", run_dir], stdout=llog, stderr=subprocess.STDOUT)
+                                  "--log-dir", run_dir] + (["--rt"] if rt else []), stdout=llog, stderr=subprocess.STDOUT)
         wait_for_line(os.path.join(run_dir, "local.log"), "bind port", local)
         local_port = int(re.search(r"bind port (\d+)", open(os.path.join(run_dir, "local.log")).read()).group(1))
         return remote, local, port, local_port
@@ -183,6 +185,77 @@ class Attacks(unittest.TestCase):
         print(f"\nflood: {sent} datagrams to each station at {rate:.0f}/s; lateness p99 local "
               f"{lsum['loop']['lateness_p99_us']} us, remote {rsum['loop']['lateness_p99_us']} us; RSS growth "
               f"remote {rss_after[0] - rss_before[0]} kB, local {rss_after[1] - rss_before[1]} kB")
+
+    def test_flood_of_well_formed_forgeries_at_the_highest_rate_two_senders_reach(self):
+        """Datagrams that pass every frame check and fail only the MAC (the costliest to reject),
+        from two sender processes as fast as they go: both loops keep their rate, SIGINT is
+        honoured within 1 s, the object is held."""
+        if os.geteuid() != 0:
+            self.skipTest("the stations run with --rt (SCHED_FIFO) here so that the two flooders, which "
+                          "share the 2 cores, do not starve them; that needs root")
+        run_dir = os.path.join(self.tmp.name, "forged_flood")
+        os.makedirs(run_dir)
+        remote, local, port, local_port = self.start_pair(run_dir, 60, "hold", rt=True)
+        stop_at = multiprocessing.Value("d", 0.0)
+        counts = [multiprocessing.Value("q", 0) for _ in range(2)]
+        try:
+            time.sleep(5)  # grasp acquired, steady state
+            stop_at.value = time.monotonic() + 6.0
+            senders = [multiprocessing.Process(target=forge_flood, args=(port, local_port, i, stop_at, counts[i]))
+                       for i in range(2)]
+            for p in senders:
+                p.start()
+            time.sleep(4.0)
+            t_int = time.monotonic()
+            remote.send_signal(signal.SIGINT)
+            local.send_signal(signal.SIGINT)
+            local.wait(timeout=10)
+            t_local = time.monotonic() - t_int
+            remote.wait(timeout=10)
+            t_remote = time.monotonic() - t_int
+            flood_s = time.monotonic() - (stop_at.value - 6.0)
+            for p in senders:
+                p.join(timeout=10)
+        finally:
+            stop(local, remote)
+        sent = sum(c.value for c in counts)
+        rate = sent / 2 / flood_s  # to each station
+        _, _, lsum, rsum = scenario.load(run_dir)
+        self.assertLess(t_local, 1.0, "local station did not honour SIGINT within 1 s under flood")
+        self.assertLess(t_remote, 1.0, "remote station did not honour SIGINT within 1 s under flood")
+        for name, summary in (("local", lsum), ("remote", rsum)):
+            self.assertLess(summary["loop"]["lateness_p99_us"], 1000, f"{name} loop late under flood")
+            self.assertGreater(summary["packets"]["receive_capped"], 0, f"{name}: the flood never reached the budget")
+        self.assertGreater(rsum["packets"]["rejected_by_reason"]["bad_mac"], 0)
+        self.assertGreater(lsum["packets"]["rejected_by_reason"]["bad_mac"], 0)
+        self.assertFalse(rsum["grasp"]["object_dropped"])
+        print(f"\nforged flood: {rate:.0f} datagrams/s to each station from 2 senders for {flood_s:.1f} s; "
+              f"checked and rejected (bad MAC) remote {rsum['packets']['rejected_by_reason']['bad_mac']}, local "
+              f"{lsum['packets']['rejected_by_reason']['bad_mac']}; lateness p99 local {lsum['loop']['lateness_p99_us']} us, "
+              f"remote {rsum['loop']['lateness_p99_us']} us; SIGINT to exit: local {t_local:.2f} s, remote {t_remote:.2f} s")
+
+
+def forge_flood(remote_port, local_port, seed, stop_at, count):
+    """Sends well-formed command and feedback datagrams with a wrong MAC until stop_at."""
+    wrong_key = bytes([seed + 1]) * 32
+    rnd = random.Random(seed)
+    cmds = [command(wrong_key, rnd.getrandbits(64), i + 1, 10**9 + i) for i in range(64)]
+    fbs = []
+    for i in range(64):
+        body = bytes([0x54, 0x4D, 1, 2]) + struct.pack("<QQq", rnd.getrandbits(64), i + 1, 10**9 + i) + bytes(76)
+        fbs.append(body + mac(wrong_key, body))
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.setblocking(False)
+    n = 0
+    while time.monotonic() < stop_at.value:
+        for i in range(64):
+            try:
+                s.sendto(cmds[i], ("127.0.0.1", remote_port))
+                s.sendto(fbs[i], ("127.0.0.1", local_port))
+            except BlockingIOError:
+                pass
+        n += 128
+    count.value = n
 
 
 if __name__ == "__main__":

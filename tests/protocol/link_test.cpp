@@ -92,3 +92,34 @@ TEST(Link, PortInUseIsConfigError) {
   EXPECT_THROW(UdpTransport(Endpoint{"127.0.0.1", first.local_port()}, std::nullopt), ConfigError);
   EXPECT_THROW(UdpTransport(Endpoint{"not-an-ip", 1}, std::nullopt), ConfigError);
 }
+
+TEST(Link, AFloodOfWellFormedForgeriesCannotHoldServiceInItsLoop) {
+  // Datagrams that pass every frame check and fail only the MAC: the most expensive kind to
+  // reject. However many are pending, one service() call checks at most the per-tick budget.
+  Authenticator right(test_key());
+  Key other{};
+  other.fill(9);
+  Authenticator wrong(other);
+  MemoryPipe pipe;
+  RemoteLink remote(right, 2, ChannelModel(parse_channel_spec("none")), pipe.b(), true);
+  MessageSender forger(wrong, 77);
+  constexpr std::size_t kPending = 10 * kMaxDatagramsPerService;
+  for (std::size_t i = 0; i < kPending; ++i) {
+    CommandMsg c;
+    pipe.b().inject(forger.seal(c, static_cast<std::int64_t>(i)));
+  }
+  remote.service(0);
+  EXPECT_EQ(remote.receiver().counters().datagrams, kMaxDatagramsPerService);
+  EXPECT_EQ(remote.receiver().counters().rejected_total(), kMaxDatagramsPerService);
+  EXPECT_EQ(remote.counters().receive_capped, 1u);
+  // The rest is served over the next ticks, and a genuine command behind them still gets in.
+  MessageSender genuine(right, 5);
+  CommandMsg c;
+  c.gamma_l_rad = 0.25;
+  pipe.b().inject(genuine.seal(c, 1));
+  for (std::int64_t t = 1; t <= 10; ++t) remote.service(t * kNsPerMs);
+  EXPECT_EQ(remote.receiver().counters().datagrams, kPending + 1);
+  ASSERT_TRUE(remote.receiver().has_message());
+  EXPECT_DOUBLE_EQ(remote.receiver().newest().gamma_l_rad, 0.25);
+  EXPECT_EQ(remote.counters().receive_capped, 10u);
+}

@@ -16,7 +16,14 @@ namespace telemanip::protocol {
 struct LinkCounters {
   std::uint64_t sent = 0;        // datagrams handed to the transport
   std::uint64_t send_failed = 0; // transport refused (no peer yet, socket error)
+  std::uint64_t receive_capped = 0;  // service() calls that stopped at the per-tick budget
 };
+
+// Most datagrams one service() call takes from the transport. A flood of well-formed datagrams
+// with a wrong MAC costs ~1.2 us each to reject, so this bounds the receive path to ~80 us of a
+// 1 ms tick, however fast they come; what is left waits in the socket for the next tick (the
+// kernel drops what its buffer cannot hold). Legitimate traffic is at most 20 datagrams per ms.
+inline constexpr std::size_t kMaxDatagramsPerService = 64;
 
 template <typename TxMsg, typename RxMsg>
 class Link {
@@ -38,15 +45,16 @@ class Link {
     }
   }
 
-  // Releases due datagrams, then drains and checks everything received.
+  // Releases due datagrams, then checks what was received, at most kMaxDatagramsPerService.
   void service(std::int64_t now_ns) {
     shim_.release_due(now_ns, [this](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) { transmit(b); });
-    while (true) {
+    for (std::size_t i = 0; i < kMaxDatagramsPerService; ++i) {
       const std::size_t n = transport_.receive(rx_buffer_);
-      if (n == 0) break;
+      if (n == 0) return;
       const auto status = receiver_.on_datagram(std::span<const std::uint8_t>(rx_buffer_.data(), n), now_ns);
       if (status == DecodeStatus::kOk && reply_to_sender_) transport_.reply_to_last_sender();
     }
+    ++counters_.receive_capped;
   }
 
   MessageReceiver<RxMsg>& receiver() { return receiver_; }
