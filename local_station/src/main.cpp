@@ -56,7 +56,7 @@ int run(int argc, char** argv) {
   protocol::ChannelModel outgoing(delay_spec, 1);
   local::validate_local_control_options(ctl, outgoing.max_delay_s());
   auto profile = local::OperatorProfile::from_name_or_file(ctl.operator_profile);
-  const auto key = protocol::resolve_key(sec, "local_station");
+  auto key = protocol::resolve_key(sec, "local_station");
   protocol::UdpTransport transport(bind_ep, remote_ep);
   const double dt_s = 1.0 / rate_hz;
   local::SimulatedHapticDevice device(std::move(profile), ctl.station.controller.fk_scale);
@@ -66,13 +66,14 @@ int run(int argc, char** argv) {
     throw ConfigError("haptic device failed to configure/activate");
   }
   protocol::Authenticator auth(key);
+  protocol::wipe_key(key);  // the Authenticator holds the only copy now
   protocol::LocalLink link(auth, protocol::random_session_id(), std::move(outgoing), transport, false);
   CsvRecorder recorder(log_dir + "/local.csv", local::local_csv_columns());
   local::LocalStation station(ctl.station, device, link, &recorder);
 
   spdlog::info("local_station: device '{}', operator '{}', remote {}, bind port {}, delay '{}', {} Hz, {}",
                device.name(), ctl.operator_profile, remote_ep.to_string(), transport.local_port(), delay,
-               rate_hz, key ? "authenticated" : "INSECURE");
+               rate_hz, auth.secure() ? "authenticated" : "INSECURE");
   const auto stab = local::check_delay_stability(ctl.station.controller.d, ctl.station.controller.p,
                                                  ctl.station.tbar_l_s, ctl.station.tbar_r_s);
   spdlog::info("condition (3): d = {} > (Tbar_l + Tbar_r) p / 2 = {:.3f}: margin {:.3f}{}", ctl.station.controller.d,

@@ -63,7 +63,7 @@ int run(int argc, char** argv) {
   remote::finish_remote_control_options(ctl);
   const auto delay_spec = protocol::parse_channel_spec(delay);
   const auto object = remote::load_object(ctl.object);
-  const auto key = protocol::resolve_key(sec, "remote_station");
+  auto key = protocol::resolve_key(sec, "remote_station");
   protocol::UdpTransport transport(bind_ep, peer_ep);
   remote::MujocoHand hand(object, ctl.hand);
   constexpr double kServoDt = 0.001;  // Delta_r1
@@ -74,6 +74,7 @@ int run(int argc, char** argv) {
 
   ctl.station.pregrasp = hand.pregrasp_pose();
   protocol::Authenticator auth(key);
+  protocol::wipe_key(key);  // the Authenticator holds the only copy now
   protocol::RemoteLink link(auth, protocol::random_session_id(), protocol::ChannelModel(delay_spec, 2), transport,
                             !peer_ep.has_value());
   CsvRecorder recorder(log_dir + "/remote.csv", remote::remote_csv_columns());
@@ -81,7 +82,7 @@ int run(int argc, char** argv) {
 
   spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
                hand.name(), object.name, object.shape, object.mass_kg * 1e3, object.friction, bind_ep.to_string(),
-               delay, ctl.estimator, key ? "authenticated" : "INSECURE");
+               delay, ctl.estimator, auth.secure() ? "authenticated" : "INSECURE");
   if (rt) spdlog::info("--rt: {}", request_realtime(80).detail);
   install_stop_signal_handlers();
 

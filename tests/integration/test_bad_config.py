@@ -35,6 +35,9 @@ class BadConfig(unittest.TestCase):
         cls.bad_profile = write("bad_profile.csv", "t_s,gamma_target_rad\n0,0\n1,zero\n")
         cls.bad_object = write("bad_object.toml", 'shape = "box"\nsize_mm = [40, 40]\nmass_kg = 0.1\nfriction = 1\n')
         cls.bad_key = write("bad.key", "not a key\n")
+        os.chmod(cls.bad_key, 0o600)
+        cls.open_key = write("open.key", open(cls.key).read())
+        os.chmod(cls.open_key, 0o644)
         cls.busy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         cls.busy.bind(("127.0.0.1", 0))
         cls.busy_port = cls.busy.getsockname()[1]
@@ -65,6 +68,7 @@ class BadConfig(unittest.TestCase):
             ([LOCAL, "--remote", "127.0.0.1:47001"], "--key-file"),
             ([LOCAL, "--remote", "127.0.0.1:47001", "--key-file", "/nonexistent.key"], "nonexistent.key"),
             ([LOCAL, "--remote", "127.0.0.1:47001", "--key-file", self.bad_key], "64 hex"),
+            ([LOCAL, "--remote", "127.0.0.1:47001", "--key-file", self.open_key], "chmod 600"),
             ([LOCAL, "--remote", "127.0.0.1:47001", "--key-file", self.key, "--insecure"], "not both"),
             ([LOCAL, "--key-file", self.key], "--remote"),
             (ok[:2] + ["nowhere"] + ok[3:], "ADDR:PORT"),

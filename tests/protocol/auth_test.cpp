@@ -45,11 +45,68 @@ TEST(KeyFile, KeygenWritesMode0600AndLoads) {
   EXPECT_THROW(write_new_key_file(path), ConfigError);  // never overwrites a key
 }
 
+namespace {
+std::string write_private(const std::string& name, const std::string& text, mode_t mode = 0600) {
+  const auto path = temp_path(name);
+  std::filesystem::remove(path);
+  std::ofstream(path) << text;
+  chmod(path.c_str(), mode);
+  return path;
+}
+std::string config_error_of(const std::string& path) {
+  try {
+    load_key_file(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+const std::string kHexKey(64, 'a');
+}  // namespace
+
 TEST(KeyFile, MissingOrMalformedIsConfigError) {
   EXPECT_THROW(load_key_file(temp_path("does_not_exist.key")), ConfigError);
-  const auto path = temp_path("bad.key");
-  std::ofstream(path) << "nothex\n";
-  EXPECT_THROW(load_key_file(path), ConfigError);
+  EXPECT_THROW(load_key_file(write_private("bad.key", "nothex\n")), ConfigError);
+  EXPECT_NO_THROW(load_key_file(write_private("good.key", kHexKey + "\n")));
+  EXPECT_NO_THROW(load_key_file(write_private("good_no_newline.key", kHexKey)));
+}
+
+TEST(KeyFile, AKeyReadableByGroupOrOthersIsRefused) {
+  for (mode_t mode : {0640, 0604, 0644, 0620}) {
+    const auto msg = config_error_of(write_private("open.key", kHexKey + "\n", mode));
+    EXPECT_NE(msg.find("chmod 600"), std::string::npos) << std::oct << mode << ": " << msg;
+  }
+}
+
+TEST(KeyFile, TrailingContentIsRefused) {
+  for (const std::string& extra : {std::string("\nsecond line\n"), std::string("00\n"), std::string(" \n"),
+                                   std::string("\n\n")}) {
+    EXPECT_NE(config_error_of(write_private("trailing.key", kHexKey + extra)).find("exactly 64 hex"),
+              std::string::npos)
+        << extra;
+  }
+}
+
+TEST(KeyFile, KeygenIsAtomicAndAnInterruptedOneDoesNotBlockTheNext) {
+  const auto path = temp_path("atomic.key");
+  std::filesystem::remove(path);
+  // What an interrupted keygen leaves now: at most a temporary file beside the key's name.
+  write_private("atomic.key.tmpAbC123", "0123");
+  write_new_key_file(path);
+  EXPECT_NO_THROW(load_key_file(path));
+  EXPECT_THROW(write_new_key_file(path), ConfigError);  // never overwrites a key
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
+    const auto name = e.path().filename().string();
+    EXPECT_FALSE(name.rfind("atomic.key.tmp", 0) == 0 && name != "atomic.key.tmpAbC123") << "left behind: " << name;
+  }
+}
+
+TEST(KeyFile, WipeKeyZeroesAndEmpties) {
+  std::optional<Key> k = key_of(0x5a);
+  Key* storage = &*k;
+  wipe_key(k);
+  EXPECT_FALSE(k.has_value());
+  EXPECT_EQ(*storage, Key{});  // the bytes the optional held are zero (its storage outlives reset())
 }
 
 TEST(Receiver, AcceptsValidAndRejectsBadMac) {

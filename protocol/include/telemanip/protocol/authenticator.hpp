@@ -14,11 +14,14 @@ namespace telemanip::protocol {
 constexpr std::size_t kKeySize = 32;
 using Key = std::array<std::uint8_t, kKeySize>;
 
-// Key files hold the key as 64 hex characters and a newline.
-// Throws ConfigError naming the file when it is missing, unreadable or malformed.
+// Key files hold the key as 64 hex characters and a newline, mode 0600.
+// Throws ConfigError naming the file when it is missing, unreadable, accessible by group or
+// others, or holds anything but the key.
 Key load_key_file(const std::string& path);
-// Writes a fresh random key with mode 0600; refuses to overwrite an existing file.
+// Writes a fresh random key with mode 0600, atomically; refuses to overwrite an existing file.
 void write_new_key_file(const std::string& path);
+// Overwrites a key in memory with zeros (not optimised away) and empties it.
+void wipe_key(std::optional<Key>& key);
 
 // A random 64-bit session id from the OS generator (never 0).
 std::uint64_t random_session_id();
@@ -27,6 +30,9 @@ class Authenticator {
  public:
   // nullopt = insecure mode.
   explicit Authenticator(std::optional<Key> key);
+  ~Authenticator();  // wipes the key
+  Authenticator(const Authenticator&) = delete;
+  Authenticator& operator=(const Authenticator&) = delete;
   bool secure() const { return key_.has_value(); }
   // Fills the last kMacSize bytes of datagram with the MAC of the bytes before them.
   void seal(std::span<std::uint8_t> datagram) const;
