@@ -16,6 +16,15 @@ const char* to_string(LinkState s) {
   return "?";
 }
 
+std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t echo_send_ns, std::int64_t echo_hold_ns) {
+  std::int64_t since_send = 0, rtt = 0;
+  if (echo_hold_ns < 0 || !checked_sub_ns(receive_ns, echo_send_ns, since_send) ||
+      !checked_sub_ns(since_send, echo_hold_ns, rtt) || rtt < 0) {
+    return std::nullopt;
+  }
+  return rtt;
+}
+
 std::vector<std::string> local_csv_columns() {
   return {"t_s",          "q_l_rad",        "gamma_l_rad",    "theta_rad",   "tau_l",
           "tau_device_nm", "gamma_r_rx_rad", "b_rx",           "link_ok",     "gamma_target_rad",
@@ -47,9 +56,13 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
     status_.remote_flags = fb.flags;
     if (fb.echo_sequence != 0) {
       // Round trip without synchronised clocks: both times are ours; subtract the remote's hold.
-      const std::int64_t rtt_ns = rx.newest_receive_ns() - fb.echo_send_time_ns - fb.echo_hold_ns;
-      rtt_hist_.record(rtt_ns);
-      status_.rtt_s = ns_to_s(rtt_ns);
+      const auto rtt_ns = round_trip_ns(rx.newest_receive_ns(), fb.echo_send_time_ns, fb.echo_hold_ns);
+      if (rtt_ns) {
+        rtt_hist_.record(*rtt_ns);
+        status_.rtt_s = ns_to_s(*rtt_ns);
+      } else {
+        ++bad_echoes_;
+      }
     }
   }
   // Link supervision: LINK_LOST when no valid feedback for longer than the timeout.
@@ -157,6 +170,7 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("condition_3", cond)
       .add("one_way_feedback_delay_fine_p50_us", link_.receiver().one_way_delay_fine().percentile_us(0.5))
       .add("link_lost_events", link_lost_events_)
+      .add("bad_echo_fields", bad_echoes_)
       .add("device_errors", device_errors_)
       .add("controller_faults", controller_faults_)
       .add("time_with_b_s", static_cast<double>(b_ticks_) * (ticks_ ? duration_s / static_cast<double>(ticks_) : 0.0))

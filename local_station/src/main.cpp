@@ -54,6 +54,7 @@ int run(int argc, char** argv) {
   if (!(duration_s >= 0.0)) throw ConfigError("--duration must be >= 0");
   const auto delay_spec = protocol::parse_channel_spec(delay);
   protocol::ChannelModel outgoing(delay_spec, 1);
+  const std::size_t shim_slots = protocol::shim_capacity_for(rate_hz, outgoing);
   local::validate_local_control_options(ctl, outgoing.max_delay_s());
   auto profile = local::OperatorProfile::from_name_or_file(ctl.operator_profile);
   auto key = protocol::resolve_key(sec, "local_station");
@@ -67,7 +68,7 @@ int run(int argc, char** argv) {
   }
   protocol::Authenticator auth(key);
   protocol::wipe_key(key);  // the Authenticator holds the only copy now
-  protocol::LocalLink link(auth, protocol::random_session_id(), std::move(outgoing), transport, false);
+  protocol::LocalLink link(auth, protocol::random_session_id(), std::move(outgoing), transport, false, shim_slots);
   CsvRecorder recorder(log_dir + "/local.csv", local::local_csv_columns());
   local::LocalStation station(ctl.station, device, link, &recorder);
 

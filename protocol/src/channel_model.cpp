@@ -117,6 +117,14 @@ ChannelSpec parse_channel_spec(const std::string& text_in) {
       s.trace = load_trace(text_in, s.trace_file);
       break;
   }
+  // Durations are bounded so they stay exact in int64 nanoseconds and mean something.
+  constexpr double kMaxSpecSeconds = 86400.0;
+  for (double v : {s.delay_s, s.min_s, s.max_s, s.period_s, s.outage_every_s, s.outage_for_s}) {
+    if (v > kMaxSpecSeconds) fail("durations must be at most 86400 s");
+  }
+  for (const auto& [t, d] : s.trace) {
+    if (d > kMaxSpecSeconds) fail("trace delays must be at most 86400 s");
+  }
   if (s.loss < 0 || s.loss >= 1) fail("loss must be in [0, 1)");
   if (s.dup < 0 || s.dup > 1) fail("dup must be in [0, 1]");
   if (s.burst < 1) fail("burst must be >= 1 packet");

@@ -51,6 +51,12 @@ int run(int argc, char** argv) {
   app.add_option("--duration", duration_s, "run time [s]; 0 = until SIGINT/SIGTERM")->capture_default_str();
   app.add_option("--log-dir", log_dir, "where remote.csv and remote_summary.json go")->capture_default_str();
   app.add_flag("--rt", rt, "ask for SCHED_FIFO + mlockall (says whether it got them)");
+  double tbar_r_s = 0.65;
+  bool allow_unbounded_delay = false;
+  app.add_option("--tbar-r", tbar_r_s, "bound of this station's outgoing delay *T^r that the local station's condition (3) "
+                                       "assumes [s]")
+      ->capture_default_str();
+  app.add_flag("--allow-unsafe-gains", allow_unbounded_delay, "start even if --delay can exceed --tbar-r");
   remote::add_remote_control_options(app, ctl);
   if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
 
@@ -62,6 +68,12 @@ int run(int argc, char** argv) {
   if (!(duration_s >= 0.0)) throw ConfigError("--duration must be >= 0");
   remote::finish_remote_control_options(ctl);
   const auto delay_spec = protocol::parse_channel_spec(delay);
+  if (!(tbar_r_s >= 0.0)) throw ConfigError("--tbar-r must be >= 0");
+  if (const double worst = protocol::ChannelModel(delay_spec, 2).max_delay_s(); worst > tbar_r_s && !allow_unbounded_delay) {
+    throw ConfigError(fmt::format("--delay reaches {} s, beyond the bound --tbar-r = {} s that the local station's "
+                                  "condition (3) assumes (--allow-unsafe-gains to start anyway)",
+                                  worst, tbar_r_s));
+  }
   const auto object = remote::load_object(ctl.object);
   auto key = protocol::resolve_key(sec, "remote_station");
   protocol::UdpTransport transport(bind_ep, peer_ep);

@@ -252,7 +252,10 @@ void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const 
   if (!recorder_) return;
   const auto& d = out->diag;
   const auto& rx = link_.receiver();
-  const double cmd_age = rx.has_message() ? ns_to_s(now_ns - rx.newest().header.send_time_ns) : NAN;
+  std::int64_t age_ns = 0;  // the send time comes off the network: no overflow
+  const double cmd_age = rx.has_message() && checked_sub_ns(now_ns, rx.newest().header.send_time_ns, age_ns)
+                             ? ns_to_s(age_ns)
+                             : NAN;
   const double ik = static_cast<double>(std::max(static_cast<int>(d.ik_left), static_cast<int>(d.ik_right)));
   const std::array<double, 37> row{ns_to_s(now_ns), status_.gamma_l_rad, status_.gamma_r_rad, status_.gamma_true_rad,
                                    estimator_.steps_rad(), estimator_.eq15_rad(), out->b ? 1.0 : 0.0, d.f1_n, d.f2_n,

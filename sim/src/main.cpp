@@ -53,6 +53,7 @@ int run(int argc, char** argv) {
   const auto spec_l2r = seeded(delay_l2r, seed);
   const auto spec_r2l = seeded(delay_r2l, seed + 1000);
   protocol::ChannelModel l2r(spec_l2r, 1), r2l(spec_r2l, 2);
+  const std::size_t shim_slots = protocol::shim_capacity_for(rate_hz, l2r);
   local::validate_local_control_options(lctl, l2r.max_delay_s());
   if (!lctl.allow_unsafe_gains && r2l.max_delay_s() > lctl.station.tbar_r_s) {
     throw ConfigError(fmt::format("--delay-r2l reaches {} s, beyond --tbar-r = {} s (--allow-unsafe-gains to run anyway)",
@@ -74,7 +75,7 @@ int run(int argc, char** argv) {
   key.fill(0x5a);
   protocol::Authenticator auth(key);
   protocol::MemoryPipe pipe;
-  protocol::LocalLink local_link(auth, 0x1111, std::move(l2r), pipe.a(), false);
+  protocol::LocalLink local_link(auth, 0x1111, std::move(l2r), pipe.a(), false, shim_slots);
   protocol::RemoteLink remote_link(auth, 0x2222, std::move(r2l), pipe.b(), false);
 
   device.configure(dt_local);

@@ -1,3 +1,4 @@
+#include <limits>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -59,4 +60,17 @@ TEST(JsonObject, RendersNestedAndEscapes) {
   o.add("name", "a\"b").add("n", 3).add("ok", true).add("nan", std::nan("")).add("lat", inner);
   EXPECT_EQ(o.str(), "{\n  \"name\": \"a\\\"b\",\n  \"n\": 3,\n  \"ok\": true,\n  \"nan\": null,\n"
                      "  \"lat\": {\n    \"p99_us\": 12.5\n  }\n}");
+}
+
+TEST(Clock, SecondsToNanosecondsSaturatesInsteadOfOverflowing) {
+  EXPECT_EQ(telemanip::s_to_ns(1.5), 1'500'000'000);
+  EXPECT_EQ(telemanip::s_to_ns(1e300), INT64_MAX);
+  EXPECT_EQ(telemanip::s_to_ns(-1e300), INT64_MIN);
+  EXPECT_EQ(telemanip::s_to_ns(std::numeric_limits<double>::infinity()), INT64_MAX);
+  EXPECT_EQ(telemanip::s_to_ns(std::numeric_limits<double>::quiet_NaN()), 0);
+  std::int64_t d = 0;
+  EXPECT_FALSE(telemanip::checked_sub_ns(INT64_MAX, -1, d));
+  EXPECT_FALSE(telemanip::checked_sub_ns(INT64_MIN, 1, d));
+  EXPECT_TRUE(telemanip::checked_sub_ns(10, 3, d));
+  EXPECT_EQ(d, 7);
 }

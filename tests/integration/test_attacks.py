@@ -148,7 +148,8 @@ class Attacks(unittest.TestCase):
     def test_flood_at_both_stations(self):
         run_dir = os.path.join(self.tmp.name, "flood")
         os.makedirs(run_dir)
-        remote, local, port, local_port = self.start_pair(run_dir, 16, "hold")
+        # With root the stations run --rt, as a robot station would: the flooder shares the 2 cores.
+        remote, local, port, local_port = self.start_pair(run_dir, 16, "hold", rt=os.geteuid() == 0)
         try:
             time.sleep(5)  # grasp acquired, steady state
             rss_before = (rss_kb(remote.pid), rss_kb(local.pid))

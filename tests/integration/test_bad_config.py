@@ -36,7 +36,8 @@ class BadConfig(unittest.TestCase):
         cls.bad_object = write("bad_object.toml", 'shape = "box"\nsize_mm = [40, 40]\nmass_kg = 0.1\nfriction = 1\n')
         cls.bad_key = write("bad.key", "not a key\n")
         os.chmod(cls.bad_key, 0o600)
-        cls.open_key = write("open.key", open(cls.key).read())
+        with open(cls.key) as f:
+            cls.open_key = write("open.key", f.read())
         os.chmod(cls.open_key, 0o644)
         cls.busy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         cls.busy.bind(("127.0.0.1", 0))
@@ -65,6 +66,9 @@ class BadConfig(unittest.TestCase):
             (ok + ["--k", "-3"], "--k"),
             (ok + ["--rate-hz", "abc"], "--rate-hz"),
             (ok + ["--rate-hz", "5"], "--rate-hz"),
+            (ok + ["--rate-hz", "20000", "--delay", "constant:delay=20", "--tbar-l", "30", "--d", "100",
+                   "--allow-unsafe-gains"], "in flight"),
+            (ok + ["--wall-stiffness", "40"], "passive"),
             ([LOCAL, "--remote", "127.0.0.1:47001"], "--key-file"),
             ([LOCAL, "--remote", "127.0.0.1:47001", "--key-file", "/nonexistent.key"], "nonexistent.key"),
             ([LOCAL, "--remote", "127.0.0.1:47001", "--key-file", self.bad_key], "64 hex"),
@@ -99,6 +103,8 @@ class BadConfig(unittest.TestCase):
             (ok + ["--estimator", "magic"], "--estimator"),
             (ok + ["--checker-period", "5"], "--checker-period"),
             ([REMOTE, "--bind", f"127.0.0.1:{free}"], "--key-file"),
+            (ok + ["--delay", "constant:delay=0.9"], "--tbar-r"),
+            (ok + ["--delay", "constant:delay=1e12", "--allow-unsafe-gains"], "86400"),
             ([REMOTE, "--bind", "127.0.0.1:0", "--key-file", self.key], "port"),
             ([REMOTE, "--bind", f"127.0.0.1:{self.busy_port}", "--key-file", self.key], str(self.busy_port)),
             (ok + ["--delay", "jitter:min=1"], "jitter"),

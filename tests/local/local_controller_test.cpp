@@ -1,6 +1,8 @@
 #include "telemanip/local/local_controller.hpp"
+#include "telemanip/local/local_station.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 #include <gtest/gtest.h>
 
@@ -123,4 +125,14 @@ TEST(StabilityCheck, Condition3) {
   EXPECT_NEAR(paper.margin, 6.7, 1e-12);
   EXPECT_FALSE(check_delay_stability(1.0, 2, 0.65, 0.65).ok);
   EXPECT_FALSE(check_delay_stability(1.3, 2, 0.65, 0.65).ok);  // strict inequality
+}
+
+TEST(LocalStation, RoundTripFromEchoFieldsNeverOverflows) {
+  EXPECT_EQ(round_trip_ns(1'000'000, 400'000, 100'000), 500'000);
+  // Fields an attacker could send with --insecure: extreme, negative, or meaningless.
+  EXPECT_FALSE(round_trip_ns(INT64_MAX, INT64_MIN, 0).has_value());
+  EXPECT_FALSE(round_trip_ns(INT64_MIN, INT64_MAX, 0).has_value());
+  EXPECT_FALSE(round_trip_ns(1'000'000, 0, INT64_MIN).has_value());
+  EXPECT_FALSE(round_trip_ns(1'000'000, 0, -1).has_value());
+  EXPECT_FALSE(round_trip_ns(1'000'000, 0, 2'000'000).has_value());  // held longer than it travelled
 }

@@ -1,8 +1,10 @@
 #include "telemanip/protocol/delay_shim.hpp"
+#include <array>
 
 #include <gtest/gtest.h>
 
 #include "telemanip/common/clock.hpp"
+#include "telemanip/common/config_error.hpp"
 
 using namespace telemanip;
 using namespace telemanip::protocol;
@@ -80,4 +82,33 @@ TEST(DelayShim, OverflowIsCountedNotBlocking) {
   for (int i = 0; i < 10; ++i) shim.enqueue(stamp(static_cast<std::uint64_t>(i)), 0);
   EXPECT_EQ(shim.in_flight(), 4u);
   EXPECT_EQ(shim.counters().overflow, 6u);
+}
+
+TEST(DelayShim, NoneWithOutagesIsNotPassedThroughSilently) {
+  DelayShim shim(ChannelModel(parse_channel_spec("none:outage_every=2,outage_for=1")));
+  EXPECT_FALSE(shim.passthrough());
+  DelayShim plain(ChannelModel(parse_channel_spec("none")));
+  EXPECT_TRUE(plain.passthrough());
+}
+
+TEST(DelayShim, HugeDurationsInASpecAreRefused) {
+  EXPECT_THROW(parse_channel_spec("constant:delay=1e12"), ConfigError);
+  EXPECT_THROW(parse_channel_spec("bounded:min=0,max=1e300,slew=0.5"), ConfigError);
+  EXPECT_THROW(parse_channel_spec("none:outage_every=1e20,outage_for=1"), ConfigError);
+  EXPECT_NO_THROW(parse_channel_spec("constant:delay=86400"));
+}
+
+TEST(DelayShim, CapacityCoversTheHighestRateThroughThePapersDelay) {
+  // 20 kHz (the highest --rate-hz) for longer than the 0.65 s bound: nothing may overflow.
+  ChannelModel model(parse_channel_spec("constant:delay=0.65,dup=0.5"));
+  const std::size_t slots = shim_capacity_for(20000.0, model);
+  EXPECT_GE(slots, static_cast<std::size_t>(20000 * 0.65 * 1.5));
+  DelayShim shim(std::move(model), slots);
+  std::array<std::uint8_t, 76> d{};
+  for (std::int64_t t = 0; t < 2 * kNsPerSecond; t += 50'000) {
+    shim.enqueue(d, t);
+    shim.release_due(t, [](std::span<const std::uint8_t>, std::int64_t, std::int64_t) {});
+  }
+  EXPECT_EQ(shim.counters().overflow, 0u);
+  EXPECT_THROW(shim_capacity_for(20000.0, ChannelModel(parse_channel_spec("constant:delay=60"))), ConfigError);
 }

@@ -3,6 +3,7 @@
 // virtual-time runner: service the link, read the device, run the controller, write the
 // torque, send gamma^l, record telemetry. No allocation, no lock, no log inside step().
 #include <cstdint>
+#include <optional>
 #include <memory>
 
 #include "telemanip/common/csv_recorder.hpp"
@@ -42,6 +43,11 @@ struct LocalStatus {
 
 std::vector<std::string> local_csv_columns();
 
+// The round trip T^l + T^r from a feedback's echo fields (our own send time of the echoed
+// command and how long the remote held it), or nullopt where they make no sense (negative, or
+// an overflow: with --insecure anyone can send them).
+std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t echo_send_ns, std::int64_t echo_hold_ns);
+
 class LocalStation {
  public:
   LocalStation(const LocalStationConfig& cfg, HapticDevice& device, protocol::LocalLink& link,
@@ -75,6 +81,7 @@ class LocalStation {
   std::uint64_t link_lost_events_ = 0;
   std::uint64_t device_errors_ = 0;
   std::uint64_t controller_faults_ = 0;
+  std::uint64_t bad_echoes_ = 0;  // feedback whose echo fields give no valid round trip
   std::uint64_t b_ticks_ = 0;
   std::uint64_t ticks_ = 0;
   double tau_abs_sum_[2] = {0.0, 0.0};   // sum of |tau^l| over ticks with B = 0 / B = 1 [Nm]

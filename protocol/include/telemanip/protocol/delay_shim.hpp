@@ -23,9 +23,16 @@ struct ShimCounters {
   std::uint64_t released = 0;
 };
 
+inline constexpr std::size_t kDefaultShimCapacity = 8192;
+inline constexpr std::size_t kMaxShimCapacity = 262144;  // 75 MB of slots: 20 kHz for 13 s
+// Slots a shim needs to hold everything in flight when sending at send_rate_hz through model
+// (its largest delay, duplicates included), with a margin; at least the default. Throws
+// ConfigError (one line) beyond kMaxShimCapacity.
+std::size_t shim_capacity_for(double send_rate_hz, const ChannelModel& model);
+
 class DelayShim {
  public:
-  explicit DelayShim(ChannelModel model, std::size_t capacity = 8192);
+  explicit DelayShim(ChannelModel model, std::size_t capacity = kDefaultShimCapacity);
 
   // Time base: now_ns on the owner's clock; the model sees seconds since the first enqueue.
   void enqueue(std::span<const std::uint8_t> datagram, std::int64_t now_ns);
@@ -47,8 +54,10 @@ class DelayShim {
   std::int64_t next_due_ns() const;
   const ShimCounters& counters() const { return counters_; }
   ChannelModel& model() { return model_; }
-  bool passthrough() const { return model_.spec().model == ChannelSpec::Model::kNone &&
-                                    model_.spec().loss == 0 && model_.spec().dup == 0; }
+  bool passthrough() const {
+    const auto& s = model_.spec();
+    return s.model == ChannelSpec::Model::kNone && s.loss == 0 && s.dup == 0 && s.outage_every_s == 0;
+  }
 
  private:
   struct Slot {

@@ -29,10 +29,10 @@ template <typename TxMsg, typename RxMsg>
 class Link {
  public:
   Link(const Authenticator& auth, std::uint64_t session_id, ChannelModel outgoing,
-       DatagramTransport& transport, bool reply_to_sender)
+       DatagramTransport& transport, bool reply_to_sender, std::size_t shim_capacity = kDefaultShimCapacity)
       : sender_(auth, session_id),
         receiver_(auth),
-        shim_(std::move(outgoing)),
+        shim_(std::move(outgoing), shim_capacity),
         transport_(transport),
         reply_to_sender_(reply_to_sender) {}
 
