@@ -3,9 +3,13 @@
 //
 //   local_station --remote RELAY_LISTEN  ->  relay --listen ADDR:PORT --forward REMOTE_ADDR:PORT
 //
-// Datagrams from the first sender on --listen go to --forward after --delay-fwd; replies that
-// come back to the relay's forwarding socket go to that sender after --delay-back. One thread,
-// one io_context: asynchronous receives and one steady_timer for the earliest due datagram.
+// Datagrams from the client on --listen go to --forward after --delay-fwd; replies that come
+// back to the relay's forwarding socket go to the client after --delay-back. The client is
+// --client ADDR:PORT, or else the first sender, kept for the relay's life: a datagram from
+// anyone else is dropped and counted, so no other sender can take the return path. Datagrams
+// longer than the stations' largest (kMaxDatagramSize) are dropped and counted, never
+// truncated. One thread, one io_context: asynchronous receives and one steady_timer for the
+// earliest due datagram.
 #include <spdlog/spdlog.h>
 
 #include <boost/asio.hpp>
@@ -37,14 +41,19 @@ struct Direction {
   const char* name;
   protocol::DelayShim shim;
   std::uint64_t received = 0, sent = 0, send_errors = 0;
+  std::uint64_t oversized = 0;  // longer than kMaxDatagramSize: dropped, not truncated
+  std::uint64_t foreign = 0;    // from a sender other than the client (listen side) or the target
   LatencyHistogram added{250'000};  // actual hold time [ns], 0.25 ms bins
   LatencyHistogram error{10'000};   // actual minus intended [ns], 10 us bins
 };
 
+// The largest UDP payload, so that a long datagram is seen whole and counted, not cut.
+using RxBuffer = std::array<std::uint8_t, 65536>;
+
 class Relay {
  public:
   Relay(asio::io_context& io, const Endpoint& listen, const Endpoint& forward, protocol::ChannelModel fwd,
-        protocol::ChannelModel back)
+        protocol::ChannelModel back, std::optional<Endpoint> client)
       : io_(io),
         front_(io),
         rear_(io),
@@ -59,6 +68,7 @@ class Relay {
     rear_.open(forward_.protocol(), ec);
     if (!ec) rear_.bind(udp::endpoint(forward_.protocol(), 0), ec);
     if (ec) throw ConfigError("cannot open the forwarding socket: " + ec.message());
+    if (client) client_ = to_asio(*client);
     receive_front();
     receive_rear();
   }
@@ -66,9 +76,11 @@ class Relay {
   void report() const {
     for (const auto& d : dirs_) {
       const auto& c = d.shim.counters();
-      spdlog::info("delay_relay {}: received {} sent {} lost {} duplicated {} overflow {} send_errors {} in_flight {} | "
+      spdlog::info("delay_relay {}: received {} sent {} lost {} duplicated {} overflow {} send_errors {} oversized {} "
+                   "foreign {} in_flight {} | "
                    "held p50 {:.2f} ms p99 {:.2f} ms max {:.2f} ms | actual-intended p50 {:.3f} ms p99 {:.3f} ms max {:.3f} ms",
-                   d.name, d.received, d.sent, c.lost, c.duplicated, c.overflow, d.send_errors, d.shim.in_flight(),
+                   d.name, d.received, d.sent, c.lost, c.duplicated, c.overflow, d.send_errors, d.oversized, d.foreign,
+                   d.shim.in_flight(),
                    d.added.percentile_s(0.5) * 1e3, d.added.percentile_s(0.99) * 1e3, d.added.max_s() * 1e3,
                    d.error.percentile_s(0.5) * 1e3, d.error.percentile_s(0.99) * 1e3, d.error.max_s() * 1e3);
     }
@@ -78,21 +90,35 @@ class Relay {
   void receive_front() {
     front_.async_receive_from(asio::buffer(rx_front_), front_sender_, [this](auto ec, std::size_t n) {
       if (!ec) {
-        client_ = front_sender_;  // replies go to the newest sender on the listening side
-        accept(dirs_[0], n, rx_front_);
+        if (!client_) client_ = front_sender_;  // the first sender is the client from now on
+        if (front_sender_ == *client_) {
+          accept(dirs_[0], n, rx_front_);
+        } else {
+          ++dirs_[0].foreign;
+        }
       }
       if (ec != asio::error::operation_aborted) receive_front();
     });
   }
   void receive_rear() {
     rear_.async_receive_from(asio::buffer(rx_rear_), rear_sender_, [this](auto ec, std::size_t n) {
-      if (!ec) accept(dirs_[1], n, rx_rear_);
+      if (!ec) {
+        if (rear_sender_ == forward_) {
+          accept(dirs_[1], n, rx_rear_);
+        } else {
+          ++dirs_[1].foreign;  // only the target's replies take the way back
+        }
+      }
       if (ec != asio::error::operation_aborted) receive_rear();
     });
   }
-  void accept(Direction& d, std::size_t n, const protocol::DatagramBuffer& buf) {
+  void accept(Direction& d, std::size_t n, const RxBuffer& buf) {
     ++d.received;
-    d.shim.enqueue(std::span<const std::uint8_t>(buf.data(), std::min(n, buf.size())), clock_.now_ns());
+    if (n > protocol::kMaxDatagramSize) {
+      ++d.oversized;
+      return;
+    }
+    d.shim.enqueue(std::span<const std::uint8_t>(buf.data(), n), clock_.now_ns());
     release_and_arm();
   }
   void release_and_arm() {
@@ -136,7 +162,7 @@ class Relay {
   asio::steady_timer timer_;
   MonotonicClock clock_;
   Direction dirs_[2];
-  protocol::DatagramBuffer rx_front_{}, rx_rear_{};
+  RxBuffer rx_front_{}, rx_rear_{};
 };
 
 }  // namespace
@@ -144,10 +170,11 @@ class Relay {
 int run(int argc, char** argv) {
   CLI::App app{"delay_relay: UDP forwarder with the shim's delay/loss models (no root, no netem)", "delay_relay"};
   enable_config_file(app);
-  std::string listen, forward, delay_fwd = "none", delay_back = "none", schedule;
+  std::string listen, forward, delay_fwd = "none", delay_back = "none", schedule, client;
   double duration_s = 0.0, step_s = 0.1;
   app.add_option("--listen", listen, "ADDR:PORT the local station sends to");
   app.add_option("--forward", forward, "ADDR:PORT of the remote station");
+  app.add_option("--client", client, "ADDR:PORT of the local station (default: the first sender, kept)");
   app.add_option("--delay-fwd", delay_fwd, "channel listen -> forward: SPEC (as the stations' --delay)")->capture_default_str();
   app.add_option("--delay-back", delay_back, "channel forward -> listen: SPEC")->capture_default_str();
   app.add_option("--duration", duration_s, "stop after this long [s]; 0 = until SIGINT/SIGTERM")->capture_default_str();
@@ -164,9 +191,11 @@ int run(int argc, char** argv) {
   }
   if (listen.empty() || forward.empty()) throw ConfigError("--listen ADDR:PORT and --forward ADDR:PORT are required");
   const auto l = parse_endpoint(listen), f = parse_endpoint(forward);
+  std::optional<Endpoint> c;
+  if (!client.empty()) c = parse_endpoint(client);
   protocol::ChannelModel fwd(protocol::parse_channel_spec(delay_fwd), 11), back(protocol::parse_channel_spec(delay_back), 12);
   asio::io_context io;
-  Relay relay(io, l, f, std::move(fwd), std::move(back));
+  Relay relay(io, l, f, std::move(fwd), std::move(back), c);
   asio::signal_set signals(io, SIGINT, SIGTERM);
   signals.async_wait([&](auto, int) { io.stop(); });
   asio::steady_timer stop_timer(io);

@@ -112,6 +112,48 @@ class Relay(unittest.TestCase):
         rate = 1 - len(fwd) / N
         self.assertAlmostEqual(rate, 0.2, delta=0.035, msg=log)
 
+    def test_no_other_sender_takes_the_return_path_and_long_datagrams_are_not_cut(self):
+        listen, target = free_port(), free_port()
+        server = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        server.bind(("127.0.0.1", target))
+        server.settimeout(2.0)
+        client = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        client.bind(("127.0.0.1", 0))
+        client.settimeout(2.0)
+        intruder = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        intruder.bind(("127.0.0.1", 0))
+        intruder.settimeout(0.3)
+        relay = subprocess.Popen([RELAY, "--listen", f"127.0.0.1:{listen}", "--forward", f"127.0.0.1:{target}"],
+                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            deadline = time.monotonic() + 5
+            while True:  # the client's first datagram makes it the client
+                client.sendto(b"hello", ("127.0.0.1", listen))
+                try:
+                    data, relay_addr = server.recvfrom(70000)
+                    break
+                except socket.timeout:
+                    self.assertLess(time.monotonic(), deadline, "relay never forwarded")
+            self.assertEqual(data, b"hello")
+            for _ in range(5):
+                intruder.sendto(b"take over", ("127.0.0.1", listen))
+            client.sendto(b"x" * 300, ("127.0.0.1", listen))
+            client.sendto(b"after", ("127.0.0.1", listen))
+            data, _ = server.recvfrom(70000)
+            self.assertEqual(data, b"after", "an intruder's or a cut datagram was forwarded")
+            server.sendto(b"reply", relay_addr)
+            self.assertEqual(client.recvfrom(70000)[0], b"reply", "the reply must go to the client")
+            with self.assertRaises(socket.timeout):
+                intruder.recvfrom(70000)
+        finally:
+            relay.send_signal(2)
+            out, _ = relay.communicate(timeout=10)
+            for s in (server, client, intruder):
+                s.close()
+        fwd = [line for line in out.splitlines() if "delay_relay fwd:" in line]
+        self.assertTrue(fwd, out)
+        self.assertIn("oversized 1 foreign 5", fwd[-1])
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
