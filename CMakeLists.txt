@@ -19,6 +19,11 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 if(TELEMANIP_WERROR)
   add_compile_options(-Werror)
 endif()
+if(TELEMANIP_FUZZ)
+  # Everything in a fuzz tree is instrumented for libFuzzer and the sanitizers (only the fuzz
+  # targets and the libraries they use are built there).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+endif()
 if(TELEMANIP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

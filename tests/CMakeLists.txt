@@ -12,10 +12,15 @@ target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_mai
 gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 30)
 
 if(TELEMANIP_FUZZ)
-  add_executable(fuzz_verify_decode fuzz/fuzz_verify_decode.cpp)
-  target_compile_options(fuzz_verify_decode PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
-  target_link_options(fuzz_verify_decode PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_verify_decode PRIVATE telemanip_protocol)
+  # The libraries under test are built with -fsanitize=fuzzer-no-link,address,undefined in this
+  # tree (top-level CMakeLists.txt), so libFuzzer's coverage guidance and the sanitizers reach
+  # the codec, the MAC and the session guard, not only the harness.
+  foreach(target fuzz_verify_decode fuzz_session_sequence)
+    add_executable(${target} fuzz/${target}.cpp)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${target} PRIVATE telemanip_protocol)
+  endforeach()
 endif()
 
 add_executable(local_tests
