@@ -4,6 +4,7 @@ add_library(telemanip_common
   src/endpoint.cpp
   src/latency_histogram.cpp
   src/fixed_rate_loop.cpp
+  src/readiness_waiter.cpp
   src/realtime.cpp
   src/stop_signal.cpp
   src/json_writer.cpp

@@ -53,6 +53,8 @@ bool UdpTransport::send(std::span<const std::uint8_t> datagram) {
   return true;
 }
 
+int UdpTransport::native_fd() { return impl_->socket.native_handle(); }
+
 std::size_t UdpTransport::receive(std::span<std::uint8_t> buf) {
   // Errors queued on the socket (e.g. ICMP port unreachable after a send while the peer is
   // down) are consumed one per call to receive_from; a bounded number per call keeps a storm

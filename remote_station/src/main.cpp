@@ -114,9 +114,13 @@ int run(int argc, char** argv) {
   const std::int64_t end_ns = duration_s > 0 ? start_ns + s_to_ns(duration_s) : INT64_MAX;
   protocol::GraspState last_grasp = protocol::GraspState::kIdle;
   std::uint64_t last_sessions = 0, last_safe_stops = 0;
+  FdReadinessWaiter socket_waiter(transport.native_fd(), clock);
+  minimise_timer_slack();
   loop.start();
   while (!stop_requested()) {
-    const std::int64_t tick_ns = loop.wait_next();
+    // Between ticks the loop wakes on the socket: a datagram is checked and stamped when it
+    // arrives, and its value is used at the next step.
+    const std::int64_t tick_ns = loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_pending(now); });
     if (tick_ns >= end_ns) break;
     station.step(clock.now_ns());
     snapshot.publish(station.status());

@@ -51,7 +51,6 @@ void RemoteStation::step(std::int64_t now_ns) {
     apply(cfg_.pregrasp);
     status_.grasp = GraspState::kClosing;
   }
-  if (hand_.cycle(now_ns) != HandStatus::kOk) ++hand_errors_;
   // The socket is drained every servo tick so that a burst (or a flood) never overflows the
   // kernel's receive buffer; the Checker still uses the newest command at its own rate.
   link_.service(now_ns);
@@ -59,6 +58,9 @@ void RemoteStation::step(std::int64_t now_ns) {
     next_channel_ns_ += s_to_ns(cfg_.channel_period_s);
     channel_tick(now_ns);
   }
+  // The physics step comes after the feedback is sent: nothing in the feedback depends on it,
+  // and the datagram leaves without waiting for the ~30-60 us MuJoCo step.
+  if (hand_.cycle(now_ns) != HandStatus::kOk) ++hand_errors_;
   if (now_ns >= next_checker_ns_) {
     next_checker_ns_ += s_to_ns(cfg_.checker_period_s);
     checker_tick(now_ns);

@@ -1,5 +1,10 @@
-#include <limits>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -9,6 +14,7 @@
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/common/readiness_waiter.hpp"
 
 using namespace telemanip;
 
@@ -73,4 +79,75 @@ TEST(Clock, SecondsToNanosecondsSaturatesInsteadOfOverflowing) {
   EXPECT_FALSE(telemanip::checked_sub_ns(INT64_MIN, 1, d));
   EXPECT_TRUE(telemanip::checked_sub_ns(10, 3, d));
   EXPECT_EQ(d, 7);
+}
+
+namespace {
+// Readable at scripted times on a FakeClock: wait_readable_until jumps the clock to the next
+// event when it comes before the deadline.
+class ScriptedWaiter final : public telemanip::ReadinessWaiter {
+ public:
+  ScriptedWaiter(telemanip::FakeClock& clock, std::vector<std::int64_t> events_ns)
+      : clock_(clock), events_(std::move(events_ns)) {}
+  bool wait_readable_until(std::int64_t deadline_ns) override {
+    if (next_ < events_.size() && events_[next_] < deadline_ns) {
+      clock_.set_ns(std::max(clock_.now_ns(), events_[next_++]));
+      return true;
+    }
+    return false;
+  }
+
+ private:
+  telemanip::FakeClock& clock_;
+  std::vector<std::int64_t> events_;
+  std::size_t next_ = 0;
+};
+}  // namespace
+
+TEST(FixedRateLoop, WakesOnItsSourceBetweenTicksAndStillTicksOnTime) {
+  using namespace telemanip;
+  FakeClock clock(0);
+  FixedRateLoop loop(clock, kNsPerMs);
+  ScriptedWaiter source(clock, {300'000, 600'000, 1'400'000});
+  std::vector<std::int64_t> seen;
+  loop.start();
+  auto on_readable = [&](std::int64_t now) {
+    seen.push_back(now);
+    return true;
+  };
+  EXPECT_EQ(loop.wait_next(source, on_readable), kNsPerMs);
+  EXPECT_EQ(seen, (std::vector<std::int64_t>{300'000, 600'000}));  // handled when they arrived
+  EXPECT_EQ(clock.now_ns(), kNsPerMs);                             // and the tick is on time
+  EXPECT_EQ(loop.wait_next(source, on_readable), 2 * kNsPerMs);
+  EXPECT_EQ(seen.back(), 1'400'000);
+  EXPECT_EQ(loop.overruns(), 0u);
+  EXPECT_EQ(loop.lateness().max_ns(), 0);
+  EXPECT_EQ(loop.readable_wakeups(), 3u);
+}
+
+TEST(FixedRateLoop, StopsListeningForTheRestOfATickWhenTheBudgetIsSpent) {
+  using namespace telemanip;
+  FakeClock clock(0);
+  FixedRateLoop loop(clock, kNsPerMs);
+  ScriptedWaiter source(clock, {100'000, 200'000, 300'000});
+  int calls = 0;
+  loop.start();
+  EXPECT_EQ(loop.wait_next(source, [&](std::int64_t) { return ++calls < 1; }), kNsPerMs);
+  EXPECT_EQ(calls, 1) << "a spent budget must end the listening for this tick";
+  EXPECT_EQ(clock.now_ns(), kNsPerMs);
+}
+
+TEST(FdReadinessWaiter, ReturnsAtOnceWhenReadableAndAtTheDeadlineWhenNot) {
+  using namespace telemanip;
+  int fds[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_DGRAM, 0, fds), 0);
+  MonotonicClock clock;
+  FdReadinessWaiter waiter(fds[0], clock);
+  const std::int64_t deadline = clock.now_ns() + 3 * kNsPerMs;
+  EXPECT_FALSE(waiter.wait_readable_until(deadline));
+  EXPECT_GE(clock.now_ns(), deadline - FdReadinessWaiter::kPrecisionGuardNs);
+  const char byte = 1;
+  ASSERT_EQ(::write(fds[1], &byte, 1), 1);
+  EXPECT_TRUE(waiter.wait_readable_until(clock.now_ns() + kNsPerSecond));
+  ::close(fds[0]);
+  ::close(fds[1]);
 }

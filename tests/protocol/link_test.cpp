@@ -123,3 +123,21 @@ TEST(Link, AFloodOfWellFormedForgeriesCannotHoldServiceInItsLoop) {
   EXPECT_DOUBLE_EQ(remote.receiver().newest().gamma_l_rad, 0.25);
   EXPECT_EQ(remote.counters().receive_capped, 10u);
 }
+
+TEST(Link, WakeUpsBetweenTicksShareOneBudgetPerTick) {
+  Authenticator right(test_key());
+  MemoryPipe pipe;
+  RemoteLink remote(right, 2, ChannelModel(parse_channel_spec("none")), pipe.b(), true);
+  MessageSender sender(right, 5);
+  for (int i = 0; i < 100; ++i) {
+    CommandMsg c;
+    pipe.b().inject(sender.seal(c, i));
+  }
+  // Three wake-ups inside one tick, then the tick: 64 in all, the rest in the next tick.
+  EXPECT_FALSE(remote.receive_pending(1) && remote.receive_pending(2) && remote.receive_pending(3));
+  remote.service(4);
+  EXPECT_EQ(remote.receiver().counters().datagrams, kMaxDatagramsPerService);
+  EXPECT_TRUE(remote.receive_pending(5));  // the next tick's budget holds the remaining 36
+  EXPECT_EQ(remote.receiver().counters().datagrams, 100u);
+  EXPECT_EQ(remote.receiver().newest_receive_ns(), 5);  // stamped when it was taken in
+}

@@ -7,6 +7,7 @@
 
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/common/readiness_waiter.hpp"
 
 namespace telemanip {
 
@@ -20,6 +21,19 @@ class FixedRateLoop {
   // Sleeps until the next deadline and returns the deadline [ns] the tick belongs to.
   std::int64_t wait_next();
 
+  // The same, but while it waits it calls on_readable(now_ns) whenever `source` becomes
+  // readable; on_readable returns false when this tick's receive budget is spent, and the
+  // loop then stops listening until the next tick (a flood cannot keep it awake).
+  template <typename OnReadable>
+  std::int64_t wait_next(ReadinessWaiter& source, OnReadable&& on_readable) {
+    while (source.wait_readable_until(next_deadline_ns_)) {
+      ++readable_wakeups_;
+      if (!on_readable(clock_.now_ns())) break;
+    }
+    return wait_next();
+  }
+  std::uint64_t readable_wakeups() const { return readable_wakeups_; }
+
   std::int64_t period_ns() const { return period_ns_; }
   const LatencyHistogram& lateness() const { return lateness_; }
   std::uint64_t overruns() const { return overruns_; }
@@ -32,6 +46,7 @@ class FixedRateLoop {
   LatencyHistogram lateness_;
   std::uint64_t overruns_ = 0;
   std::uint64_t ticks_ = 0;
+  std::uint64_t readable_wakeups_ = 0;
 };
 
 }  // namespace telemanip

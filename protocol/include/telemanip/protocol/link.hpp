@@ -45,16 +45,27 @@ class Link {
     }
   }
 
-  // Releases due datagrams, then checks what was received, at most kMaxDatagramsPerService.
+  // One loop tick: releases due datagrams, checks what is left to receive within this tick's
+  // budget, and opens the budget of the next tick.
   void service(std::int64_t now_ns) {
     shim_.release_due(now_ns, [this](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) { transmit(b); });
-    for (std::size_t i = 0; i < kMaxDatagramsPerService; ++i) {
+    receive_pending(now_ns);
+    budget_left_ = kMaxDatagramsPerService;
+  }
+
+  // Checks the datagrams waiting in the transport, stamped now_ns (their arrival when called
+  // on a wake-up), at most what is left of this tick's kMaxDatagramsPerService. Returns false
+  // when the budget is spent (what is left waits for the next tick).
+  bool receive_pending(std::int64_t now_ns) {
+    while (budget_left_ > 0) {
       const std::size_t n = transport_.receive(rx_buffer_);
-      if (n == 0) return;
+      if (n == 0) return true;
+      --budget_left_;
       const auto status = receiver_.on_datagram(std::span<const std::uint8_t>(rx_buffer_.data(), n), now_ns);
       if (status == DecodeStatus::kOk && reply_to_sender_) transport_.reply_to_last_sender();
     }
     ++counters_.receive_capped;
+    return false;
   }
 
   MessageReceiver<RxMsg>& receiver() { return receiver_; }
@@ -80,6 +91,7 @@ class Link {
   DatagramTransport& transport_;
   bool reply_to_sender_;
   LinkCounters counters_;
+  std::size_t budget_left_ = kMaxDatagramsPerService;
   // One byte longer than the largest valid datagram, so an oversized one is recognisable.
   std::array<std::uint8_t, kMaxDatagramSize + 1> rx_buffer_{};
 };

@@ -27,6 +27,8 @@ class UdpTransport final : public DatagramTransport {
   bool has_peer() const override;
   std::string peer_string() const override;
   std::uint16_t local_port() const;
+  // The socket's descriptor, for a loop that waits on it (never read from it directly).
+  int native_fd();
   const UdpCounters& counters() const { return counters_; }
 
  private:
