@@ -18,7 +18,6 @@
 #include "telemanip/local/local_station.hpp"
 #include "telemanip/local/simulated_haptic_device.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
-#include "telemanip/common/realtime.hpp"
 
 using namespace telemanip;
 
@@ -47,7 +46,6 @@ int main(int argc, char** argv) {
   LatencyHistogram bare_hist;
   std::thread bare([&] {
     maybe_rt(rt);
-    minimise_timer_slack();  // as the stations do, so the comparison is like for like
     timespec next{};
     clock_gettime(CLOCK_MONOTONIC, &next);
     const std::int64_t n = static_cast<std::int64_t>(seconds * 1000);
@@ -66,7 +64,6 @@ int main(int argc, char** argv) {
   LatencyHistogram station_hist;
   std::thread station_thread([&] {
     maybe_rt(rt);
-    minimise_timer_slack();
     // A receiver socket in this process stands in for the remote (it is never read: the kernel
     // drops what overflows, which costs the sender nothing extra).
     protocol::UdpTransport sink(parse_endpoint("127.0.0.1:0", true), std::nullopt);

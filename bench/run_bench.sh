@@ -34,8 +34,9 @@ run_pair 1000 "$secs" "$out/r1000"
 import json, sys
 d = sys.argv[1]
 l = json.load(open(f"{d}/local_summary.json")); r = json.load(open(f"{d}/remote_summary.json"))
-print(f"stations, one-way software latency p50: command local loop -> remote loop {r['one_way_command_delay_fine_p50_us']:.1f} us, "
-      f"feedback remote loop -> local loop {l['one_way_feedback_delay_fine_p50_us']:.1f} us (both loops poll the socket every 1 ms)")
+print(f"stations, one-way software latency p50 / p99: command local -> remote {r['one_way_command_delay_fine_p50_us']:.1f} / "
+      f"{r['one_way_command_delay_fine_p99_us']:.1f} us, feedback remote -> local {l['one_way_feedback_delay_fine_p50_us']:.1f} / "
+      f"{l['one_way_feedback_delay_fine_p99_us']:.1f} us (both loops wake on their sockets)")
 PY
 echo
 echo "== CPU and lateness vs command rate (local station; remote at its defaults), $secs s each"

@@ -1,6 +1,5 @@
 #include "telemanip/common/realtime.hpp"
 
-#include <sys/prctl.h>
 
 #include <pthread.h>
 #include <sched.h>
@@ -23,7 +22,5 @@ RealtimeResult request_realtime(int priority) {
   r.detail += r.mlocked ? ", memory locked" : std::string(", no mlockall (") + std::strerror(errno) + ")";
   return r;
 }
-
-bool minimise_timer_slack() { return ::prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL) == 0; }
 
 }  // namespace telemanip

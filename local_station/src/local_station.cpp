@@ -169,6 +169,7 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("round_trip_T_l_plus_T_r", rtt)
       .add("condition_3", cond)
       .add("one_way_feedback_delay_fine_p50_us", link_.receiver().one_way_delay_fine().percentile_us(0.5))
+      .add("one_way_feedback_delay_fine_p99_us", link_.receiver().one_way_delay_fine().percentile_us(0.99))
       .add("link_lost_events", link_lost_events_)
       .add("bad_echo_fields", bad_echoes_)
       .add("device_errors", device_errors_)

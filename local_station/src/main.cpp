@@ -101,7 +101,6 @@ int run(int argc, char** argv) {
   local::LinkState last_link = local::LinkState::kWaiting;
   std::uint64_t last_sessions = 0, last_faults = 0;
   FdReadinessWaiter socket_waiter(transport.native_fd(), clock);
-  minimise_timer_slack();
   loop.start();
   while (!stop_requested()) {
     // Between ticks the loop wakes on the socket: a datagram is checked and stamped when it

@@ -115,7 +115,6 @@ int run(int argc, char** argv) {
   protocol::GraspState last_grasp = protocol::GraspState::kIdle;
   std::uint64_t last_sessions = 0, last_safe_stops = 0;
   FdReadinessWaiter socket_waiter(transport.native_fd(), clock);
-  minimise_timer_slack();
   loop.start();
   while (!stop_requested()) {
     // Between ticks the loop wakes on the socket: a datagram is checked and stamped when it

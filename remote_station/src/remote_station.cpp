@@ -332,7 +332,9 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("hand_errors", hand_errors_)
       .add("one_way_command_delay_p50_s", rc.accepted ? link_.receiver().one_way_delay().percentile_s(0.5) : NAN)
       .add("one_way_command_delay_fine_p50_us",
-           rc.accepted ? link_.receiver().one_way_delay_fine().percentile_us(0.5) : NAN);
+           rc.accepted ? link_.receiver().one_way_delay_fine().percentile_us(0.5) : NAN)
+      .add("one_way_command_delay_fine_p99_us",
+           rc.accepted ? link_.receiver().one_way_delay_fine().percentile_us(0.99) : NAN);
   return o;
 }
 

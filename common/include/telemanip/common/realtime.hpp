@@ -13,9 +13,4 @@ struct RealtimeResult {
 // Never fails the program: the caller logs what it got.
 RealtimeResult request_realtime(int priority);
 
-// Sets the calling thread's timer slack to 1 ns (Linux keeps 50 us for normal threads, added to
-// every timed sleep and poll): the loop's deadlines and its socket waits wake on time without
-// SCHED_FIFO too. Returns false where the kernel refuses.
-bool minimise_timer_slack();
-
 }  // namespace telemanip
