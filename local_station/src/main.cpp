@@ -42,6 +42,9 @@ int run(int argc, char** argv) {
   app.add_option("--log-dir", log_dir, "where local.csv and local_summary.json go")->capture_default_str();
   app.add_option("--rate-hz", rate_hz, "control loop and command rate [Hz]")->capture_default_str();
   app.add_flag("--rt", rt, "ask for SCHED_FIFO + mlockall (says whether it got them)");
+  bool tick_receive = false;
+  app.add_flag("--tick-receive", tick_receive,
+               "read the socket once per loop tick instead of waking on it (less CPU, up to one period more latency)");
   local::add_local_control_options(app, ctl);
   if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
 
@@ -105,7 +108,9 @@ int run(int argc, char** argv) {
   while (!stop_requested()) {
     // Between ticks the loop wakes on the socket: a datagram is checked and stamped when it
     // arrives, and its value is used at the next step.
-    const std::int64_t tick_ns = loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_pending(now); });
+    const std::int64_t tick_ns =
+        tick_receive ? loop.wait_next()
+                     : loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_pending(now); });
     if (tick_ns >= end_ns) break;
     station.step(clock.now_ns(), dt_s);
     snapshot.publish(station.status());

@@ -51,6 +51,9 @@ int run(int argc, char** argv) {
   app.add_option("--duration", duration_s, "run time [s]; 0 = until SIGINT/SIGTERM")->capture_default_str();
   app.add_option("--log-dir", log_dir, "where remote.csv and remote_summary.json go")->capture_default_str();
   app.add_flag("--rt", rt, "ask for SCHED_FIFO + mlockall (says whether it got them)");
+  bool tick_receive = false;
+  app.add_flag("--tick-receive", tick_receive,
+               "read the socket once per loop tick instead of waking on it (less CPU, up to one period more latency)");
   double tbar_r_s = 0.65;
   bool allow_unbounded_delay = false;
   app.add_option("--tbar-r", tbar_r_s, "bound of this station's outgoing delay *T^r that the local station's condition (3) "
@@ -119,7 +122,9 @@ int run(int argc, char** argv) {
   while (!stop_requested()) {
     // Between ticks the loop wakes on the socket: a datagram is checked and stamped when it
     // arrives, and its value is used at the next step.
-    const std::int64_t tick_ns = loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_pending(now); });
+    const std::int64_t tick_ns =
+        tick_receive ? loop.wait_next()
+                     : loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_pending(now); });
     if (tick_ns >= end_ns) break;
     station.step(clock.now_ns());
     snapshot.publish(station.status());
