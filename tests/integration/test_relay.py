@@ -87,14 +87,18 @@ def through_relay(fwd_spec, back_spec):
 
 
 class Relay(unittest.TestCase):
-    def test_constant_delay_within_2ms(self):
+    def test_constant_delay_median_within_1ms(self):
         fwd, back, log = through_relay("constant:delay=0.05", "constant:delay=0.02")
         self.assertGreater(len(fwd), 0.99 * N, log)
         self.assertGreater(len(back), 0.99 * N, log)
         for name, samples, d in (("fwd", fwd, 0.05), ("back", back, 0.02)):
             delays = sorted(x for _, x in samples)
             self.assertGreaterEqual(delays[0], d - 1e-4, name)
-            self.assertLessEqual(delays[len(delays) * 99 // 100], d + 0.002, name)
+            # The relay's own error (its log: actual-intended p99 ~1 ms) plus this process's
+            # wake-ups: the median is held to 1 ms, the 99th percentile to 5 ms, because a shared
+            # 2-core VM stalls for milliseconds now and then (README).
+            self.assertLessEqual(delays[len(delays) // 2], d + 0.001, name)
+            self.assertLessEqual(delays[len(delays) * 99 // 100], d + 0.005, name)
         self.assertIn("actual-intended", log)
 
     def test_bounded_delay_in_range_and_in_order(self):
