@@ -23,6 +23,7 @@ import unittest
 sys.path.insert(0, os.path.dirname(__file__))
 import scenario  # noqa: E402
 from test_stations import LOCAL, REMOTE, free_udp_port, stop, wait_for_line  # noqa: E402
+import testmain  # noqa: E402
 
 
 def mac(key, body):
@@ -261,4 +262,4 @@ def forge_flood(remote_port, local_port, seed, stop_at, count):
 
 
 if __name__ == "__main__":
-    unittest.main(verbosity=2)
+    testmain.main()

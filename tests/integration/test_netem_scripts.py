@@ -2,8 +2,11 @@
 """The netem scripts: dry-run output against the expected tc/ip commands, and the plain
 refusal (non-zero, naming the relay) where the kernel has no netem."""
 import os
+import sys
 import subprocess
 import unittest
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import testmain  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
 SCRIPTS = os.path.join(ROOT, "netem_scripts")
@@ -103,4 +106,4 @@ class WithoutNetem(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    unittest.main(verbosity=2)
+    testmain.main()

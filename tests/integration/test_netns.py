@@ -11,6 +11,7 @@ import unittest
 sys.path.insert(0, os.path.dirname(__file__))
 import scenario  # noqa: E402
 from test_stations import LOCAL, REMOTE, wait_for_line  # noqa: E402
+import testmain  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
 NETNS = os.path.join(ROOT, "netem_scripts", "netns")
@@ -75,7 +76,4 @@ class TwoNamespaces(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    result = unittest.main(verbosity=2, exit=False).result
-    if result.skipped and not result.failures and not result.errors:
-        sys.exit(77)  # ctest SKIP_RETURN_CODE: reported as skipped, not passed
-    sys.exit(0 if result.wasSuccessful() else 1)
+    testmain.main()
