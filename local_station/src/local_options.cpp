@@ -54,11 +54,7 @@ void validate_local_control_options(const LocalControlOptions& o, double outgoin
         "(--allow-unsafe-gains to start anyway)",
         c.d, o.station.tbar_l_s, o.station.tbar_r_s, c.p, s.required_d));
   }
-  if (outgoing_max_delay_s > o.station.tbar_l_s) {
-    throw ConfigError(fmt::format("--delay reaches {} s, beyond the bound --tbar-l = {} s that condition (3) assumes "
-                                  "(--allow-unsafe-gains to start anyway)",
-                                  outgoing_max_delay_s, o.station.tbar_l_s));
-  }
+  require_delay_within("delay", outgoing_max_delay_s, "tbar-l", o.station.tbar_l_s);
 }
 
 void validate_wall_passivity(LocalControlOptions& o, const HapticDevice& device, double loop_period_s) {
@@ -75,7 +71,7 @@ void validate_wall_passivity(LocalControlOptions& o, const HapticDevice& device,
   throw ConfigError(fmt::format(
       "--wall-stiffness {} is not passive on '{}' at {} Hz: it must stay below 2 b / (fk_scale^2 T) = {:.1f} "
       "(b = {} Nm s/rad; --allow-unsafe-gains to start anyway)",
-      c.wall_stiffness, device.name(), 1.0 / loop_period_s, w.max_stiffness, device.joint_damping_nms_per_rad()));
+      c.wall_stiffness, device.name(), 1.0 / loop_period_s, w.max_stiffness, damping));
 }
 
 }  // namespace telemanip::local

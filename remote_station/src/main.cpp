@@ -55,11 +55,11 @@ int run(int argc, char** argv) {
   app.add_flag("--tick-receive", tick_receive,
                "read the socket once per loop tick instead of waking on it (less CPU, up to one period more latency)");
   double tbar_r_s = 0.65;
-  bool allow_unbounded_delay = false;
+  bool allow_unsafe_gains = false;
   app.add_option("--tbar-r", tbar_r_s, "bound of this station's outgoing delay *T^r that the local station's condition (3) "
                                        "assumes [s]")
       ->capture_default_str();
-  app.add_flag("--allow-unsafe-gains", allow_unbounded_delay, "start even if --delay can exceed --tbar-r");
+  app.add_flag("--allow-unsafe-gains", allow_unsafe_gains, "start even if --delay can exceed --tbar-r");
   remote::add_remote_control_options(app, ctl);
   if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
 
@@ -72,11 +72,7 @@ int run(int argc, char** argv) {
   remote::finish_remote_control_options(ctl);
   const auto delay_spec = protocol::parse_channel_spec(delay);
   if (!(tbar_r_s >= 0.0)) throw ConfigError("--tbar-r must be >= 0");
-  if (const double worst = protocol::ChannelModel(delay_spec, 2).max_delay_s(); worst > tbar_r_s && !allow_unbounded_delay) {
-    throw ConfigError(fmt::format("--delay reaches {} s, beyond the bound --tbar-r = {} s that the local station's "
-                                  "condition (3) assumes (--allow-unsafe-gains to start anyway)",
-                                  worst, tbar_r_s));
-  }
+  if (!allow_unsafe_gains) require_delay_within("delay", protocol::ChannelModel(delay_spec, 2).max_delay_s(), "tbar-r", tbar_r_s);
   const auto object = remote::load_object(ctl.object);
   auto key = protocol::resolve_key(sec, "remote_station");
   protocol::UdpTransport transport(bind_ep, peer_ep);

@@ -50,9 +50,9 @@ struct MujocoHand::Impl {
     if (d) mj_deleteData(d);
     if (m) mj_deleteModel(m);
   }
-  // The contacts on each pad, in pad coordinates with their normal forces; returns how many
-  // did not fit (never expected: 6 pieces per pad, one contact each for convex pairs).
-  int collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const;
+  // The contacts on each pad, in pad coordinates with their normal forces. kMaxPadContacts is
+  // far above what occurs (6 pieces per pad, one contact each for convex pairs).
+  void collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const;
   double yaw() const {
     const mjtNum* q = d->xquat + 4 * object_body;  // w x y z
     // Rotation about z of the object's x axis, projected on the pinch plane.
@@ -202,18 +202,13 @@ std::array<PadTruth, 2> truth_of(const std::array<PadContact, kMaxPadContacts>* 
 }
 }  // namespace
 
-int MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const {
+void MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const {
   n[0] = n[1] = 0;
-  int dropped = 0;
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
     int pad = geom_pad[static_cast<std::size_t>(c.geom1)];
     if (pad < 0) pad = geom_pad[static_cast<std::size_t>(c.geom2)];
-    if (pad < 0) continue;
-    if (n[pad] >= kMaxPadContacts) {
-      ++dropped;
-      continue;
-    }
+    if (pad < 0 || n[pad] >= kMaxPadContacts) continue;
     mjtNum force[6];
     mj_contactForce(m, d, i, force);
     // Contact position in the distal body frame: a inward (mirrored for the right finger).
@@ -228,7 +223,6 @@ int MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContact
     pc.at.w_m = local[2];
     pc.normal_force_n = std::abs(force[0]);
   }
-  return dropped;
 }
 
 void MujocoHand::gather_contacts() {

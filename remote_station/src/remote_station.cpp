@@ -2,8 +2,6 @@
 
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "telemanip/common/clock.hpp"
 
@@ -244,7 +242,6 @@ void RemoteStation::audit_contacts(const std::array<ContactEstimate, 2>& sensed)
       const double ds = sensed[i].at.s_m - at_frame[i].centre_of_pressure.s_m;
       const double dw = sensed[i].at.w_m - at_frame[i].centre_of_pressure.w_m;
       *point_err[i] = std::hypot(ds, dw) * 1e3;
-      if (getenv("DBGC")) fprintf(stderr, "DBG %d s %.2f ds %.3f w %.2f dw %.3f n %d F %.2f\n", i, sensed[i].at.s_m*1e3, ds*1e3, at_frame[i].centre_of_pressure.w_m*1e3, dw*1e3, at_frame[i].contacts, at_frame[i].normal_force_n);
       contact_error_um_.record(static_cast<std::int64_t>(std::lround(*point_err[i] * 1e3)));
     }
   }

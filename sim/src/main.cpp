@@ -55,10 +55,7 @@ int run(int argc, char** argv) {
   protocol::ChannelModel l2r(spec_l2r, 1), r2l(spec_r2l, 2);
   const std::size_t shim_slots = protocol::shim_capacity_for(rate_hz, l2r);
   local::validate_local_control_options(lctl, l2r.max_delay_s());
-  if (!lctl.allow_unsafe_gains && r2l.max_delay_s() > lctl.station.tbar_r_s) {
-    throw ConfigError(fmt::format("--delay-r2l reaches {} s, beyond --tbar-r = {} s (--allow-unsafe-gains to run anyway)",
-                                  r2l.max_delay_s(), lctl.station.tbar_r_s));
-  }
+  if (!lctl.allow_unsafe_gains) require_delay_within("delay-r2l", r2l.max_delay_s(), "tbar-r", lctl.station.tbar_r_s);
   remote::finish_remote_control_options(rctl);
   rctl.hand.seed = seed;
   auto profile = local::OperatorProfile::from_name_or_file(lctl.operator_profile);
