@@ -63,7 +63,8 @@ def check_run(test, run_dir, t_offset_s=None):
     in_band = sum(abs(r["fk_n"] - 5.0) <= 1.5 for r in hold) / len(hold)
     test.assertGreaterEqual(in_band, 0.95, f"f_k in band only {100 * in_band:.1f}% of iterations")
     # What the object feels (the simulator's truth), not only what the pads report.
-    true_in_band = sum(abs(0.5 * (r["f1_true_n"] + r["f2_true_n"]) - 5.0) <= 1.5 for r in hold) / len(hold)
+    # The station's own figure (remote_summary.json), one definition of the band.
+    true_in_band = rsum["grasp"]["truth"]["grip_within_fd_1p5_fraction"]
     test.assertGreaterEqual(true_in_band, 0.95, f"true grip in band only {100 * true_in_band:.1f}% of iterations")
     test.assertFalse(any(r["object_dropped"] for r in remote), "object dropped")
     return local, remote, lsum, rsum

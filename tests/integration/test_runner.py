@@ -63,12 +63,12 @@ class Runner(unittest.TestCase):
             with self.subTest(object=obj):
                 out = os.path.join(self.tmp.name, f"all_{obj}")
                 self.sim(out, obj, "paper")
-                local, remote, _, _ = scenario.load(out)
+                local, remote, _, rsum = scenario.load(out)
                 hold = [r for r in remote if r["grasp_state"] == scenario.GRASP_HOLDING]
                 self.assertGreater(len(hold), 200, "grasp not acquired and held")
                 self.assertFalse(any(r["object_dropped"] for r in remote), "object dropped")
                 self.assertTrue(any(r["b"] == 1 for r in remote), "no wall on the push beyond reach")
-                in_band = sum(abs(0.5 * (r["f1_true_n"] + r["f2_true_n"]) - 5.0) <= 1.5 for r in hold) / len(hold)
+                in_band = rsum["grasp"]["truth"]["grip_within_fd_1p5_fraction"]
                 self.assertGreaterEqual(in_band, 0.98, f"true grip in band {100 * in_band:.1f}%")
 
     def test_same_seed_identical_csvs_other_seed_differs(self):
