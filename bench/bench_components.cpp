@@ -1,15 +1,18 @@
 // Per-step cost of each hot component, and proof that none of them allocates: a counting
 // global operator new; each benchmark fails (SkipWithError) if its timed loop allocated.
 #include <benchmark/benchmark.h>
+#include <sodium.h>
 
 #include <atomic>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 
 #include "telemanip/local/local_controller.hpp"
 #include "telemanip/protocol/delay_shim.hpp"
 #include "telemanip/protocol/message_receiver.hpp"
 #include "telemanip/protocol/message_sender.hpp"
+#include "telemanip/protocol/secure_channel.hpp"
 #include "telemanip/remote/checker.hpp"
 #include "telemanip/remote/mujoco_hand.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
@@ -48,9 +51,17 @@ protocol::Key key() {
   return k;
 }
 
-void BM_EncodeAndMac(benchmark::State& state) {
-  protocol::Authenticator auth(key());
-  protocol::MessageSender tx(auth, 7);
+// A keyed pair with a session established, as the stations hold one after the handshake.
+struct Keyed {
+  protocol::Authenticator auth{key()};
+  protocol::SecureChannel initiator{auth, protocol::Role::kInitiator};
+  protocol::SecureChannel responder{auth, protocol::Role::kResponder};
+  Keyed() { protocol::establish_in_process(initiator, responder, 0); }
+};
+
+void BM_EncodeAndSeal(benchmark::State& state) {
+  Keyed k;
+  protocol::MessageSender tx(k.initiator, 7);
   protocol::CommandMsg m;
   std::int64_t t = 0;
   measured(state, [&] {
@@ -59,12 +70,12 @@ void BM_EncodeAndMac(benchmark::State& state) {
   });
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_EncodeAndMac);
+BENCHMARK(BM_EncodeAndSeal);
 
-void BM_VerifyAndDecode(benchmark::State& state) {
-  protocol::Authenticator auth(key());
-  protocol::MessageSender tx(auth, 7);
-  protocol::MessageReceiver<protocol::CommandMsg> rx(auth);
+void BM_OpenAndDecode(benchmark::State& state) {
+  Keyed k;
+  protocol::MessageSender tx(k.initiator, 7);
+  protocol::MessageReceiver<protocol::CommandMsg> rx(k.responder);
   // A ring of pre-sealed datagrams with increasing sequence numbers, replayed per lap into
   // fresh receivers is not possible without allocation; so each datagram is sealed once and
   // checked by a receiver that accepts it (sequence increases) - sealing is outside the count.
@@ -74,10 +85,10 @@ void BM_VerifyAndDecode(benchmark::State& state) {
   std::int64_t t = 0, i = 0;
   protocol::CommandMsg m;
   auto refill = [&] {
-    for (int k = 0; k < kRing; ++k) {
+    for (int r = 0; r < kRing; ++r) {
       const auto b = tx.seal(m, ++t);
-      std::copy(b.begin(), b.end(), ring[k].begin());
-      len[k] = b.size();
+      std::copy(b.begin(), b.end(), ring[r].begin());
+      len[r] = b.size();
     }
   };
   refill();
@@ -95,7 +106,65 @@ void BM_VerifyAndDecode(benchmark::State& state) {
   state.counters["accepted_fraction"] = static_cast<double>(accepted) / static_cast<double>(state.iterations() + 1);
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_VerifyAndDecode);
+BENCHMARK(BM_OpenAndDecode);
+
+// libsodium's own primitive on the same sizes (16-byte command payload, 28-byte header as
+// associated data): seal and open of one datagram, the floor for the two above together.
+void BM_LibsodiumAeadSealOpen(benchmark::State& state) {
+  std::array<std::uint8_t, 32> k{};
+  k.fill(3);
+  std::array<std::uint8_t, 12> nonce{};
+  std::array<std::uint8_t, 28> header{};
+  std::array<std::uint8_t, 16> payload{}, tag{}, back{};
+  std::uint64_t seq = 0;
+  measured(state, [&] {
+    ++seq;
+    std::memcpy(nonce.data() + 4, &seq, 8);
+    crypto_aead_chacha20poly1305_ietf_encrypt_detached(payload.data(), tag.data(), nullptr, payload.data(), payload.size(),
+                                                       header.data(), header.size(), nullptr, nonce.data(), k.data());
+    benchmark::DoNotOptimize(crypto_aead_chacha20poly1305_ietf_decrypt_detached(
+        back.data(), nullptr, payload.data(), payload.size(), tag.data(), header.data(), header.size(), nonce.data(),
+        k.data()));
+  });
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_LibsodiumAeadSealOpen);
+
+std::int64_t g_fake_wall_ns = 1;
+std::int64_t fake_wall() { return ++g_fake_wall_ns; }
+
+// A whole handshake's compute, both sides: HELLO built, checked and answered, WELCOME checked,
+// keys derived on both sides, the pending session confirmed. No network in it.
+void BM_Handshake(benchmark::State& state) {
+  protocol::Authenticator auth(key());
+  protocol::HandshakeConfig cfg;
+  cfg.wall_clock_ns = &fake_wall;
+  cfg.hello_interval_ns = 0;  // no rate limit: every iteration is a new HELLO
+  protocol::SecureChannel responder(auth, protocol::Role::kResponder, cfg);
+  measured(state, [&] {
+    protocol::SecureChannel initiator(auth, protocol::Role::kInitiator, cfg);
+    protocol::establish_in_process(initiator, responder, 0);
+    benchmark::DoNotOptimize(responder.live().id());
+  });
+  if (responder.counters().sessions_confirmed < static_cast<std::uint64_t>(state.iterations())) state.SkipWithError("a handshake failed");
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_Handshake);
+
+// libsodium's X25519 alone, as a handshake uses it: two public keys and two shared secrets.
+void BM_LibsodiumX25519FourOps(benchmark::State& state) {
+  std::array<std::uint8_t, 32> a{}, b{}, pa{}, pb{}, s1{}, s2{};
+  a.fill(5);
+  b.fill(9);
+  measured(state, [&] {
+    crypto_scalarmult_base(pa.data(), a.data());
+    crypto_scalarmult_base(pb.data(), b.data());
+    benchmark::DoNotOptimize(crypto_scalarmult(s1.data(), a.data(), pb.data()));
+    benchmark::DoNotOptimize(crypto_scalarmult(s2.data(), b.data(), pa.data()));
+  });
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_LibsodiumX25519FourOps);
 
 void BM_ShimEnqueueRelease(benchmark::State& state) {
   protocol::DelayShim shim(protocol::ChannelModel(protocol::parse_channel_spec("paper")));

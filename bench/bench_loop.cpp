@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
     key.fill(1);
     protocol::Authenticator auth(key);
     protocol::LocalLink link(auth, 1, protocol::ChannelModel(protocol::parse_channel_spec("none")), transport, false);
+    protocol::SecureChannel absent_remote(auth, protocol::Role::kResponder);
+    protocol::establish_in_process(link.channel(), absent_remote, 0);  // every command is sealed, as in a session
     local::SimulatedHapticDevice device(local::OperatorProfile::from_name_or_file("sine"), 0.4);
     device.configure(0.001);
     device.activate();

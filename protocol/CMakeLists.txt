@@ -1,6 +1,9 @@
 add_library(telemanip_protocol
   src/codec.cpp
   src/authenticator.cpp
+  src/session_cipher.cpp
+  src/handshake.cpp
+  src/secure_channel.cpp
   src/session_guard.cpp
   src/channel_model.cpp
   src/delay_shim.cpp

@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libboost-dev libspdlog-dev libfmt-dev libcli11-dev libsodium-dev
   libmujoco-dev libtomlplusplus-dev libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
-  python3 python3-matplotlib iproute2
+  python3 python3-matplotlib python3-cryptography iproute2
 )
 
 missing=()

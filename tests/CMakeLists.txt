@@ -4,18 +4,21 @@ include(GoogleTest)
 add_executable(protocol_tests
   protocol/codec_test.cpp
   protocol/auth_test.cpp
+  protocol/handshake_test.cpp
+  protocol/wire_vectors_test.cpp
   protocol/channel_model_test.cpp
   protocol/delay_shim_test.cpp
   protocol/link_test.cpp
   common/common_test.cpp)
 target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_main)
+target_compile_definitions(protocol_tests PRIVATE WIRE_VECTORS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/protocol/wire_v2_vectors.txt")
 gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 30)
 
 if(TELEMANIP_FUZZ)
   # The libraries under test are built with -fsanitize=fuzzer-no-link,address,undefined in this
   # tree (top-level CMakeLists.txt), so libFuzzer's coverage guidance and the sanitizers reach
   # the codec, the MAC and the session guard, not only the harness.
-  foreach(target fuzz_verify_decode fuzz_session_sequence)
+  foreach(target fuzz_verify_decode fuzz_session_sequence fuzz_handshake)
     add_executable(${target} fuzz/${target}.cpp)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -39,6 +42,11 @@ add_executable(remote_tests
   remote/remote_closed_loop_test.cpp)
 target_link_libraries(remote_tests PRIVATE telemanip_remote GTest::gtest_main)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 30)
+
+# The wire format's test vectors recomputed by an independent implementation (Python).
+add_test(NAME wire_vectors_independent
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol/check_wire_vectors.py)
+set_tests_properties(wire_vectors_independent PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
 foreach(suite stations runner contact_truth relay netem_scripts netns bad_config attacks faults)

@@ -149,6 +149,9 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("feedback_duplicate", rc.duplicate)
       .add("feedback_stale", rc.stale)
       .add("sessions_adopted", rc.sessions_adopted)
+      .add("no_session", link_.counters().no_session)
+      .add("handshake_sent", link_.counters().handshake_sent)
+      .add("handshake", protocol::handshake_json(link_.channel()))
       .add("rejected_by_reason", rejected);
   JsonObject rtt;
   rtt.add("samples", rtt_hist_.count())

@@ -71,13 +71,19 @@ int run(int argc, char** argv) {
   }
   protocol::Authenticator auth(key);
   protocol::wipe_key(key);  // the Authenticator holds the only copy now
-  protocol::LocalLink link(auth, protocol::random_session_id(), std::move(outgoing), transport, false, shim_slots);
+  // A HELLO is resent once its WELCOME is overdue by the delay bounds; a session silent for
+  // two such intervals is re-keyed (seamlessly: it stays live until the new one is).
+  protocol::HandshakeConfig handshake;
+  handshake.hello_retry_ns = protocol::hello_retry_for(ctl.station.tbar_l_s + ctl.station.tbar_r_s);
+  handshake.rekey_after_silence_ns = 2 * handshake.hello_retry_ns;
+  protocol::LocalLink link(auth, protocol::random_session_id(), std::move(outgoing), transport, false, shim_slots,
+                           handshake);
   CsvRecorder recorder(log_dir + "/local.csv", local::local_csv_columns());
   local::LocalStation station(ctl.station, device, link, &recorder);
 
   spdlog::info("local_station: device '{}', operator '{}', remote {}, bind port {}, delay '{}', {} Hz, {}",
                device.name(), ctl.operator_profile, remote_ep.to_string(), transport.local_port(), delay,
-               rate_hz, auth.secure() ? "authenticated" : "INSECURE");
+               rate_hz, auth.secure() ? "sealed (PSK handshake, ChaCha20-Poly1305)" : "INSECURE");
   const auto stab = local::check_delay_stability(ctl.station.controller.d, ctl.station.controller.p,
                                                  ctl.station.tbar_l_s, ctl.station.tbar_r_s);
   spdlog::info("condition (3): d = {} > (Tbar_l + Tbar_r) p / 2 = {:.3f}: margin {:.3f}{}", ctl.station.controller.d,
@@ -126,7 +132,8 @@ int run(int argc, char** argv) {
     }
     if (link.receiver().counters().sessions_adopted != last_sessions) {
       last_sessions = link.receiver().counters().sessions_adopted;
-      spdlog::info("adopted remote session {:016x}", link.receiver().session_id());
+      spdlog::info("session {:016x} with the remote is live (handshakes sent {})", link.receiver().session_id(),
+                   link.channel().counters().hellos_sent);
     }
   }
   status_line.stop();

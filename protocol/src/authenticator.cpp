@@ -11,6 +11,7 @@
 
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/protocol/codec.hpp"
+#include "telemanip/protocol/session_cipher.hpp"
 
 namespace telemanip::protocol {
 namespace {
@@ -19,8 +20,8 @@ void ensure_sodium() {
 }
 }  // namespace
 
-static_assert(crypto_auth_BYTES == kMacSize);
-static_assert(crypto_auth_KEYBYTES == kKeySize);
+static_assert(crypto_kdf_KEYBYTES == kKeySize);
+static_assert(crypto_aead_chacha20poly1305_ietf_KEYBYTES == kKeySize);
 
 Key load_key_file(const std::string& path) {
   ensure_sodium();
@@ -65,7 +66,7 @@ void wipe_key(std::optional<Key>& key) {
 void write_new_key_file(const std::string& path) {
   ensure_sodium();
   Key key{};
-  crypto_auth_keygen(key.data());
+  randombytes_buf(key.data(), key.size());
   std::array<char, 2 * kKeySize + 2> hex{};
   sodium_bin2hex(hex.data(), hex.size(), key.data(), key.size());
   sodium_memzero(key.data(), key.size());
@@ -98,27 +99,58 @@ std::uint64_t random_session_id() {
   return id;
 }
 
-Authenticator::Authenticator(std::optional<Key> key) : key_(key) {
+namespace {
+constexpr char kHandshakeContext[crypto_kdf_CONTEXTBYTES + 1] = "TMhshake";
+constexpr char kSessionContext[crypto_kdf_CONTEXTBYTES + 1] = "TMsessn2";
+constexpr std::uint64_t kSubkeyInitiatorToResponder = 1;
+constexpr std::uint64_t kSubkeyResponderToInitiator = 2;
+constexpr std::uint64_t kSubkeySessionId = 3;
+}  // namespace
+
+Authenticator::Authenticator(std::optional<Key> key) : psk_(key) {
   ensure_sodium();
   wipe_key(key);
+  if (psk_) crypto_kdf_derive_from_key(handshake_key_.data(), handshake_key_.size(), 1, kHandshakeContext, psk_->data());
 }
 
-Authenticator::~Authenticator() { wipe_key(key_); }
-
-void Authenticator::seal(std::span<std::uint8_t> d) const {
-  std::uint8_t* mac = d.data() + d.size() - kMacSize;
-  if (!key_) {
-    std::memset(mac, 0, kMacSize);
-    return;
-  }
-  crypto_auth(mac, d.data(), d.size() - kMacSize, key_->data());
+Authenticator::~Authenticator() {
+  wipe_key(psk_);
+  sodium_memzero(handshake_key_.data(), handshake_key_.size());
 }
 
-bool Authenticator::verify(std::span<const std::uint8_t> d) const {
-  if (!key_) return true;
-  if (d.size() < kMacSize) return false;
-  return crypto_auth_verify(d.data() + d.size() - kMacSize, d.data(), d.size() - kMacSize,
-                            key_->data()) == 0;
+void Authenticator::handshake_mac(std::span<const std::uint8_t> message,
+                                  std::span<std::uint8_t, kHandshakeMacSize> mac) const {
+  crypto_generichash(mac.data(), mac.size(), message.data(), message.size(), handshake_key_.data(), handshake_key_.size());
+}
+
+bool Authenticator::verify_handshake_mac(std::span<const std::uint8_t> d) const {
+  if (!psk_ || d.size() < kHandshakeMacSize) return false;
+  std::array<std::uint8_t, kHandshakeMacSize> expected{};
+  handshake_mac(d.first(d.size() - kHandshakeMacSize), expected);
+  return sodium_memcmp(expected.data(), d.data() + d.size() - kHandshakeMacSize, kHandshakeMacSize) == 0;
+}
+
+void Authenticator::derive_session(std::span<const std::uint8_t, 32> shared_secret,
+                                   std::span<const std::uint8_t, kHashSize> transcript, SessionKeys& out) const {
+  // master = BLAKE2b-256(key = PSK, shared secret || transcript): needs both the PSK and the
+  // ephemerals' secret, so a PSK stolen later opens no recorded session (forward secrecy).
+  Key master{};
+  crypto_generichash_state st;
+  crypto_generichash_init(&st, psk_->data(), psk_->size(), master.size());
+  crypto_generichash_update(&st, shared_secret.data(), shared_secret.size());
+  crypto_generichash_update(&st, transcript.data(), transcript.size());
+  crypto_generichash_final(&st, master.data(), master.size());
+  sodium_memzero(&st, sizeof st);
+  crypto_kdf_derive_from_key(out.initiator_to_responder.data(), kKeySize, kSubkeyInitiatorToResponder, kSessionContext,
+                             master.data());
+  crypto_kdf_derive_from_key(out.responder_to_initiator.data(), kKeySize, kSubkeyResponderToInitiator, kSessionContext,
+                             master.data());
+  std::array<std::uint8_t, crypto_kdf_BYTES_MIN> id_bytes{};
+  crypto_kdf_derive_from_key(id_bytes.data(), id_bytes.size(), kSubkeySessionId, kSessionContext, master.data());
+  sodium_memzero(master.data(), master.size());
+  std::uint64_t id = 0;
+  for (int i = 7; i >= 0; --i) id = (id << 8) | id_bytes[static_cast<std::size_t>(i)];
+  out.id = id == 0 ? 1 : id;  // 0 means "no session" everywhere
 }
 
 }  // namespace telemanip::protocol

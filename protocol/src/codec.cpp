@@ -53,6 +53,10 @@ const char* to_string(DecodeStatus s) {
     case DecodeStatus::kReplay: return "replay";
     case DecodeStatus::kRetiredSession: return "retired_session";
     case DecodeStatus::kStaleSession: return "stale_session";
+    case DecodeStatus::kUnknownSession: return "unknown_session";
+    case DecodeStatus::kHandshakeReplay: return "handshake_replay";
+    case DecodeStatus::kRateLimited: return "rate_limited";
+    case DecodeStatus::kBadKey: return "bad_key";
     case DecodeStatus::kCount: break;
   }
   return "unknown";
@@ -86,7 +90,7 @@ std::size_t encode(const FeedbackMsg& msg, std::span<std::uint8_t> out) {
 
 DecodeStatus check_frame(std::span<const std::uint8_t> d, std::uint8_t expected_type) {
   if (d.size() > kMaxDatagramSize) return DecodeStatus::kOversized;
-  if (d.size() < kHeaderSize + kMacSize) return DecodeStatus::kTruncated;
+  if (d.size() < kHeaderSize + kTagSize) return DecodeStatus::kTruncated;
   if (d[0] != kMagic0 || d[1] != kMagic1) return DecodeStatus::kBadMagic;
   if (d[2] != kWireVersion) return DecodeStatus::kBadVersion;
   if (d[3] != expected_type) return DecodeStatus::kBadType;

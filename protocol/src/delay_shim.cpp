@@ -20,7 +20,7 @@ DelayShim::DelayShim(ChannelModel model, std::size_t capacity)
   free_count_ = capacity;
 }
 
-void DelayShim::enqueue(std::span<const std::uint8_t> datagram, std::int64_t now_ns) {
+void DelayShim::enqueue(std::span<const std::uint8_t> datagram, std::int64_t now_ns, const PeerAddress* to) {
   if (!have_epoch_) {
     epoch_ns_ = now_ns;
     have_epoch_ = true;
@@ -43,6 +43,7 @@ void DelayShim::enqueue(std::span<const std::uint8_t> datagram, std::int64_t now
     s.due_ns = now_ns + s_to_ns(d.delay_s[c]);
     s.order = order_++;
     s.length = static_cast<std::uint16_t>(datagram.size());
+    s.to = to != nullptr ? *to : PeerAddress{};
     std::memcpy(s.bytes.data(), datagram.data(), datagram.size());
     push(idx);
   }

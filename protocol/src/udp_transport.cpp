@@ -1,5 +1,8 @@
 #include "telemanip/protocol/udp_transport.hpp"
 
+#include <algorithm>
+#include <cstring>
+
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
 
@@ -24,6 +27,16 @@ udp::endpoint resolve(const Endpoint& e) {
   if (ec) throw ConfigError("'" + e.address + "' is not an IP address");
   return udp::endpoint(addr, e.port);
 }
+bool send_datagram(udp::socket& socket, const udp::endpoint& to, std::span<const std::uint8_t> datagram,
+                   UdpCounters& counters) {
+  boost::system::error_code ec;
+  socket.send_to(asio::buffer(datagram.data(), datagram.size()), to, 0, ec);
+  if (ec) {
+    ++counters.send_errors;  // e.g. ECONNREFUSED while the peer is down: keep going
+    return false;
+  }
+  return true;
+}
 }  // namespace
 
 UdpTransport::UdpTransport(const Endpoint& bind, const std::optional<Endpoint>& peer)
@@ -44,13 +57,23 @@ UdpTransport::~UdpTransport() = default;
 
 bool UdpTransport::send(std::span<const std::uint8_t> datagram) {
   if (!impl_->peer) return false;
-  boost::system::error_code ec;
-  impl_->socket.send_to(asio::buffer(datagram.data(), datagram.size()), *impl_->peer, 0, ec);
-  if (ec) {
-    ++counters_.send_errors;  // e.g. ECONNREFUSED while the peer is down: keep going
-    return false;
-  }
-  return true;
+  return send_datagram(impl_->socket, *impl_->peer, datagram, counters_);
+}
+
+PeerAddress UdpTransport::last_sender() const {
+  PeerAddress a;
+  const std::size_t n = std::min<std::size_t>(impl_->last_sender.size(), a.bytes.size());
+  std::memcpy(a.bytes.data(), impl_->last_sender.data(), n);
+  a.size = static_cast<std::uint8_t>(n);
+  return a;
+}
+
+bool UdpTransport::send_to(const PeerAddress& to, std::span<const std::uint8_t> datagram) {
+  if (to.size == 0) return false;
+  udp::endpoint ep;
+  std::memcpy(ep.data(), to.bytes.data(), to.size);
+  ep.resize(to.size);
+  return send_datagram(impl_->socket, ep, datagram, counters_);
 }
 
 int UdpTransport::native_fd() { return impl_->socket.native_handle(); }

@@ -93,7 +93,7 @@ int run(int argc, char** argv) {
 
   spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
                hand.name(), object.name, object.shape, object.mass_kg * 1e3, object.friction, bind_ep.to_string(),
-               delay, ctl.estimator, auth.secure() ? "authenticated" : "INSECURE");
+               delay, ctl.estimator, auth.secure() ? "sealed (PSK handshake, ChaCha20-Poly1305)" : "INSECURE");
   if (rt) spdlog::info("--rt: {}", request_realtime(80).detail);
   install_stop_signal_handlers();
 
@@ -135,7 +135,7 @@ int run(int argc, char** argv) {
     }
     if (link.receiver().counters().sessions_adopted != last_sessions) {
       last_sessions = link.receiver().counters().sessions_adopted;
-      spdlog::info("adopted operator session {:016x} from {}", link.receiver().session_id(), transport.peer_string());
+      spdlog::info("operator session {:016x} from {} is live", link.receiver().session_id(), transport.peer_string());
     }
   }
   status_line.stop();

@@ -285,6 +285,9 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("command_duplicate", rc.duplicate)
       .add("command_stale", rc.stale)
       .add("sessions_adopted", rc.sessions_adopted)
+      .add("no_session", link_.counters().no_session)
+      .add("handshake_sent", link_.counters().handshake_sent)
+      .add("handshake", protocol::handshake_json(link_.channel()))
       .add("rejected_by_reason", rejected);
   const double n = static_cast<double>(std::max<std::uint64_t>(holding_iterations_, 1));
   JsonObject grasp;

@@ -66,14 +66,16 @@ int run(int argc, char** argv) {
   local::validate_wall_passivity(lctl, device, dt_local);
   prepare_log_dir(out_dir);
 
-  // The link code path is the real one, MAC included, with a fixed key and fixed session ids
-  // so that runs are reproducible byte for byte.
+  // The link code path is the real one, AEAD included, with a fixed key. The handshake runs
+  // in process before t = 0 (the stations run it over the network): session keys differ run to
+  // run, what they carry does not, so runs are reproducible byte for byte.
   protocol::Key key{};
   key.fill(0x5a);
   protocol::Authenticator auth(key);
   protocol::MemoryPipe pipe;
   protocol::LocalLink local_link(auth, 0x1111, std::move(l2r), pipe.a(), false, shim_slots);
   protocol::RemoteLink remote_link(auth, 0x2222, std::move(r2l), pipe.b(), false);
+  protocol::establish_in_process(local_link.channel(), remote_link.channel(), 0);
 
   device.configure(dt_local);
   device.activate();

@@ -1,14 +1,16 @@
-// libFuzzer target: the receiver's session state machine, fed SEQUENCES. One keyed receiver
-// lives for the whole input, which is read as a program of operations: genuine datagrams of
-// several sessions with fuzzed sequence numbers, send times and values, replays and bit-flips
-// of earlier datagrams, forgeries under another key, junk, and jumps of the clock (which reach
-// the silence rule of session adoption). Findings: a crash or sanitizer report, or a broken
-// invariant:
+// libFuzzer target: the session state machines of both ends, fed SEQUENCES. An initiator and
+// a responder channel (with their receivers) live for the whole input, which is read as a
+// program of operations: commands and feedback under the live session, handshakes (delivered,
+// lost, or held back and delivered later), a second initiator that handshakes in between (a
+// restarted operator station), replays, reorders and bit-flips of anything sent so far,
+// forgeries under another PSK, junk, and jumps of the clock (rate limits, re-key on silence).
+// Randomness and the wall clock are deterministic per input. Findings: a crash or sanitizer
+// report, or a broken invariant:
 //   - an accepted message has a non-finite field;
-//   - a byte-identical datagram is accepted twice;
+//   - a byte-identical data datagram is accepted twice;
 //   - within a session, an accepted sequence is not above the last accepted one;
-//   - a session that was replaced is accepted again (retired sessions stay retired);
-//   - a forgery (wrong key) or a bit-flipped datagram is accepted;
+//   - a session the responder replaced is accepted again;
+//   - a forgery (other PSK) or a bit-flipped datagram is accepted;
 //   - the counters do not add up (datagrams = accepted + rejected).
 #include <array>
 #include <cmath>
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "telemanip/protocol/message_receiver.hpp"
+#include "telemanip/protocol/message_sender.hpp"
 
 using namespace telemanip::protocol;
 
@@ -31,6 +34,28 @@ Key key_of(std::uint8_t seed) {
 }
 const Authenticator right{key_of(1)};
 const Authenticator wrong{key_of(2)};
+
+std::uint64_t g_rng = 1;
+void fake_random(void* out, std::size_t n) {
+  auto* p = static_cast<std::uint8_t*>(out);
+  for (std::size_t i = 0; i < n; ++i) {
+    g_rng ^= g_rng << 13;
+    g_rng ^= g_rng >> 7;
+    g_rng ^= g_rng << 17;
+    p[i] = static_cast<std::uint8_t>(g_rng);
+  }
+}
+std::int64_t g_wall = 0;
+std::int64_t fake_wall() { return g_wall; }
+
+HandshakeConfig config() {
+  HandshakeConfig c;
+  c.random_bytes = &fake_random;
+  c.wall_clock_ns = &fake_wall;
+  c.hello_retry_ns = 20'000'000;
+  c.rekey_after_silence_ns = 60'000'000;
+  return c;
+}
 
 // Reads the input front to back; past its end every read gives zeros.
 struct Reader {
@@ -49,92 +74,210 @@ struct Reader {
   }
 };
 
-std::vector<std::uint8_t> sealed(const Authenticator& a, std::uint64_t session, std::uint64_t seq, std::int64_t t_ns,
-                                 double gamma) {
-  CommandMsg m;
-  m.header = {session, seq, t_ns};
-  m.gamma_l_rad = gamma;
-  DatagramBuffer buf{};
-  const std::size_t n = encode(m, buf);
-  a.seal(std::span<std::uint8_t>(buf.data(), n));
-  return {buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n)};
-}
-}  // namespace
+using Bytes = std::vector<std::uint8_t>;
+Bytes copy(std::span<const std::uint8_t> s) { return {s.begin(), s.end()}; }
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  Reader in{data, size};
-  MessageReceiver<CommandMsg> rx(right);
-  std::int64_t now_ns = 1'000'000'000;
-  std::vector<std::vector<std::uint8_t>> history;  // every datagram offered so far
-  std::set<std::vector<std::uint8_t>> accepted_bytes;
-  std::set<std::vector<std::uint8_t>> genuine;  // sealed with the right key
-  std::map<std::uint64_t, std::uint64_t> last_seq;  // per accepted session
-  std::set<std::uint64_t> retired;
-  std::uint64_t live = 0;
-  const std::uint64_t sessions[4] = {0x1111, 0x2222, 0x3333, 0xfeedfacecafebeefull};
-  for (int op_count = 0; !in.done() && op_count < 256; ++op_count) {
-    std::vector<std::uint8_t> d;
-    bool must_reject = false;
-    switch (in.u8() % 6) {
-      case 0: {  // genuine, fuzzed fields
-        const std::uint64_t s = sessions[in.u8() % 4];
-        const std::uint64_t seq = in.u64() % 64 == 0 ? in.u64() : in.u8();
-        const auto t = static_cast<std::int64_t>(in.u64());
-        double g = 0;
-        const std::uint64_t bits = in.u64();
-        std::memcpy(&g, &bits, sizeof g);
-        d = sealed(right, s, seq, t, g);
-        genuine.insert(d);
-        break;
-      }
-      case 1:  // replay an earlier datagram
-        if (history.empty()) continue;
-        d = history[in.u8() % history.size()];
-        break;
-      case 2: {  // bit-flip an earlier one
-        if (history.empty()) continue;
-        d = history[in.u8() % history.size()];
-        if (d.empty()) continue;
-        const std::size_t at = in.u8() % d.size();
-        d[at] ^= static_cast<std::uint8_t>(1u << (in.u8() % 8));
-        // Any bit changed in a genuine datagram breaks its MAC (or the frame); flipping the
-        // same bit back gives a genuine one again.
-        must_reject = genuine.count(d) == 0;
-        break;
-      }
-      case 3:  // a forgery under another key
-        d = sealed(wrong, sessions[in.u8() % 4], in.u8() + 1u, static_cast<std::int64_t>(in.u64()), 0.1);
-        must_reject = true;
-        break;
-      case 4: {  // junk
-        const std::size_t len = in.u8();
-        for (std::size_t i = 0; i < len; ++i) d.push_back(in.u8());
-        break;
-      }
-      case 5:  // the clock jumps (up to ~4 s: past the silence rule)
-        now_ns += static_cast<std::int64_t>(in.u8()) * 16'000'000;
-        continue;
+// One end: a channel and the receiver of what the other end sends.
+template <typename RxMsg>
+struct End {
+  End(const Authenticator& a, Role role) : channel(a, role, config()), rx(channel), tx(channel, 0) {}
+  SecureChannel channel;
+  MessageReceiver<RxMsg> rx;
+  MessageSender tx;
+  std::uint64_t handshake_datagrams = 0, handshake_rejected = 0;
+  std::set<Bytes> accepted_bytes;
+  std::map<std::uint64_t, std::uint64_t> last_seq;
+  std::set<std::uint64_t> superseded;
+  std::uint64_t stream = 0;
+
+  // Delivers d; returns what the end answers (WELCOME, RETRY) or nothing; aborts on a broken invariant.
+  Bytes deliver(const Bytes& d, std::int64_t now_ns, bool must_reject) {
+    if (d.size() >= 4 && d[0] == kMagic0 && d[1] == kMagic1 && (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry)) {
+      std::span<const std::uint8_t> reply;
+      const auto s = channel.on_handshake(d, now_ns, reply);
+      if (s == DecodeStatus::kOk && must_reject) std::abort();
+      ++handshake_datagrams;
+      handshake_rejected += s != DecodeStatus::kOk;
+      return copy(reply);
     }
-    now_ns += 1'000'000;
     const auto before = rx.counters().accepted;
-    const DecodeStatus st = rx.on_datagram(d, now_ns);
-    history.push_back(d);
-    if (st != DecodeStatus::kOk) {
+    const auto s = rx.on_datagram(d, now_ns);
+    if (s != DecodeStatus::kOk) {
       if (rx.counters().accepted != before) std::abort();
-      continue;
+      if (s == DecodeStatus::kUnknownSession) return copy(channel.on_unknown_session(rx.last_unknown_session(), now_ns));
+      return {};
     }
     if (must_reject) std::abort();
     const auto& m = rx.newest();
-    if (!std::isfinite(m.gamma_l_rad) || !std::isfinite(m.q_l_rad)) std::abort();
+    if constexpr (std::is_same_v<RxMsg, CommandMsg>) {
+      if (!std::isfinite(m.gamma_l_rad) || !std::isfinite(m.q_l_rad)) std::abort();
+    } else {
+      if (!std::isfinite(m.gamma_r_rad) || !std::isfinite(m.f_k_n) || m.b > 1) std::abort();
+    }
     if (!accepted_bytes.insert(d).second) std::abort();
-    const std::uint64_t s = m.header.session_id;
-    if (retired.count(s)) std::abort();
-    if (auto it = last_seq.find(s); it != last_seq.end() && m.header.sequence <= it->second) std::abort();
-    last_seq[s] = m.header.sequence;
-    if (live != 0 && s != live) retired.insert(live);
-    live = s;
+    const std::uint64_t id = m.header.session_id;
+    if (superseded.count(id)) std::abort();
+    if (auto it = last_seq.find(id); it != last_seq.end() && m.header.sequence <= it->second) std::abort();
+    last_seq[id] = m.header.sequence;
+    if (stream != 0 && id != stream) superseded.insert(stream);
+    stream = id;
+    return {};
   }
-  const auto& c = rx.counters();
-  if (c.datagrams != c.accepted + c.rejected_total()) std::abort();
+  void check_counters() const {
+    const auto& c = rx.counters();
+    // Handshake datagrams are counted by the link, not here: only data datagrams in c.
+    if (c.datagrams != c.accepted + c.rejected_total()) std::abort();
+  }
+};
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  g_rng = 0x9e3779b97f4a7c15ull;
+  g_wall = 1'700'000'000'000'000'000;
+  Reader in{data, size};
+  End<FeedbackMsg> local(right, Role::kInitiator);
+  End<CommandMsg> remote(right, Role::kResponder);
+  SecureChannel second_local(right, Role::kInitiator, config());  // a restarted operator station
+  MessageSender second_tx(second_local, 0);
+  SecureChannel forger(wrong, Role::kInitiator, config());
+  std::int64_t now_ns = 1'000'000'000;
+  std::vector<Bytes> to_remote, to_local;  // everything sent, for replays
+  std::set<Bytes> genuine;
+  std::vector<std::pair<bool, Bytes>> held;  // (to remote?, datagram) held back
+  auto send_to_remote = [&](const Bytes& d, bool must_reject) {
+    if (d.empty()) return;
+    to_remote.push_back(d);
+    const Bytes reply = remote.deliver(d, now_ns, must_reject);
+    if (!reply.empty()) {
+      genuine.insert(reply);
+      to_local.push_back(reply);
+      held.emplace_back(false, reply);  // answers travel too: delivered by a later op
+    }
+  };
+  auto send_to_local = [&](const Bytes& d, bool must_reject) {
+    if (d.empty()) return;
+    to_local.push_back(d);
+    local.deliver(d, now_ns, must_reject);
+  };
+  for (int op_count = 0; !in.done() && op_count < 256; ++op_count) {
+    now_ns += 1'000'000;
+    g_wall += static_cast<std::int64_t>(in.u8()) * 1000;
+    switch (in.u8() % 10) {
+      case 0: {  // a command with fuzzed values
+        CommandMsg m;
+        const std::uint64_t bits = in.u64();
+        std::memcpy(&m.gamma_l_rad, &bits, sizeof bits);
+        const Bytes d = copy(local.tx.seal(m, now_ns));
+        genuine.insert(d);
+        send_to_remote(d, false);
+        break;
+      }
+      case 1: {  // feedback
+        FeedbackMsg f;
+        f.b = in.u8() & 1;
+        const Bytes d = copy(remote.tx.seal(f, now_ns));
+        genuine.insert(d);
+        send_to_local(d, false);
+        break;
+      }
+      case 2: {  // the initiator's tick: maybe a HELLO, delivered now or held back
+        const Bytes hello = copy(local.channel.poll(now_ns));
+        if (hello.empty()) break;
+        genuine.insert(hello);
+        if (in.u8() & 1) {
+          held.emplace_back(true, hello);
+        } else {
+          send_to_remote(hello, false);
+        }
+        break;
+      }
+      case 3: {  // deliver (or drop) something held back
+        if (held.empty()) break;
+        const std::size_t k = in.u8() % held.size();
+        auto [to_r, d] = held[k];
+        held.erase(held.begin() + static_cast<std::ptrdiff_t>(k));
+        if (in.u8() % 4 == 0) break;  // lost
+        if (to_r) {
+          send_to_remote(d, false);
+        } else {
+          send_to_local(d, false);
+        }
+        break;
+      }
+      case 4: {  // replay anything sent so far, to its receiver
+        const bool to_r = in.u8() & 1;
+        auto& hist = to_r ? to_remote : to_local;
+        if (hist.empty()) break;
+        const Bytes d = hist[in.u8() % hist.size()];
+        if (to_r) {
+          send_to_remote(d, false);
+        } else {
+          send_to_local(d, false);
+        }
+        break;
+      }
+      case 5: {  // bit-flip anything sent so far
+        const bool to_r = in.u8() & 1;
+        auto& hist = to_r ? to_remote : to_local;
+        if (hist.empty()) break;
+        Bytes d = hist[in.u8() % hist.size()];
+        if (d.empty()) break;
+        d[in.u8() % d.size()] ^= static_cast<std::uint8_t>(1u << (in.u8() % 8));
+        const bool must_reject = genuine.count(d) == 0;
+        if (to_r) {
+          send_to_remote(d, must_reject);
+        } else {
+          send_to_local(d, must_reject);
+        }
+        break;
+      }
+      case 6: {  // the restarted operator station: handshake, then commands
+        const Bytes hello = copy(second_local.poll(now_ns));
+        if (!hello.empty()) {
+          genuine.insert(hello);
+          to_remote.push_back(hello);
+          std::span<const std::uint8_t> reply;
+          if (remote.channel.on_handshake(hello, now_ns, reply) == DecodeStatus::kOk) {
+            const Bytes welcome = copy(reply);
+            std::span<const std::uint8_t> none;
+            second_local.on_handshake(welcome, now_ns, none);
+          }
+        }
+        const Bytes d = copy(second_tx.seal(CommandMsg{}, now_ns));
+        genuine.insert(d);
+        send_to_remote(d, false);
+        break;
+      }
+      case 7: {  // forgeries under another PSK: a HELLO, and a command with the live session id
+        send_to_remote(copy(forger.poll(now_ns + static_cast<std::int64_t>(in.u64() % 4) * 30'000'000)), true);
+        Bytes d(kCommandDatagramSize);
+        for (auto& b : d) b = in.u8();
+        d[0] = kMagic0;
+        d[1] = kMagic1;
+        d[2] = kWireVersion;
+        d[3] = kTypeCommand;
+        const std::uint64_t live = remote.channel.live().id();
+        for (int i = 0; i < 8; ++i) d[4 + i] = static_cast<std::uint8_t>(live >> (8 * i));
+        send_to_remote(d, genuine.count(d) == 0);
+        break;
+      }
+      case 8: {  // junk, to either end
+        const bool to_r = in.u8() & 1;
+        Bytes d(in.u8());
+        for (auto& b : d) b = in.u8();
+        if (to_r) {
+          send_to_remote(d, genuine.count(d) == 0);
+        } else {
+          send_to_local(d, genuine.count(d) == 0);
+        }
+        break;
+      }
+      case 9:  // the clock jumps (rate limits, HELLO retries, re-key on silence)
+        now_ns += static_cast<std::int64_t>(in.u8()) * 2'000'000;
+        break;
+    }
+  }
+  local.check_counters();
+  remote.check_counters();
   return 0;
 }

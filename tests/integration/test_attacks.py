@@ -1,11 +1,14 @@
 #!/usr/bin/python3
-"""Bad input and attacks against the real binaries on localhost: spoofed, replayed, truncated,
-oversized, random, wrong-version and NaN datagrams are all rejected and counted by reason while
-the run tracks and holds the object as well as without them; a flood of 20,000 garbage
-datagrams per second for 5 s at each station leaves the loops on time, every datagram counted,
-and the memory flat."""
-import hashlib
-import hmac
+"""Bad input and attacks against the real binaries on localhost: forged, replayed, truncated,
+oversized, random, wrong-version and foreign-session datagrams and replayed or forged handshakes
+are all rejected and counted by reason while the run tracks and holds the object as well as
+without them; a recorded session replayed while the live one is frozen, with its own or a
+higher send clock, is never accepted and the live session is back within 1 s; a captured data
+datagram carries none of the values it encodes; floods of garbage and of well-formed forgeries
+leave the loops on time, every datagram counted, and the memory flat."""
+import bisect
+import json
+import math
 import multiprocessing
 import os
 import random
@@ -26,13 +29,23 @@ from test_stations import LOCAL, REMOTE, free_udp_port, stop, wait_for_line  # n
 import testmain  # noqa: E402
 
 
-def mac(key, body):
-    return hmac.new(key, body, hashlib.sha512).digest()[:32]
+TYPE_COMMAND, TYPE_FEEDBACK, TYPE_HELLO = 1, 2, 3
 
 
-def command(key, session, seq, send_ns, gamma=0.0, q=0.0, version=1):
-    body = bytes([0x54, 0x4D, version, 1]) + struct.pack("<QQq", session, seq, send_ns) + struct.pack("<dd", gamma, q)
-    return body + mac(key, body)
+def of_type(payloads, t):
+    return [p for p in payloads if len(p) >= 4 and p[:2] == b"TM" and p[3] == t]
+
+
+def with_session(d, session):
+    return d[:4] + struct.pack("<Q", session) + d[12:]
+
+
+def with_send_time(d, send_ns):
+    return d[:20] + struct.pack("<q", send_ns) + d[28:]
+
+
+def flipped(d, at):
+    return d[:at] + bytes([d[at] ^ 0x01]) + d[at + 1:]
 
 
 def rss_kb(pid):
@@ -81,19 +94,29 @@ class Attacks(unittest.TestCase):
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
-    def start_pair(self, run_dir, duration_s, operator, rt=False):
+    def start_remote(self, run_dir, rt=False, security=None):
         port = free_udp_port()
         rlog = open(os.path.join(run_dir, "remote.log"), "w")
-        remote = subprocess.Popen([REMOTE, "--key-file", self.key_path, "--bind", f"127.0.0.1:{port}",
-                                   "--delay", "constant:delay=0.05", "--object", "ellipsoid_25x18", "--duration", "0",
-                                   "--log-dir", run_dir] + (["--rt"] if rt else []), stdout=rlog, stderr=subprocess.STDOUT)
+        remote = subprocess.Popen([REMOTE, "--bind", f"127.0.0.1:{port}", "--delay", "constant:delay=0.05",
+                                   "--object", "ellipsoid_25x18", "--duration", "0", "--log-dir", run_dir]
+                                  + (security or ["--key-file", self.key_path]) + (["--rt"] if rt else []),
+                                  stdout=rlog, stderr=subprocess.STDOUT)
         wait_for_line(os.path.join(run_dir, "remote.log"), "listening on", remote)
+        return remote, port
+
+    def start_local(self, run_dir, port, duration_s, operator, rt=False, security=None):
         llog = open(os.path.join(run_dir, "local.log"), "w")
-        local = subprocess.Popen([LOCAL, "--key-file", self.key_path, "--remote", f"127.0.0.1:{port}", "--delay",
-                                  "constant:delay=0.05", "--operator", operator, "--duration", str(duration_s),
-                                  "--log-dir", run_dir] + (["--rt"] if rt else []), stdout=llog, stderr=subprocess.STDOUT)
+        local = subprocess.Popen([LOCAL, "--remote", f"127.0.0.1:{port}", "--delay", "constant:delay=0.05",
+                                  "--operator", operator, "--duration", str(duration_s), "--log-dir", run_dir]
+                                 + (security or ["--key-file", self.key_path]) + (["--rt"] if rt else []),
+                                 stdout=llog, stderr=subprocess.STDOUT)
         wait_for_line(os.path.join(run_dir, "local.log"), "bind port", local)
         local_port = int(re.search(r"bind port (\d+)", open(os.path.join(run_dir, "local.log")).read()).group(1))
+        return local, local_port
+
+    def start_pair(self, run_dir, duration_s, operator, rt=False):
+        remote, port = self.start_remote(run_dir, rt)
+        local, local_port = self.start_local(run_dir, port, duration_s, operator, rt)
         return remote, local, port, local_port
 
     def test_attack_mix_is_rejected_by_reason_and_the_run_still_tracks(self):
@@ -101,29 +124,34 @@ class Attacks(unittest.TestCase):
             self.skipTest("capturing datagrams to replay needs root (AF_PACKET)")
         run_dir = os.path.join(self.tmp.name, "mix")
         os.makedirs(run_dir)
-        remote, local, port, _ = self.start_pair(run_dir, scenario.DURATION_S, self.profile)
-        cap = Capture(port)
+        remote, port = self.start_remote(run_dir)
+        cap = Capture(port)  # from before the local starts: its HELLO is recorded too
         cap.start()
+        local, _ = self.start_local(run_dir, port, scenario.DURATION_S, self.profile)
         sent = {"bad_mac": 0, "replay": 0, "truncated": 0, "oversized": 0, "bad_magic": 0, "bad_version": 0,
-                "non_finite": 0, "stale_session": 0}
+                "unknown_session": 0, "handshake_replay": 0}
         rng = random.Random(5)
-        other_key = bytes(32)
         try:
             s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             cap.join(timeout=10)
-            self.assertGreater(len(cap.payloads), 50, "captured nothing to replay")
+            commands, hellos = of_type(cap.payloads, TYPE_COMMAND), of_type(cap.payloads, TYPE_HELLO)
+            self.assertGreater(len(commands), 50, "captured nothing to replay")
+            # (on lo a tap sees every datagram twice: leaving and arriving)
+            self.assertEqual(len(set(hellos)), 1, "the local station's HELLO was not captured")
             deadline = time.monotonic() + scenario.DURATION_S - 4
             while time.monotonic() < deadline:
-                now = time.monotonic_ns()
+                c = rng.choice(commands)
                 burst = [
-                    ("bad_mac", command(other_key, 99, rng.randrange(1, 2**60), now, gamma=1.0)),   # spoofed
-                    ("replay", rng.choice(cap.payloads)),                                             # captured, replayed
-                    ("truncated", rng.choice(cap.payloads)[:rng.randrange(1, 75)]),
+                    ("bad_mac", flipped(c, rng.randrange(12, len(c)))),          # live session, forged body or tag
+                    ("bad_mac", hellos[0][:60] + bytes(rng.getrandbits(8) for _ in range(32))),  # HELLO, wrong MAC
+                    ("replay", c),                                                # captured, replayed
+                    ("handshake_replay", hellos[0]),                              # the captured HELLO again
+                    ("truncated", c[:rng.randrange(1, len(c))]),
+                    ("truncated", hellos[0][:rng.randrange(4, 92)]),
                     ("oversized", bytes(rng.randrange(257, 1400))),
-                    ("bad_magic", bytes(rng.getrandbits(8) for _ in range(76)).replace(b"TM", b"XX")),
-                    ("bad_version", command(self.key, 7, 1, now, version=9)),
-                    ("non_finite", command(self.key, 7, 1, now, gamma=float("nan"))),
-                    ("stale_session", command(self.key, rng.randrange(2, 2**60), 1, 1000)),           # an "old capture"
+                    ("bad_magic", bytes(rng.getrandbits(8) for _ in range(60)).replace(b"TM", b"XX")),
+                    ("bad_version", c[:2] + bytes([1]) + c[3:]),                  # the v1 format
+                    ("unknown_session", with_session(c, rng.randrange(1, 2**64))),  # a foreign or earlier session
                 ]
                 for reason, d in burst:
                     s.sendto(d, ("127.0.0.1", port))
@@ -136,15 +164,136 @@ class Attacks(unittest.TestCase):
         self.assertEqual(local.returncode, 0)
         _, _, lsum, rsum = scenario.check_run(self, run_dir)  # the same assertions as without attack
         by_reason = rsum["packets"]["rejected_by_reason"]
-        for reason in ("bad_mac", "truncated", "oversized", "bad_version", "non_finite", "stale_session"):
-            self.assertEqual(by_reason[reason], sent[reason], reason)
-        # A random 76-byte datagram is bad magic (or, rarely, something earlier in the checks).
-        self.assertEqual(by_reason["bad_magic"], sent["bad_magic"])
+        for reason, n in sent.items():
+            self.assertEqual(by_reason[reason], n, reason)
         # Every replayed capture is rejected: older than the newest (stale) or the same (duplicate).
-        self.assertEqual(by_reason["replay"], sent["replay"])
         self.assertEqual(rsum["packets"]["command_duplicate"] + rsum["packets"]["command_stale"], sent["replay"])
         self.assertEqual(rsum["packets"]["sessions_adopted"], 1)
+        self.assertEqual(rsum["packets"]["handshake"]["hellos_accepted"], 1)
+        self.assertEqual(rsum["packets"]["handshake"]["retries_sent"], 0)
         self.assertEqual(rsum["packets"]["command_rejected"], sum(sent.values()))
+
+    def test_a_recorded_session_replayed_while_the_live_one_is_frozen_is_never_accepted(self):
+        """Session A is recorded through a tap; live session B is frozen (SIGSTOP) for 1.5 s while
+        A's datagrams are replayed to the remote at 200/s for 4 s, every other one rewritten to a
+        send clock 1000 s ahead. Nothing of A is accepted, and B is linked again within 1 s."""
+        if os.geteuid() != 0:
+            self.skipTest("recording session A through a tap needs root (AF_PACKET)")
+        run_dir = os.path.join(self.tmp.name, "replay_after_silence")
+        a_dir, b_dir = os.path.join(run_dir, "a"), os.path.join(run_dir, "b")
+        for d in (a_dir, b_dir):
+            os.makedirs(d)
+        up, down = os.path.join(run_dir, "up.csv"), os.path.join(run_dir, "down.csv")
+        with open(up, "w") as f:  # session A drives the object to +8 deg, session B to -8 deg
+            f.write("t_s,gamma_target_rad\n0,0\n1,0.1396\n")
+        with open(down, "w") as f:
+            f.write("t_s,gamma_target_rad\n0,0\n1,-0.1396\n")
+        remote, port = self.start_remote(run_dir)
+        cap = Capture(port, limit=4000)
+        cap.start()
+        local = None
+        try:
+            local, _ = self.start_local(a_dir, port, 8, up)
+            local.wait(timeout=30)
+            cap.stop = True
+            cap.join(timeout=5)
+            recording = [p for p in cap.payloads if len(p) >= 4 and p[:2] == b"TM" and p[3] in (TYPE_COMMAND, TYPE_HELLO)]
+            self.assertGreater(len(of_type(recording, TYPE_COMMAND)), 500)
+            local, _ = self.start_local(b_dir, port, 16, down)
+            time.sleep(5)  # B live and holding at -8 deg
+            s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            local.send_signal(signal.SIGSTOP)
+            frozen_at = time.monotonic()
+            replayed = {"plain": 0, "higher_clock": 0, "hello": 0}
+            cont_at = None
+            i = 0
+            while time.monotonic() - frozen_at < 4.0:
+                if cont_at is None and time.monotonic() - frozen_at >= 1.5:
+                    local.send_signal(signal.SIGCONT)
+                    cont_at = time.monotonic_ns() / 1e9
+                d = recording[i % len(recording)]
+                if d[3] == TYPE_HELLO:
+                    replayed["hello"] += 1
+                elif i % 2:
+                    d = with_send_time(d, struct.unpack("<q", d[20:28])[0] + 10**12)
+                    replayed["higher_clock"] += 1
+                else:
+                    replayed["plain"] += 1
+                s.sendto(d, ("127.0.0.1", port))
+                i += 1
+                time.sleep(max(0.0, frozen_at + i / 200 - time.monotonic()))
+            local.wait(timeout=30)
+        finally:
+            cap.stop = True
+            stop(local, remote)
+        with open(os.path.join(run_dir, "remote_summary.json")) as f:
+            rsum = json.load(f)
+        p = rsum["packets"]
+        by_reason = p["rejected_by_reason"]
+        # A's data is sealed under keys the remote wiped when B was confirmed: it does not open,
+        # whatever its send clock says; A's HELLO is older than B's.
+        self.assertEqual(by_reason["unknown_session"], replayed["plain"] + replayed["higher_clock"])
+        self.assertEqual(by_reason["handshake_replay"], replayed["hello"])
+        self.assertEqual(p["sessions_adopted"], 2)  # A, then B; never A again
+        self.assertEqual(p["handshake"]["hellos_accepted"], 2)
+        rows = scenario.read_csv(os.path.join(run_dir, "remote.csv"))
+        b_rows = [r for r in rows if r["t_s"] >= frozen_at - 3.0]
+        self.assertTrue(all(r["gamma_l_rx_rad"] < 0.01 for r in b_rows), "a command of session A was accepted")
+        b_local = scenario.read_csv(os.path.join(b_dir, "local.csv"))
+        relinked = [r for r in b_local if r["t_s"] > cont_at and r["link_ok"] == 1]
+        self.assertTrue(relinked, "B never linked again")
+        self.assertLess(relinked[0]["t_s"] - cont_at, 1.0)
+        resumed = [r for r in rows if r["t_s"] > cont_at and r["watchdog"] == 0]
+        self.assertTrue(resumed and resumed[0]["t_s"] - cont_at < 1.0, "the remote did not take B's commands again")
+        end = [r for r in rows if r["t_s"] > rows[-1]["t_s"] - 1.0]
+        self.assertTrue(all(abs(r["gamma_r_rad"] + 0.1396) < math.radians(1.5) for r in end),
+                        f"gamma_r does not follow B's command: {end[-1]['gamma_r_rad']}")
+        print(f"\nreplay after silence: {sum(replayed.values())} datagrams of session A replayed "
+              f"({replayed['higher_clock']} with a send clock 1000 s ahead), 0 accepted; B linked again "
+              f"{relinked[0]['t_s'] - cont_at:.3f} s after SIGCONT")
+
+    def test_a_captured_datagram_carries_none_of_its_values(self):
+        """Every field of every captured command and feedback is read as a double where the
+        format puts it, and looked up among the angles and forces the stations logged. In clear
+        (--insecure, the control) the datagrams hold them; sealed, none does."""
+        if os.geteuid() != 0:
+            self.skipTest("capturing datagrams needs root (AF_PACKET)")
+        found = {}
+        for mode, security in (("insecure", ["--insecure"]), ("sealed", None)):
+            run_dir = os.path.join(self.tmp.name, "confidentiality_" + mode)
+            os.makedirs(run_dir)
+            remote, port = self.start_remote(run_dir, security=security)
+            local = None
+            try:
+                local, local_port = self.start_local(run_dir, port, 8, self.profile, security=security)
+                cap_up, cap_down = Capture(port, limit=500), Capture(local_port, limit=500)
+                time.sleep(3)  # holding, moving
+                cap_up.start()
+                cap_down.start()
+                local.wait(timeout=30)
+                cap_up.stop = cap_down.stop = True
+                cap_up.join(timeout=5)
+                cap_down.join(timeout=5)
+            finally:
+                stop(local, remote)
+            local_rows = scenario.read_csv(os.path.join(run_dir, "local.csv"))
+            remote_rows = scenario.read_csv(os.path.join(run_dir, "remote.csv"))
+            values = sorted({r[k] for r in local_rows for k in ("gamma_l_rad", "q_l_rad", "gamma_r_rx_rad")}
+                            | {r[k] for r in remote_rows for k in ("gamma_r_rad", "fk_n", "dk_mm", "beta1_rad", "alpha_rad")})
+            values = [v for v in values if abs(v) > 1e-6]
+            for t, cap in ((TYPE_COMMAND, cap_up), (TYPE_FEEDBACK, cap_down)):
+                data = of_type(cap.payloads, t)
+                self.assertGreater(len(data), 200, mode)
+                found[mode, t] = sum(any(holds_value(d[o:o + 8], values) for o in FIELD_OFFSETS[t]) for d in data) / len(data)
+        # The CSVs log a row every few ticks, not every value sent; feedback always carries one
+        # that is logged (alpha), commands only when their tick was logged.
+        self.assertGreater(found["insecure", TYPE_FEEDBACK], 0.9, "the check itself finds nothing in clear")
+        self.assertGreater(found["insecure", TYPE_COMMAND], 0.0, "the check itself finds nothing in clear")
+        self.assertEqual(found["sealed", TYPE_COMMAND], 0.0)
+        self.assertEqual(found["sealed", TYPE_FEEDBACK], 0.0)
+        print(f"\nconfidentiality: logged values found in clear in {100 * found['insecure', TYPE_COMMAND]:.0f} % of "
+              f"commands and {100 * found['insecure', TYPE_FEEDBACK]:.0f} % of feedback; sealed in "
+              f"{100 * found['sealed', TYPE_COMMAND]:.0f} % and {100 * found['sealed', TYPE_FEEDBACK]:.0f} %")
 
     def test_flood_at_both_stations(self):
         run_dir = os.path.join(self.tmp.name, "flood")
@@ -197,13 +346,23 @@ class Attacks(unittest.TestCase):
                           "share the 2 cores, do not starve them; that needs root")
         run_dir = os.path.join(self.tmp.name, "forged_flood")
         os.makedirs(run_dir)
-        remote, local, port, local_port = self.start_pair(run_dir, 60, "hold", rt=True)
+        remote, port = self.start_remote(run_dir, rt=True)
+        cap_up = Capture(port, limit=100)
+        cap_up.start()
+        local, local_port = self.start_local(run_dir, port, 60, "hold", rt=True)
+        cap_down = Capture(local_port, limit=100)
+        cap_down.start()
         stop_at = multiprocessing.Value("d", 0.0)
         counts = [multiprocessing.Value("q", 0) for _ in range(2)]
         try:
             time.sleep(5)  # grasp acquired, steady state
+            cap_up.join(timeout=5)
+            cap_down.join(timeout=5)
+            # Forgeries that carry the live session id (from the captured traffic) fail only at
+            # the tag, after a full Poly1305 check: the costliest datagram to reject.
+            live = (of_type(cap_up.payloads, TYPE_COMMAND)[-1], of_type(cap_down.payloads, TYPE_FEEDBACK)[-1])
             stop_at.value = time.monotonic() + 6.0
-            senders = [multiprocessing.Process(target=forge_flood, args=(port, local_port, i, stop_at, counts[i]))
+            senders = [multiprocessing.Process(target=forge_flood, args=(port, local_port, live, i, stop_at, counts[i]))
                        for i in range(2)]
             for p in senders:
                 p.start()
@@ -219,6 +378,7 @@ class Attacks(unittest.TestCase):
             for p in senders:
                 p.join(timeout=10)
         finally:
+            cap_up.stop = cap_down.stop = True
             stop(local, remote)
         sent = sum(c.value for c in counts)
         rate = sent / 2 / flood_s  # to each station
@@ -238,15 +398,29 @@ class Attacks(unittest.TestCase):
               f"remote {rsum['packets']['receive_capped']} (the budget itself is unit-tested: Link.AFlood...)")
 
 
-def forge_flood(remote_port, local_port, seed, stop_at, count):
-    """Sends well-formed command and feedback datagrams with a wrong MAC until stop_at."""
-    wrong_key = bytes([seed + 1]) * 32
+# Where the doubles sit: command gamma_l, q_l; feedback gamma_r, f_k, beta1, beta2, alpha, d_k.
+FIELD_OFFSETS = {TYPE_COMMAND: (28, 36), TYPE_FEEDBACK: (28, 40, 48, 56, 64, 72)}
+
+
+def holds_value(window, values):
+    """True when the 8 bytes, read as a little-endian double, are one of the logged values
+    (to the 9 digits the CSVs keep)."""
+    x = struct.unpack("<d", window)[0]
+    if not math.isfinite(x) or abs(x) <= 1e-6:
+        return False
+    k = bisect.bisect_left(values, x - 1e-8 * abs(x))
+    return k < len(values) and abs(values[k] - x) <= 1e-8 * abs(x)
+
+
+def forge_flood(remote_port, local_port, live, seed, stop_at, count):
+    """Sends genuine-looking command and feedback datagrams of the live session (captured ones
+    with fresh sequence numbers and a corrupted tag) until stop_at."""
     rnd = random.Random(seed)
-    cmds = [command(wrong_key, rnd.getrandbits(64), i + 1, 10**9 + i) for i in range(64)]
-    fbs = []
-    for i in range(64):
-        body = bytes([0x54, 0x4D, 1, 2]) + struct.pack("<QQq", rnd.getrandbits(64), i + 1, 10**9 + i) + bytes(76)
-        fbs.append(body + mac(wrong_key, body))
+    command, feedback = live
+    cmds = [flipped(command[:12] + struct.pack("<Q", 10**12 + i) + command[20:], len(command) - 1 - rnd.randrange(16))
+            for i in range(64)]
+    fbs = [flipped(feedback[:12] + struct.pack("<Q", 10**12 + i) + feedback[20:], len(feedback) - 1 - rnd.randrange(16))
+           for i in range(64)]
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.setblocking(False)
     n = 0

@@ -53,6 +53,8 @@ class Faults(unittest.TestCase):
             remote.wait()
             time.sleep(4)
             remote = self.remote(run_dir, port, "remote2.log")  # the same port, a new session
+            wait_for_line(os.path.join(run_dir, "remote2.log"), "listening on", remote)
+            listening_at = time.monotonic_ns() / 1e9
             local.wait(timeout=40)
         finally:
             stop(local, remote)
@@ -63,10 +65,16 @@ class Faults(unittest.TestCase):
         self.assertLess(lost[0]["t_s"] - killed_at, 1.0 + 0.05 + 0.01)
         back = [r for r in rows if r["t_s"] > lost[0]["t_s"] and r["link_ok"] == 1]
         self.assertTrue(back, "the local station never resumed")
+        # The restarted remote holds no session: it answers the first command with a RETRY and
+        # the local station re-keys at once - one round trip (2 x 50 ms) plus the RETRY's rate,
+        # not a timeout.
+        self.assertLess(back[0]["t_s"] - listening_at, 1.0)
         steps = [abs(b["tau_device_nm"] - a["tau_device_nm"]) for a, b in zip(rows, rows[1:])]
         self.assertLessEqual(max(steps), 1.8, "torque jump beyond the device saturation")
         lsum = scenario.load(run_dir)[2]
         self.assertEqual(lsum["packets"]["sessions_adopted"], 2)
+        self.assertGreaterEqual(lsum["packets"]["handshake"]["retries_accepted"], 1)
+        print(f"\nremote restart: link back {back[0]['t_s'] - listening_at:.3f} s after the new remote listened")
         self.assertGreaterEqual(lsum["link_lost_events"], 1)
         self.assertIn("LINK_LOST", open(os.path.join(run_dir, "local.log")).read())
 

@@ -96,10 +96,16 @@ class Stations(unittest.TestCase):
         run_pair(run_dir, self.other_key, self.key, 3, "none", "none", "hold")
         _, remote, lsum, rsum = scenario.load(run_dir)
         p = rsum["packets"]
-        self.assertGreater(p["command_datagrams"], 2000)
+        # With the wrong key the handshake never completes: the local station sends HELLOs only
+        # (every one refused by its MAC, no state kept) and not a single command.
+        self.assertGreaterEqual(p["command_datagrams"], 2)
         self.assertEqual(p["command_accepted"], 0)
         self.assertEqual(p["command_rejected"], p["command_datagrams"])
         self.assertEqual(p["rejected_by_reason"]["bad_mac"], p["command_datagrams"])
+        self.assertEqual(p["handshake"]["hellos_accepted"], 0)
+        self.assertEqual(lsum["packets"]["handshake"]["hellos_sent"], p["command_datagrams"])
+        self.assertGreater(lsum["packets"]["no_session"], 2000)
+        self.assertEqual(lsum["packets"]["commands_sent"], lsum["packets"]["handshake_sent"])
         self.assertEqual(lsum["packets"]["feedback_accepted"], 0)  # it never learned where to reply
         self.assertTrue(all(r["gamma_l_rx_rad"] == 0 for r in remote))
 

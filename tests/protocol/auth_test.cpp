@@ -1,6 +1,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -10,20 +11,18 @@
 #include "telemanip/protocol/authenticator.hpp"
 #include "telemanip/protocol/message_receiver.hpp"
 #include "telemanip/protocol/message_sender.hpp"
+#include "keyed_pair.hpp"
 
 using namespace telemanip;
 using namespace telemanip::protocol;
+using telemanip::protocol::testing::KeyedPair;
+using telemanip::protocol::testing::key_of;
 
 namespace {
 std::string temp_path(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("telemanip_test_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
-}
-Key key_of(std::uint8_t fill) {
-  Key k{};
-  k.fill(fill);
-  return k;
 }
 std::vector<std::uint8_t> sealed_command(MessageSender& s, std::int64_t now_ns, double gamma = 0.1) {
   CommandMsg m;
@@ -109,24 +108,47 @@ TEST(KeyFile, WipeKeyZeroesAndEmpties) {
   EXPECT_EQ(*storage, Key{});  // the bytes the optional held are zero (its storage outlives reset())
 }
 
-TEST(Receiver, AcceptsValidAndRejectsBadMac) {
-  Authenticator good(key_of(1)), other(key_of(2));
-  MessageSender tx(good, 11), spoofer(other, 12);
-  MessageReceiver<CommandMsg> rx(good);
+TEST(Receiver, AcceptsValidAndRejectsTamperedOrForged) {
+  KeyedPair pair(key_of(1));
+  MessageSender tx(pair.initiator, 11);
+  MessageReceiver<CommandMsg> rx(pair.responder);
   EXPECT_EQ(rx.on_datagram(sealed_command(tx, 100), 100), DecodeStatus::kOk);
-  EXPECT_EQ(rx.on_datagram(sealed_command(spoofer, 200), 200), DecodeStatus::kBadMac);
   auto tampered = sealed_command(tx, 300);
-  tampered[kHeaderSize] ^= 0x01;  // flip one payload bit
+  tampered[kHeaderSize] ^= 0x01;  // flip one (encrypted) payload bit
   EXPECT_EQ(rx.on_datagram(tampered, 300), DecodeStatus::kBadMac);
+  auto retimed = sealed_command(tx, 400);
+  retimed[20] ^= 0x01;  // the send time is in the clear but authenticated (associated data)
+  EXPECT_EQ(rx.on_datagram(retimed, 400), DecodeStatus::kBadMac);
+  // Someone with another PSK who copies the live session id still fails the tag.
+  KeyedPair other(key_of(2));
+  MessageSender spoofer(other.initiator, 12);
+  auto forged = sealed_command(spoofer, 500);
+  std::copy_n(tampered.begin() + 4, 8, forged.begin() + 4);
+  EXPECT_EQ(rx.on_datagram(forged, 500), DecodeStatus::kBadMac);
+  EXPECT_EQ(rx.on_datagram(sealed_command(spoofer, 600), 600), DecodeStatus::kUnknownSession);
   EXPECT_EQ(rx.counters().accepted, 1u);
-  EXPECT_EQ(rx.counters().rejected_for(DecodeStatus::kBadMac), 2u);
-  EXPECT_EQ(rx.counters().datagrams, 3u);
+  EXPECT_EQ(rx.counters().rejected_for(DecodeStatus::kBadMac), 3u);
+  EXPECT_EQ(rx.counters().datagrams, 5u);
+}
+
+TEST(Receiver, ThePayloadIsEncrypted) {
+  KeyedPair pair(key_of(1));
+  MessageSender tx(pair.initiator, 11);
+  CommandMsg m;
+  m.gamma_l_rad = 0.123456789;
+  m.q_l_rad = -1.5;
+  const auto sealed = tx.seal(m, 1);
+  DatagramBuffer clear{};
+  encode(CommandMsg{{pair.initiator.live().id(), 1, 1}, m.gamma_l_rad, m.q_l_rad}, clear);
+  EXPECT_TRUE(std::equal(sealed.begin(), sealed.begin() + kHeaderSize, clear.begin()));  // header in clear
+  EXPECT_FALSE(std::equal(sealed.begin() + kHeaderSize, sealed.begin() + kHeaderSize + kCommandPayloadSize,
+                          clear.begin() + kHeaderSize));
 }
 
 TEST(Receiver, RejectsReplayAndKeepsNewest) {
-  Authenticator auth(key_of(1));
-  MessageSender tx(auth, 11);
-  MessageReceiver<CommandMsg> rx(auth);
+  KeyedPair pair(key_of(1));
+  MessageSender tx(pair.initiator, 11);
+  MessageReceiver<CommandMsg> rx(pair.responder);
   const auto first = sealed_command(tx, 100, 0.1);
   const auto second = sealed_command(tx, 200, 0.2);
   EXPECT_EQ(rx.on_datagram(second, 250), DecodeStatus::kOk);
@@ -137,10 +159,10 @@ TEST(Receiver, RejectsReplayAndKeepsNewest) {
   EXPECT_EQ(rx.counters().duplicate, 1u);
 }
 
-TEST(Receiver, AdoptsRestartedPeerButNeverAnOldSession) {
-  Authenticator auth(key_of(1));
-  MessageSender first_run(auth, 11), second_run(auth, 22);
-  MessageReceiver<CommandMsg> rx(auth, 1'000'000'000);
+TEST(Receiver, InsecureModeAdoptsRestartedPeerButNeverAnOldSession) {
+  KeyedPair pair(std::nullopt);
+  MessageSender first_run(pair.initiator, 11), second_run(pair.initiator, 22);
+  MessageReceiver<CommandMsg> rx(pair.responder, 1'000'000'000);
   const auto old_capture = sealed_command(first_run, 1000);
   ASSERT_EQ(rx.on_datagram(old_capture, 1000), DecodeStatus::kOk);
   ASSERT_EQ(rx.on_datagram(sealed_command(first_run, 2000), 2000), DecodeStatus::kOk);
@@ -153,27 +175,37 @@ TEST(Receiver, AdoptsRestartedPeerButNeverAnOldSession) {
   EXPECT_EQ(rx.session_id(), 22u);
 }
 
-TEST(Receiver, UnknownSessionOlderThanLiveOneIsStale) {
-  Authenticator auth(key_of(1));
-  MessageSender live(auth, 11), recorded(auth, 33);
-  MessageReceiver<CommandMsg> rx(auth, 1'000'000'000);
+TEST(Receiver, InsecureModeUnknownSessionOlderThanLiveOneIsStale) {
+  KeyedPair pair(std::nullopt);
+  MessageSender live(pair.initiator, 11), recorded(pair.initiator, 33);
+  MessageReceiver<CommandMsg> rx(pair.responder, 1'000'000'000);
   const auto capture = sealed_command(recorded, 50);  // captured long ago, never seen here
   ASSERT_EQ(rx.on_datagram(sealed_command(live, 1000), 1000), DecodeStatus::kOk);
   EXPECT_EQ(rx.on_datagram(capture, 1100), DecodeStatus::kStaleSession);
   EXPECT_EQ(rx.session_id(), 11u);
 }
 
-TEST(Receiver, InsecureModeAcceptsWithoutKey) {
-  Authenticator insecure(std::nullopt);
-  MessageSender tx(insecure, 5);
-  MessageReceiver<CommandMsg> rx(insecure);
-  EXPECT_FALSE(insecure.secure());
-  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 1), 1), DecodeStatus::kOk);
+TEST(Receiver, InsecureModeAcceptsWithoutKeyAndSendsInClear) {
+  KeyedPair pair(std::nullopt);
+  MessageSender tx(pair.initiator, 5);
+  MessageReceiver<CommandMsg> rx(pair.responder);
+  EXPECT_FALSE(pair.auth.secure());
+  const auto d = sealed_command(tx, 1, 0.5);
+  EXPECT_EQ(rx.on_datagram(d, 1), DecodeStatus::kOk);
+  EXPECT_DOUBLE_EQ(rx.newest().gamma_l_rad, 0.5);
+  EXPECT_TRUE(std::all_of(d.end() - kTagSize, d.end(), [](std::uint8_t b) { return b == 0; }));
 }
 
 TEST(Receiver, KeyedReceiverRejectsInsecureSender) {
-  Authenticator insecure(std::nullopt), keyed(key_of(3));
-  MessageSender tx(insecure, 5);
-  MessageReceiver<CommandMsg> rx(keyed);
-  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 1), 1), DecodeStatus::kBadMac);
+  KeyedPair insecure(std::nullopt), keyed(key_of(3));
+  MessageSender tx(insecure.initiator, 5);
+  MessageReceiver<CommandMsg> rx(keyed.responder);
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 1), 1), DecodeStatus::kUnknownSession);
+}
+
+TEST(Sender, NothingLeavesBeforeASessionExists) {
+  Authenticator auth(key_of(1));
+  SecureChannel alone(auth, Role::kInitiator);
+  MessageSender tx(alone, 11);
+  EXPECT_TRUE(tx.seal(CommandMsg{}, 1).empty());
 }

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "telemanip/protocol/authenticator.hpp"
+#include "telemanip/protocol/session_cipher.hpp"
 #include "test_util.hpp"
 
 using namespace telemanip::protocol;
@@ -36,33 +36,31 @@ FeedbackMsg sample_feedback() {
   m.echo_hold_ns = 5;
   return m;
 }
-const std::string kZeroMac(64, '0');
+const std::string kZeroTag(32, '0');  // --insecure: tag all zeros
 }  // namespace
 
 TEST(Codec, CommandGoldenBytes) {
   DatagramBuffer buf{};
   const auto n = encode(sample_command(), buf);
   ASSERT_EQ(n, kCommandDatagramSize);
-  Authenticator insecure(std::nullopt);
-  insecure.seal(std::span(buf.data(), n));
+  seal_insecure(std::span(buf.data(), n));
   EXPECT_EQ(hexify(std::span(buf.data(), n)),
-            "544d0101"
+            "544d0201"
             "0807060504030201"
             "0300000000000000"
             "e803000000000000"
             "000000000000e03f"
             "000000000000f03f" +
-                kZeroMac);
+                kZeroTag);
 }
 
 TEST(Codec, FeedbackGoldenBytes) {
   DatagramBuffer buf{};
   const auto n = encode(sample_feedback(), buf);
   ASSERT_EQ(n, kFeedbackDatagramSize);
-  Authenticator insecure(std::nullopt);
-  insecure.seal(std::span(buf.data(), n));
+  seal_insecure(std::span(buf.data(), n));
   EXPECT_EQ(hexify(std::span(buf.data(), n)),
-            "544d0102"
+            "544d0202"
             "1817161514131211"
             "0b0a000000000000"
             "feffffffffffffff"
@@ -78,19 +76,11 @@ TEST(Codec, FeedbackGoldenBytes) {
             "0700000000000000"
             "8967452301000000"
             "0500000000000000" +
-                kZeroMac);
+                kZeroTag);
 }
 
-TEST(Codec, MacGoldenBytesForFixedKey) {
-  // HMAC-SHA-512 truncated to 256 bits, computed independently (Python hmac) for key 00..1f.
-  Key key{};
-  for (std::size_t i = 0; i < key.size(); ++i) key[i] = static_cast<std::uint8_t>(i);
-  Authenticator auth(key);
-  DatagramBuffer buf{};
-  const auto n = encode(sample_command(), buf);
-  auth.seal(std::span(buf.data(), n));
-  EXPECT_EQ(hexify(std::span(buf.data() + n - kMacSize, kMacSize)), "26d0f41f3e3daea074cda056fdcaee78bf21a1ee73a6da72a33e108e07da459d");
-}
+// The sealed bytes under a fixed session are pinned, with an independent implementation, in
+// wire_vectors_test.cpp.
 
 TEST(Codec, RoundTripRandomValues) {
   std::mt19937_64 rng(42);

@@ -7,6 +7,8 @@
 #include "telemanip/protocol/memory_transport.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
 
+#include <vector>
+
 using namespace telemanip;
 using namespace telemanip::protocol;
 
@@ -23,6 +25,7 @@ TEST(Link, CommandsAndFeedbackCrossAMemoryPipeWithDelay) {
   MemoryPipe pipe;
   LocalLink local(auth, 1, ChannelModel(parse_channel_spec("constant:delay=0.1")), pipe.a(), false);
   RemoteLink remote(auth, 2, ChannelModel(parse_channel_spec("constant:delay=0.2")), pipe.b(), true);
+  establish_in_process(local.channel(), remote.channel(), 0);
   std::int64_t first_rx_ns = -1;
   for (std::int64_t t = 0; t <= 400 * kNsPerMs; t += kNsPerMs) {
     CommandMsg c;
@@ -45,7 +48,33 @@ TEST(Link, CommandsAndFeedbackCrossAMemoryPipeWithDelay) {
   EXPECT_EQ(local.receiver().counters().rejected_total(), 0u);
 }
 
-TEST(Link, UdpLoopbackDeliversAndRejectsWrongKey) {
+TEST(Link, TheHandshakeCostsOneRoundTripThroughTheShims) {
+  // HELLO 100 ms out, WELCOME 200 ms back, then the command's 100 ms: it arrives at 401 ms
+  // (the extra 1 ms: in this loop the local side is serviced before the remote releases the
+  // WELCOME). The remote holds a session from then; its first feedback is back at 602 ms.
+  Authenticator auth(test_key());
+  MemoryPipe pipe;
+  LocalLink local(auth, 1, ChannelModel(parse_channel_spec("constant:delay=0.1")), pipe.a(), false);
+  RemoteLink remote(auth, 2, ChannelModel(parse_channel_spec("constant:delay=0.2")), pipe.b(), true);
+  std::int64_t first_command_ns = -1, first_feedback_ns = -1;
+  for (std::int64_t t = 0; t <= 700 * kNsPerMs; t += kNsPerMs) {
+    local.service(t);
+    local.send(CommandMsg{}, t);
+    remote.service(t);
+    remote.send(FeedbackMsg{}, t);
+    if (first_command_ns < 0 && remote.receiver().has_message()) first_command_ns = t;
+    if (first_feedback_ns < 0 && local.receiver().has_message()) first_feedback_ns = t;
+  }
+  EXPECT_EQ(first_command_ns, 401 * kNsPerMs);
+  EXPECT_EQ(first_feedback_ns, 602 * kNsPerMs);
+  EXPECT_EQ(local.channel().counters().hellos_sent, 1u);
+  EXPECT_EQ(remote.channel().counters().sessions_confirmed, 1u);
+  EXPECT_EQ(remote.receiver().counters().rejected_total(), 0u);
+  EXPECT_EQ(local.receiver().counters().rejected_total(), 0u);
+  EXPECT_GT(local.counters().no_session, 0u);  // nothing left unsealed before the session
+}
+
+TEST(Link, UdpLoopbackHandshakesDeliversAndRejectsWrongKey) {
   Authenticator auth(test_key());
   Key other = test_key();
   other[0] ^= 1;
@@ -58,18 +87,20 @@ TEST(Link, UdpLoopbackDeliversAndRejectsWrongKey) {
   LocalLink local(auth, 1, ChannelModel(parse_channel_spec("none")), local_socket, false);
   LocalLink attacker(wrong, 9, ChannelModel(parse_channel_spec("none")), attacker_socket, false);
   RemoteLink remote(auth, 2, ChannelModel(parse_channel_spec("none")), remote_socket, true);
+  // Poll (not sleep) until the command is through, bounded by 2 s: HELLO, WELCOME, command.
+  const std::int64_t give_up = clock.now_ns() + 2 * kNsPerSecond;
   CommandMsg c;
   c.gamma_l_rad = 0.25;
-  local.send(c, clock.now_ns());
-  c.gamma_l_rad = 99.0;
-  attacker.send(c, clock.now_ns());
-  // Poll (not sleep) until both datagrams have been seen, bounded by 2 s.
-  const std::int64_t give_up = clock.now_ns() + 2 * kNsPerSecond;
-  while (remote.receiver().counters().datagrams < 2 && clock.now_ns() < give_up) remote.service(clock.now_ns());
-  ASSERT_EQ(remote.receiver().counters().datagrams, 2u);
-  EXPECT_EQ(remote.receiver().counters().accepted, 1u);
-  EXPECT_EQ(remote.receiver().counters().rejected_for(DecodeStatus::kBadMac), 1u);
+  while (!remote.receiver().has_message() && clock.now_ns() < give_up) {
+    local.service(clock.now_ns());
+    attacker.service(clock.now_ns());  // sends a HELLO under the wrong key
+    local.send(c, clock.now_ns());
+    remote.service(clock.now_ns());
+  }
+  ASSERT_TRUE(remote.receiver().has_message());
   EXPECT_DOUBLE_EQ(remote.receiver().newest().gamma_l_rad, 0.25);
+  EXPECT_GE(remote.receiver().counters().rejected_for(DecodeStatus::kBadMac), 1u);  // the attacker's HELLO
+  EXPECT_EQ(remote.channel().counters().hellos_accepted, 1u);
   // The remote replies to the authenticated sender, not the attacker.
   EXPECT_EQ(remote_socket.peer_string(), "127.0.0.1:" + std::to_string(local_socket.local_port()));
 }
@@ -94,26 +125,27 @@ TEST(Link, PortInUseIsConfigError) {
 }
 
 TEST(Link, AFloodOfWellFormedForgeriesCannotHoldServiceInItsLoop) {
-  // Datagrams that pass every frame check and fail only the MAC: the most expensive kind to
-  // reject. However many are pending, one service() call checks at most the per-tick budget.
+  // Datagrams that carry the live session id and fail only the tag: the most expensive kind
+  // to reject. However many are pending, one service() call checks at most the per-tick budget.
   Authenticator right(test_key());
-  Key other{};
-  other.fill(9);
-  Authenticator wrong(other);
   MemoryPipe pipe;
+  LocalLink local(right, 1, ChannelModel(parse_channel_spec("none")), pipe.a(), false);
   RemoteLink remote(right, 2, ChannelModel(parse_channel_spec("none")), pipe.b(), true);
-  MessageSender forger(wrong, 77);
+  establish_in_process(local.channel(), remote.channel(), 0);
+  MessageSender genuine(local.channel(), 5);
   constexpr std::size_t kPending = 10 * kMaxDatagramsPerService;
   for (std::size_t i = 0; i < kPending; ++i) {
     CommandMsg c;
-    pipe.b().inject(forger.seal(c, static_cast<std::int64_t>(i)));
+    const auto d = genuine.seal(c, static_cast<std::int64_t>(i));
+    std::vector<std::uint8_t> forged(d.begin(), d.end());
+    forged.back() ^= 1;
+    pipe.b().inject(forged);
   }
   remote.service(0);
   EXPECT_EQ(remote.receiver().counters().datagrams, kMaxDatagramsPerService);
   EXPECT_EQ(remote.receiver().counters().rejected_total(), kMaxDatagramsPerService);
   EXPECT_EQ(remote.counters().receive_capped, 1u);
   // The rest is served over the next ticks, and a genuine command behind them still gets in.
-  MessageSender genuine(right, 5);
   CommandMsg c;
   c.gamma_l_rad = 0.25;
   pipe.b().inject(genuine.seal(c, 1));
@@ -127,8 +159,10 @@ TEST(Link, AFloodOfWellFormedForgeriesCannotHoldServiceInItsLoop) {
 TEST(Link, WakeUpsBetweenTicksShareOneBudgetPerTick) {
   Authenticator right(test_key());
   MemoryPipe pipe;
+  LocalLink local(right, 1, ChannelModel(parse_channel_spec("none")), pipe.a(), false);
   RemoteLink remote(right, 2, ChannelModel(parse_channel_spec("none")), pipe.b(), true);
-  MessageSender sender(right, 5);
+  establish_in_process(local.channel(), remote.channel(), 0);
+  MessageSender sender(local.channel(), 5);
   for (int i = 0; i < 100; ++i) {
     CommandMsg c;
     pipe.b().inject(sender.seal(c, i));

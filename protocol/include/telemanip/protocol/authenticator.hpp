@@ -1,8 +1,6 @@
 #pragma once
-// Datagram authentication with a 32-byte pre-shared key (libsodium crypto_auth,
-// HMAC-SHA-512-256). Gives integrity and authenticity, not confidentiality: the payload
-// (angles, forces) travels in clear. With --insecure the MAC field is all zeros and not
-// checked, and both programs say so loudly at start.
+// The pre-shared key: key files, and the keyed functions of the handshake. With --insecure
+// there is no key, no handshake and no encryption, and both programs say so loudly at start.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -26,21 +24,33 @@ void wipe_key(std::optional<Key>& key);
 // A random 64-bit session id from the OS generator (never 0).
 std::uint64_t random_session_id();
 
+struct SessionKeys;
+
+// The pre-shared key and what is derived from it. It never seals a data datagram itself: it
+// authenticates the handshake messages (handshake.hpp) and turns a handshake's X25519 result
+// and transcript into the per-session keys (session_cipher.hpp). nullopt = insecure mode.
 class Authenticator {
  public:
-  // nullopt = insecure mode.
+  static constexpr std::size_t kHandshakeMacSize = 32;  // BLAKE2b-256
+  static constexpr std::size_t kHashSize = 32;          // BLAKE2b-256
+
   explicit Authenticator(std::optional<Key> key);
-  ~Authenticator();  // wipes the key
+  ~Authenticator();  // wipes the keys
   Authenticator(const Authenticator&) = delete;
   Authenticator& operator=(const Authenticator&) = delete;
-  bool secure() const { return key_.has_value(); }
-  // Fills the last kMacSize bytes of datagram with the MAC of the bytes before them.
-  void seal(std::span<std::uint8_t> datagram) const;
-  // Constant-time check of the trailing MAC (always true in insecure mode).
-  bool verify(std::span<const std::uint8_t> datagram) const;
+  bool secure() const { return psk_.has_value(); }
+
+  // Writes the handshake MAC (keyed BLAKE2b-256 under the handshake key) of message into mac.
+  void handshake_mac(std::span<const std::uint8_t> message, std::span<std::uint8_t, kHandshakeMacSize> mac) const;
+  // Constant-time check of the last kHandshakeMacSize bytes of a handshake datagram.
+  bool verify_handshake_mac(std::span<const std::uint8_t> datagram) const;
+  // The session's keys and id from the X25519 shared secret and the transcript hash.
+  void derive_session(std::span<const std::uint8_t, 32> shared_secret, std::span<const std::uint8_t, kHashSize> transcript,
+                      SessionKeys& out) const;
 
  private:
-  std::optional<Key> key_;
+  std::optional<Key> psk_;
+  Key handshake_key_{};  // crypto_kdf subkey 1, context "TMhshake", of the pre-shared key
 };
 
 }  // namespace telemanip::protocol

@@ -14,6 +14,9 @@ class ByteWriter {
   void u64(std::uint64_t v) { uint_le(v, 8); }
   void i64(std::int64_t v) { uint_le(static_cast<std::uint64_t>(v), 8); }
   void f64(double v) { uint_le(std::bit_cast<std::uint64_t>(v), 8); }
+  void bytes(std::span<const std::uint8_t> v) {
+    for (std::uint8_t b : v) out_[pos_++] = b;
+  }
   std::size_t position() const { return pos_; }
 
  private:
@@ -33,6 +36,9 @@ class ByteReader {
   std::uint64_t u64() { return uint_le(8); }
   std::int64_t i64() { return static_cast<std::int64_t>(uint_le(8)); }
   double f64() { return std::bit_cast<double>(uint_le(8)); }
+  void bytes(std::span<std::uint8_t> out) {
+    for (std::uint8_t& b : out) b = in_[pos_++];
+  }
 
  private:
   std::uint64_t uint_le(int bytes) {

@@ -8,10 +8,12 @@
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "telemanip/protocol/channel_model.hpp"
 #include "telemanip/protocol/codec.hpp"
+#include "telemanip/protocol/datagram_transport.hpp"
 
 namespace telemanip::protocol {
 
@@ -35,15 +37,22 @@ class DelayShim {
   explicit DelayShim(ChannelModel model, std::size_t capacity = kDefaultShimCapacity);
 
   // Time base: now_ns on the owner's clock; the model sees seconds since the first enqueue.
-  void enqueue(std::span<const std::uint8_t> datagram, std::int64_t now_ns);
+  // to: where it goes when released (nullptr = the transport's peer).
+  void enqueue(std::span<const std::uint8_t> datagram, std::int64_t now_ns, const PeerAddress* to = nullptr);
 
-  // Calls send(bytes, sent_ns, due_ns) for every datagram due at now_ns, in due order.
+  // Calls send(bytes, sent_ns, due_ns) - or send(bytes, sent_ns, due_ns, to), to being the
+  // PeerAddress* given to enqueue - for every datagram due at now_ns, in due order.
   template <typename Send>
   void release_due(std::int64_t now_ns, Send&& send) {
     while (size_ > 0 && slots_[heap_[0]].due_ns <= now_ns) {
       const std::uint32_t idx = pop_min();
       Slot& s = slots_[idx];
-      send(std::span<const std::uint8_t>(s.bytes.data(), s.length), s.sent_ns, s.due_ns);
+      const std::span<const std::uint8_t> bytes(s.bytes.data(), s.length);
+      if constexpr (std::is_invocable_v<Send, std::span<const std::uint8_t>, std::int64_t, std::int64_t, const PeerAddress*>) {
+        send(bytes, s.sent_ns, s.due_ns, s.to.size > 0 ? &s.to : nullptr);
+      } else {
+        send(bytes, s.sent_ns, s.due_ns);
+      }
       free_[free_count_++] = idx;
       ++counters_.released;
     }
@@ -65,6 +74,7 @@ class DelayShim {
     std::int64_t sent_ns = 0;
     std::uint64_t order = 0;
     std::uint16_t length = 0;
+    PeerAddress to;  // size 0: the peer
     DatagramBuffer bytes{};
   };
   bool earlier(std::uint32_t a, std::uint32_t b) const {

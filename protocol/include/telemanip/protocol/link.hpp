@@ -2,9 +2,12 @@
 // One station's end of the channel: outgoing messages are stamped, sealed, delayed by this
 // station's shim (each station delays its own outgoing direction) and handed to the
 // transport; incoming datagrams are drained from the transport and checked by the receiver,
-// which holds the newest valid one. service() is called once per loop tick.
+// which holds the newest valid one; handshake messages go to the SecureChannel, whose answers
+// take the same shim back to their sender. service() is called once per loop tick. The local
+// station's link is the handshake's initiator, the remote's its responder.
 #include <cstdint>
 #include <optional>
+#include <type_traits>
 
 #include "telemanip/protocol/delay_shim.hpp"
 #include "telemanip/protocol/datagram_transport.hpp"
@@ -17,6 +20,8 @@ struct LinkCounters {
   std::uint64_t sent = 0;        // datagrams handed to the transport
   std::uint64_t send_failed = 0; // transport refused (no peer yet, socket error)
   std::uint64_t receive_capped = 0;  // service() calls that stopped at the per-tick budget
+  std::uint64_t no_session = 0;      // messages not sent: secure and no session established yet
+  std::uint64_t handshake_sent = 0;  // HELLO, WELCOME and RETRY messages handed to the shim or transport
 };
 
 // Most datagrams one service() call takes from the transport. A flood of well-formed datagrams
@@ -28,28 +33,35 @@ inline constexpr std::size_t kMaxDatagramsPerService = 64;
 template <typename TxMsg, typename RxMsg>
 class Link {
  public:
-  Link(const Authenticator& auth, std::uint64_t session_id, ChannelModel outgoing,
-       DatagramTransport& transport, bool reply_to_sender, std::size_t shim_capacity = kDefaultShimCapacity)
-      : sender_(auth, session_id),
-        receiver_(auth),
+  static constexpr Role kRole = std::is_same_v<TxMsg, CommandMsg> ? Role::kInitiator : Role::kResponder;
+
+  // insecure_session_id: this process's session id in --insecure mode (see MessageSender).
+  Link(const Authenticator& auth, std::uint64_t insecure_session_id, ChannelModel outgoing,
+       DatagramTransport& transport, bool reply_to_sender, std::size_t shim_capacity = kDefaultShimCapacity,
+       HandshakeConfig handshake = {})
+      : channel_(auth, kRole, handshake),
+        sender_(channel_, insecure_session_id),
+        receiver_(channel_),
         shim_(std::move(outgoing), shim_capacity),
         transport_(transport),
         reply_to_sender_(reply_to_sender) {}
 
   void send(const TxMsg& msg, std::int64_t now_ns) {
     const auto bytes = sender_.seal(msg, now_ns);
-    if (shim_.passthrough()) {
-      transmit(bytes);
-    } else {
-      shim_.enqueue(bytes, now_ns);
+    if (bytes.empty()) {
+      ++counters_.no_session;
+      return;
     }
+    emit(bytes, now_ns, nullptr);
   }
 
   // One loop tick: releases due datagrams, checks what is left to receive within this tick's
-  // budget, and opens the budget of the next tick.
+  // budget, sends a HELLO when the initiator needs one, and opens the budget of the next tick.
   void service(std::int64_t now_ns) {
-    shim_.release_due(now_ns, [this](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) { transmit(b); });
+    shim_.release_due(now_ns, [this](std::span<const std::uint8_t> b, std::int64_t, std::int64_t,
+                                     const PeerAddress* to) { transmit(b, to); });
     receive_pending(now_ns);
+    if (const auto hello = channel_.poll(now_ns); !hello.empty()) emit_handshake(hello, now_ns, nullptr);
     budget_left_ = kMaxDatagramsPerService;
   }
 
@@ -61,8 +73,20 @@ class Link {
       const std::size_t n = transport_.receive(rx_buffer_);
       if (n == 0) return true;
       --budget_left_;
-      const auto status = receiver_.on_datagram(std::span<const std::uint8_t>(rx_buffer_.data(), n), now_ns);
+      const std::span<const std::uint8_t> d(rx_buffer_.data(), n);
+      if (channel_.secure() && is_handshake(d)) {
+        std::span<const std::uint8_t> reply;
+        const auto status = channel_.on_handshake(d, now_ns, reply);
+        receiver_.count_other(status);
+        if (!reply.empty()) reply_to_sender_of_last(reply, now_ns);
+        continue;
+      }
+      const auto status = receiver_.on_datagram(d, now_ns);
       if (status == DecodeStatus::kOk && reply_to_sender_) transport_.reply_to_last_sender();
+      if (status == DecodeStatus::kUnknownSession) {
+        const auto retry = channel_.on_unknown_session(receiver_.last_unknown_session(), now_ns);
+        if (!retry.empty()) reply_to_sender_of_last(retry, now_ns);
+      }
     }
     ++counters_.receive_capped;
     return false;
@@ -71,20 +95,46 @@ class Link {
   MessageReceiver<RxMsg>& receiver() { return receiver_; }
   const MessageReceiver<RxMsg>& receiver() const { return receiver_; }
   const MessageSender& sender() const { return sender_; }
+  SecureChannel& channel() { return channel_; }
+  const SecureChannel& channel() const { return channel_; }
   DelayShim& shim() { return shim_; }
   const DelayShim& shim() const { return shim_; }
   const LinkCounters& counters() const { return counters_; }
   DatagramTransport& transport() { return transport_; }
 
  private:
-  void transmit(std::span<const std::uint8_t> bytes) {
-    if (transport_.send(bytes)) {
+  static bool is_handshake(std::span<const std::uint8_t> d) {
+    return d.size() >= 4 && d.size() <= kMaxDatagramSize && d[0] == kMagic0 && d[1] == kMagic1 &&
+           (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry);
+  }
+
+  // A handshake answer goes back to where its trigger came from, without making that the peer
+  // (only an authentic data datagram does that).
+  void reply_to_sender_of_last(std::span<const std::uint8_t> bytes, std::int64_t now_ns) {
+    const PeerAddress to = transport_.last_sender();
+    emit_handshake(bytes, now_ns, to.size > 0 ? &to : nullptr);
+  }
+  void emit_handshake(std::span<const std::uint8_t> bytes, std::int64_t now_ns, const PeerAddress* to) {
+    ++counters_.handshake_sent;
+    emit(bytes, now_ns, to);
+  }
+  // Through this station's shim, like every datagram it sends.
+  void emit(std::span<const std::uint8_t> bytes, std::int64_t now_ns, const PeerAddress* to) {
+    if (shim_.passthrough()) {
+      transmit(bytes, to);
+    } else {
+      shim_.enqueue(bytes, now_ns, to);
+    }
+  }
+  void transmit(std::span<const std::uint8_t> bytes, const PeerAddress* to) {
+    if (to != nullptr ? transport_.send_to(*to, bytes) : transport_.send(bytes)) {
       ++counters_.sent;
     } else {
       ++counters_.send_failed;
     }
   }
 
+  SecureChannel channel_;
   MessageSender sender_;
   MessageReceiver<RxMsg> receiver_;
   DelayShim shim_;

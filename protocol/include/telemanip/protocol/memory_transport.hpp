@@ -28,6 +28,8 @@ class MemoryPipe {
       inbox_.pop_front();
       return n == 0 ? 1 : n;
     }
+    PeerAddress last_sender() const override { return {}; }
+    bool send_to(const PeerAddress&, std::span<const std::uint8_t> d) override { return send(d); }
     void reply_to_last_sender() override {}
     bool has_peer() const override { return true; }
     std::string peer_string() const override { return "memory"; }

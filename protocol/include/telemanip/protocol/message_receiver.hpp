@@ -1,7 +1,9 @@
 #pragma once
-// The receiving half of a link, without a socket: every datagram goes through frame checks,
-// MAC, decode (finite, in range) and the session guard, in that order; each rejection is
-// counted by reason and dropped. The newest accepted message is held (sample-and-hold by
+// The receiving half of a link, without a socket: every data datagram goes through frame
+// checks, the session lookup and AEAD open (secure mode), decode (finite, in range) and the
+// sequence check, in that order; each rejection is counted by reason and dropped. In secure
+// mode a datagram of an earlier session cannot open (other keys): no clock or silence rule is
+// needed. In insecure mode the SessionGuard's adoption rule decides instead. The newest accepted message is held (sample-and-hold by
 // sequence number), which is what gamma(t - T(t)) means for a sampled channel.
 #include <array>
 #include <cstdint>
@@ -9,8 +11,8 @@
 
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/latency_histogram.hpp"
-#include "telemanip/protocol/authenticator.hpp"
 #include "telemanip/protocol/codec.hpp"
+#include "telemanip/protocol/secure_channel.hpp"
 #include "telemanip/protocol/session_guard.hpp"
 
 namespace telemanip::protocol {
@@ -20,7 +22,7 @@ struct ReceiveCounters {
   std::uint64_t accepted = 0;
   std::uint64_t duplicate = 0;  // same sequence as the newest accepted (part of kReplay)
   std::uint64_t stale = 0;      // older than the newest accepted: reordered or replayed
-  std::uint64_t sessions_adopted = 0;
+  std::uint64_t sessions_adopted = 0;  // sessions whose data became the accepted stream
   std::array<std::uint64_t, static_cast<std::size_t>(DecodeStatus::kCount)> rejected{};
 
   std::uint64_t rejected_total() const {
@@ -37,18 +39,16 @@ JsonObject rejected_by_reason_json(const ReceiveCounters& c);
 template <typename Msg>
 class MessageReceiver {
  public:
-  MessageReceiver(const Authenticator& auth, std::int64_t adopt_after_silence_ns = 1'000'000'000)
-      : auth_(auth), guard_(adopt_after_silence_ns) {}
+  explicit MessageReceiver(SecureChannel& channel, std::int64_t adopt_after_silence_ns = 1'000'000'000)
+      : channel_(channel), guard_(adopt_after_silence_ns) {}
 
   DecodeStatus on_datagram(std::span<const std::uint8_t> datagram, std::int64_t now_ns) {
     ++counters_.datagrams;
     DecodeStatus s = check_frame(datagram, message_type<Msg>());
-    if (s == DecodeStatus::kOk && !auth_.verify(datagram)) s = DecodeStatus::kBadMac;
     Msg msg;
-    if (s == DecodeStatus::kOk) s = decode(datagram, msg);
-    if (s == DecodeStatus::kOk) s = apply_guard(msg.header, now_ns);
+    if (s == DecodeStatus::kOk) s = channel_.secure() ? open_secure(datagram, now_ns, msg) : open_insecure(datagram, now_ns, msg);
     if (s != DecodeStatus::kOk) {
-      ++counters_.rejected[static_cast<std::size_t>(s)];
+      count_rejected(s);
       return s;
     }
     ++counters_.accepted;
@@ -65,6 +65,15 @@ class MessageReceiver {
     return s;
   }
 
+  // A datagram the link handled elsewhere (a handshake message): counted here so that every
+  // datagram and every rejection shows in one place.
+  void count_other(DecodeStatus s) {
+    ++counters_.datagrams;
+    if (s != DecodeStatus::kOk) count_rejected(s);
+  }
+  // The session id of the last datagram rejected as kUnknownSession.
+  std::uint64_t last_unknown_session() const { return last_unknown_session_; }
+
   bool has_message() const { return has_message_; }
   const Msg& newest() const { return newest_; }
   std::int64_t newest_receive_ns() const { return newest_receive_ns_; }
@@ -75,31 +84,63 @@ class MessageReceiver {
     return f;
   }
   const ReceiveCounters& counters() const { return counters_; }
-  std::uint64_t session_id() const { return guard_.session_id(); }
+  // The session of the accepted stream (0: none yet).
+  std::uint64_t session_id() const { return stream_session_; }
   // Receive time minus the peer's send time: a one-way delay only where both share a clock.
   const LatencyHistogram& one_way_delay() const { return one_way_delay_; }
   // The same at 1 us resolution up to 20 ms (software latency with no shim delay).
   const LatencyHistogram& one_way_delay_fine() const { return one_way_fine_; }
 
  private:
-  DecodeStatus apply_guard(const Header& h, std::int64_t now_ns) {
+  void count_rejected(DecodeStatus s) { ++counters_.rejected[static_cast<std::size_t>(s)]; }
+
+  DecodeStatus open_secure(std::span<const std::uint8_t> d, std::int64_t now_ns, Msg& msg) {
+    std::uint64_t id = 0;
+    for (int i = 11; i >= 4; --i) id = (id << 8) | d[static_cast<std::size_t>(i)];
+    const SecureChannel::Slot slot = channel_.find(id);
+    if (slot == SecureChannel::Slot::kNone) {
+      last_unknown_session_ = id;
+      return DecodeStatus::kUnknownSession;
+    }
+    if (!channel_.cipher(slot).open(d, plain_)) return DecodeStatus::kBadMac;
+    if (auto s = decode(std::span<const std::uint8_t>(plain_.data(), d.size()), msg); s != DecodeStatus::kOk) return s;
+    if (slot != SecureChannel::Slot::kLive) channel_.confirm(slot);
+    if (id != stream_session_) {  // the first datagram of a newly live session
+      stream_session_ = id;
+      newest_sequence_ = 0;
+      ++counters_.sessions_adopted;
+    }
+    if (msg.header.sequence <= newest_sequence_) {
+      ++(msg.header.sequence == newest_sequence_ ? counters_.duplicate : counters_.stale);
+      return DecodeStatus::kReplay;
+    }
+    newest_sequence_ = msg.header.sequence;
+    channel_.note_authentic(now_ns);
+    return DecodeStatus::kOk;
+  }
+
+  DecodeStatus open_insecure(std::span<const std::uint8_t> d, std::int64_t now_ns, Msg& msg) {
+    if (auto s = decode(d, msg); s != DecodeStatus::kOk) return s;
     const std::uint64_t newest_seq = guard_.newest_sequence();
-    switch (guard_.check_and_accept(h, now_ns)) {
-      case SessionGuard::Verdict::kAccepted: return DecodeStatus::kOk;
-      case SessionGuard::Verdict::kAdoptedNewSession:
-        ++counters_.sessions_adopted;
-        return DecodeStatus::kOk;
+    switch (guard_.check_and_accept(msg.header, now_ns)) {
+      case SessionGuard::Verdict::kAccepted: break;
+      case SessionGuard::Verdict::kAdoptedNewSession: ++counters_.sessions_adopted; break;
       case SessionGuard::Verdict::kReplay:
-        ++(h.sequence == newest_seq ? counters_.duplicate : counters_.stale);
+        ++(msg.header.sequence == newest_seq ? counters_.duplicate : counters_.stale);
         return DecodeStatus::kReplay;
       case SessionGuard::Verdict::kRetiredSession: return DecodeStatus::kRetiredSession;
       case SessionGuard::Verdict::kStaleSession: return DecodeStatus::kStaleSession;
     }
-    return DecodeStatus::kReplay;
+    stream_session_ = msg.header.session_id;
+    return DecodeStatus::kOk;
   }
 
-  const Authenticator& auth_;
-  SessionGuard guard_;
+  SecureChannel& channel_;
+  SessionGuard guard_;  // insecure mode only
+  std::uint64_t stream_session_ = 0;
+  std::uint64_t newest_sequence_ = 0;  // secure mode, of stream_session_
+  std::uint64_t last_unknown_session_ = 0;
+  DatagramBuffer plain_{};
   Msg newest_{};
   std::int64_t newest_receive_ns_ = 0;
   bool has_message_ = false;

@@ -23,6 +23,8 @@ class UdpTransport final : public DatagramTransport {
 
   bool send(std::span<const std::uint8_t> datagram) override;
   std::size_t receive(std::span<std::uint8_t> buf) override;
+  PeerAddress last_sender() const override;
+  bool send_to(const PeerAddress& to, std::span<const std::uint8_t> datagram) override;
   void reply_to_last_sender() override;
   bool has_peer() const override;
   std::string peer_string() const override;

@@ -1,0 +1,208 @@
+// The handshake state machine on an injected clock: establishment, what a replayed, truncated
+// or wrongly keyed handshake message does (nothing but a counted rejection), a live session
+// that stays until its successor is confirmed, re-keying after a restart of either side.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "keyed_pair.hpp"
+#include "telemanip/protocol/message_receiver.hpp"
+#include "telemanip/protocol/message_sender.hpp"
+
+using namespace telemanip::protocol;
+using telemanip::protocol::testing::key_of;
+using telemanip::protocol::testing::KeyedPair;
+
+namespace {
+constexpr std::int64_t kMs = 1'000'000;
+using Bytes = std::vector<std::uint8_t>;
+Bytes copy(std::span<const std::uint8_t> s) { return {s.begin(), s.end()}; }
+
+std::int64_t fake_wall_ns = 1'700'000'000'000'000'000;
+std::int64_t fake_wall() { return fake_wall_ns; }
+HandshakeConfig fake_wall_config() {
+  HandshakeConfig c;
+  c.wall_clock_ns = &fake_wall;
+  return c;
+}
+
+// One handshake on the wire between two channels at now_ns; returns the WELCOME.
+Bytes handshake(SecureChannel& initiator, SecureChannel& responder, std::int64_t now_ns, Bytes* hello_out = nullptr) {
+  const Bytes hello = copy(initiator.poll(now_ns));
+  EXPECT_EQ(hello.size(), kHelloSize);
+  std::span<const std::uint8_t> reply;
+  EXPECT_EQ(responder.on_handshake(hello, now_ns, reply), DecodeStatus::kOk);
+  const Bytes welcome = copy(reply);
+  std::span<const std::uint8_t> none;
+  EXPECT_EQ(initiator.on_handshake(welcome, now_ns, none), DecodeStatus::kOk);
+  if (hello_out) *hello_out = hello;
+  return welcome;
+}
+
+Bytes command(MessageSender& tx, std::int64_t now_ns, double gamma = 0.1) {
+  CommandMsg m;
+  m.gamma_l_rad = gamma;
+  return copy(tx.seal(m, now_ns));
+}
+}  // namespace
+
+TEST(Handshake, EstablishesOneSessionWithTheSameIdOnBothSides) {
+  Authenticator auth(key_of(1));
+  SecureChannel initiator(auth, Role::kInitiator), responder(auth, Role::kResponder);
+  EXPECT_TRUE(initiator.live().empty());
+  handshake(initiator, responder, 0);
+  ASSERT_FALSE(initiator.live().empty());
+  EXPECT_TRUE(responder.live().empty());  // pending until data opens under it
+  EXPECT_NE(responder.find(initiator.live().id()), SecureChannel::Slot::kNone);
+  MessageSender tx(initiator, 0);
+  MessageReceiver<CommandMsg> rx(responder);
+  EXPECT_EQ(rx.on_datagram(command(tx, 1), 1), DecodeStatus::kOk);
+  EXPECT_EQ(responder.live().id(), initiator.live().id());
+  EXPECT_EQ(responder.counters().sessions_confirmed, 1u);
+  // And the other direction opens too.
+  MessageSender back(responder, 0);
+  MessageReceiver<FeedbackMsg> lrx(initiator);
+  EXPECT_EQ(lrx.on_datagram(copy(back.seal(FeedbackMsg{}, 2)), 2), DecodeStatus::kOk);
+}
+
+TEST(Handshake, ReplayedTruncatedOrWronglyKeyedMessagesAreRejectedAndChangeNothing) {
+  Authenticator auth(key_of(1)), wrong(key_of(2));
+  SecureChannel initiator(auth, Role::kInitiator), responder(auth, Role::kResponder);
+  Bytes hello;
+  const Bytes welcome = handshake(initiator, responder, 0, &hello);
+  MessageSender tx(initiator, 0);
+  MessageReceiver<CommandMsg> rx(responder);
+  ASSERT_EQ(rx.on_datagram(command(tx, 1), 1), DecodeStatus::kOk);
+  const std::uint64_t live = responder.live().id();
+  std::span<const std::uint8_t> reply;
+  EXPECT_EQ(responder.on_handshake(hello, 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
+  EXPECT_TRUE(reply.empty());
+  EXPECT_EQ(responder.on_handshake(std::span(hello).first(50), 10 * kMs, reply), DecodeStatus::kTruncated);
+  SecureChannel impostor(wrong, Role::kInitiator);
+  EXPECT_EQ(responder.on_handshake(copy(impostor.poll(0)), 10 * kMs, reply), DecodeStatus::kBadMac);
+  Bytes flipped = hello;
+  flipped[60] ^= 1;  // the MAC
+  EXPECT_EQ(responder.on_handshake(flipped, 10 * kMs, reply), DecodeStatus::kBadMac);
+  EXPECT_EQ(initiator.on_handshake(welcome, 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
+  // A WELCOME to somebody else's HELLO is refused too.
+  SecureChannel someone(auth, Role::kInitiator), their_responder(auth, Role::kResponder);
+  std::span<const std::uint8_t> theirs;
+  ASSERT_EQ(their_responder.on_handshake(copy(someone.poll(0)), 0, theirs), DecodeStatus::kOk);
+  EXPECT_EQ(initiator.on_handshake(copy(theirs), 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
+  EXPECT_EQ(responder.live().id(), live);
+  EXPECT_EQ(responder.counters().hellos_accepted, 1u);
+  EXPECT_EQ(rx.on_datagram(command(tx, 20 * kMs), 20 * kMs), DecodeStatus::kOk);
+}
+
+TEST(Handshake, ALowOrderEphemeralKeyIsRefused) {
+  Authenticator auth(key_of(1));
+  SecureChannel responder(auth, Role::kResponder);
+  Hello h;
+  h.timestamp_ns = 5;  // ephemeral all zeros: a point of small order, shared secret would be 0
+  const HelloBytes hello = build_hello(auth, h);
+  std::span<const std::uint8_t> reply;
+  EXPECT_EQ(responder.on_handshake(hello, 0, reply), DecodeStatus::kBadKey);
+  EXPECT_TRUE(reply.empty());
+}
+
+TEST(Handshake, HellosAreRateLimited) {
+  Authenticator auth(key_of(1));
+  HandshakeConfig cfg;
+  cfg.hello_burst = 4;
+  cfg.hello_interval_ns = 100 * kMs;
+  SecureChannel responder(auth, Role::kResponder, cfg);
+  int ok = 0, limited = 0;
+  for (int i = 0; i < 20; ++i) {  // 20 authentic, fresh HELLOs from restarting initiators at once
+    SecureChannel initiator(auth, Role::kInitiator);
+    std::span<const std::uint8_t> reply;
+    const auto s = responder.on_handshake(copy(initiator.poll(0)), 0, reply);
+    ok += s == DecodeStatus::kOk;
+    limited += s == DecodeStatus::kRateLimited;
+  }
+  EXPECT_EQ(ok, 4);
+  EXPECT_EQ(limited, 16);
+  SecureChannel late(auth, Role::kInitiator);
+  std::span<const std::uint8_t> reply;
+  EXPECT_EQ(responder.on_handshake(copy(late.poll(0)), 100 * kMs, reply), DecodeStatus::kOk);  // one more per 100 ms
+}
+
+TEST(Handshake, TheLiveSessionStaysUntilANewOneIsConfirmedByData) {
+  Authenticator auth(key_of(1));
+  SecureChannel first(auth, Role::kInitiator), responder(auth, Role::kResponder);
+  handshake(first, responder, 0);
+  MessageSender tx1(first, 0);
+  MessageReceiver<CommandMsg> rx(responder);
+  ASSERT_EQ(rx.on_datagram(command(tx1, 1, 0.1), 1), DecodeStatus::kOk);
+  const std::uint64_t old_id = responder.live().id();
+  // The operator's station restarts and handshakes again.
+  SecureChannel second(auth, Role::kInitiator);
+  handshake(second, responder, 100 * kMs);
+  EXPECT_EQ(responder.live().id(), old_id);  // still live, still sealing feedback under the old keys
+  EXPECT_EQ(rx.on_datagram(command(tx1, 110 * kMs, 0.2), 110 * kMs), DecodeStatus::kOk);
+  MessageSender tx2(second, 0);
+  EXPECT_EQ(rx.on_datagram(command(tx2, 120 * kMs, 0.3), 120 * kMs), DecodeStatus::kOk);
+  EXPECT_EQ(responder.live().id(), second.live().id());
+  EXPECT_EQ(rx.counters().sessions_adopted, 2u);
+  // Now the old session's datagrams no longer open: its keys are gone.
+  EXPECT_EQ(rx.on_datagram(command(tx1, 130 * kMs, 0.4), 130 * kMs), DecodeStatus::kUnknownSession);
+  EXPECT_DOUBLE_EQ(rx.newest().gamma_l_rad, 0.3);
+}
+
+TEST(Handshake, ARestartedResponderAsksForANewHandshakeWithARetry) {
+  Authenticator auth(key_of(1));
+  HandshakeConfig cfg;
+  cfg.hello_retry_ns = 10'000 * kMs;  // a RETRY does not wait for this
+  cfg.retry_interval_ns = 250 * kMs;
+  SecureChannel initiator(auth, Role::kInitiator, cfg), old_responder(auth, Role::kResponder);
+  handshake(initiator, old_responder, 0);
+  SecureChannel restarted(auth, Role::kResponder, cfg);  // holds no session
+  MessageSender tx(initiator, 0);
+  MessageReceiver<CommandMsg> rx(restarted);
+  const Bytes cmd = command(tx, 10 * kMs);
+  ASSERT_EQ(rx.on_datagram(cmd, 10 * kMs), DecodeStatus::kUnknownSession);
+  const Bytes retry = copy(restarted.on_unknown_session(rx.last_unknown_session(), 10 * kMs));
+  ASSERT_EQ(retry.size(), kRetrySize);
+  EXPECT_TRUE(restarted.on_unknown_session(rx.last_unknown_session(), 11 * kMs).empty());  // rate-limited
+  EXPECT_TRUE(initiator.poll(20 * kMs).empty());  // nothing to do yet
+  std::span<const std::uint8_t> reply;
+  ASSERT_EQ(initiator.on_handshake(retry, 20 * kMs, reply), DecodeStatus::kOk);
+  EXPECT_TRUE(initiator.poll(249 * kMs).empty());  // at most one RETRY-triggered HELLO per 250 ms
+  const std::uint64_t before = initiator.live().id();
+  handshake(initiator, restarted, 250 * kMs);
+  EXPECT_NE(initiator.live().id(), before);
+  EXPECT_EQ(rx.on_datagram(command(tx, 251 * kMs), 251 * kMs), DecodeStatus::kOk);
+  // A RETRY about a session no longer in use is a replay.
+  EXPECT_EQ(initiator.on_handshake(retry, 260 * kMs, reply), DecodeStatus::kHandshakeReplay);
+}
+
+TEST(Handshake, ASilentPeerIsReKeyedAndAnUnansweredHelloResent) {
+  Authenticator auth(key_of(1));
+  HandshakeConfig cfg = fake_wall_config();
+  cfg.hello_retry_ns = 100 * kMs;
+  cfg.rekey_after_silence_ns = 300 * kMs;
+  SecureChannel initiator(auth, Role::kInitiator, cfg), responder(auth, Role::kResponder, cfg);
+  const Bytes first = copy(initiator.poll(0));
+  EXPECT_TRUE(initiator.poll(99 * kMs).empty());
+  const Bytes second = copy(initiator.poll(100 * kMs));  // the first went unanswered
+  ASSERT_EQ(second.size(), kHelloSize);
+  EXPECT_NE(first, second);
+  // The WELCOME to the FIRST hello still counts (it may simply have been slow) ...
+  std::span<const std::uint8_t> welcome, none;
+  ASSERT_EQ(responder.on_handshake(first, 150 * kMs, welcome), DecodeStatus::kOk);
+  ASSERT_EQ(initiator.on_handshake(copy(welcome), 150 * kMs, none), DecodeStatus::kOk);
+  // ... and the wall clock standing still does not make the next HELLO look like a replay.
+  EXPECT_TRUE(initiator.poll(400 * kMs).empty());
+  const Bytes rekey = copy(initiator.poll(451 * kMs));  // 300 ms without anything authentic
+  ASSERT_EQ(rekey.size(), kHelloSize);
+  EXPECT_EQ(responder.on_handshake(rekey, 451 * kMs, welcome), DecodeStatus::kOk);
+}
+
+TEST(Handshake, InsecureChannelsNeverHandshake) {
+  Authenticator none(std::nullopt);
+  SecureChannel initiator(none, Role::kInitiator);
+  EXPECT_TRUE(initiator.poll(0).empty());
+  std::span<const std::uint8_t> reply;
+  Authenticator auth(key_of(1));
+  SecureChannel keyed(auth, Role::kInitiator);
+  EXPECT_EQ(initiator.on_handshake(copy(keyed.poll(0)), 0, reply), DecodeStatus::kBadType);
+}

@@ -1,0 +1,24 @@
+#pragma once
+// Test fixture: an initiator and a responder channel under one PSK with a session already
+// established between them (the handshake run directly, as the virtual-time runner does).
+#include "telemanip/protocol/secure_channel.hpp"
+
+namespace telemanip::protocol::testing {
+
+inline Key key_of(std::uint8_t fill) {
+  Key k{};
+  k.fill(fill);
+  return k;
+}
+
+struct KeyedPair {
+  explicit KeyedPair(std::optional<Key> key, HandshakeConfig cfg = {})
+      : auth(key), initiator(auth, Role::kInitiator, cfg), responder(auth, Role::kResponder, cfg) {
+    establish_in_process(initiator, responder, 0);
+  }
+  Authenticator auth;
+  SecureChannel initiator;
+  SecureChannel responder;
+};
+
+}  // namespace telemanip::protocol::testing
