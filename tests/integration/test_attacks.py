@@ -284,11 +284,13 @@ class Attacks(unittest.TestCase):
             for t, cap in ((TYPE_COMMAND, cap_up), (TYPE_FEEDBACK, cap_down)):
                 data = of_type(cap.payloads, t)
                 self.assertGreater(len(data), 200, mode)
-                found[mode, t] = sum(any(holds_value(d[o:o + 8], values) for o in FIELD_OFFSETS[t]) for d in data) / len(data)
-        # The CSVs log a row every few ticks, not every value sent; feedback always carries one
-        # that is logged (alpha), commands only when their tick was logged.
+                found[mode, t] = sum(any(holds_value(d[o:o + 8], values) for o in FIELD_OFFSETS[t]) or
+                                     (t == TYPE_COMMAND and is_command_in_clear(d)) for d in data) / len(data)
+        # The local CSV keeps every fifth tick, so a command's own values are rarely logged; in
+        # clear it is recognised by its two angles instead (gamma^l = 0.4 q^l). Feedback always
+        # carries a logged value (alpha).
         self.assertGreater(found["insecure", TYPE_FEEDBACK], 0.9, "the check itself finds nothing in clear")
-        self.assertGreater(found["insecure", TYPE_COMMAND], 0.0, "the check itself finds nothing in clear")
+        self.assertGreater(found["insecure", TYPE_COMMAND], 0.9, "the check itself finds nothing in clear")
         self.assertEqual(found["sealed", TYPE_COMMAND], 0.0)
         self.assertEqual(found["sealed", TYPE_FEEDBACK], 0.0)
         print(f"\nconfidentiality: logged values found in clear in {100 * found['insecure', TYPE_COMMAND]:.0f} % of "
@@ -400,6 +402,15 @@ class Attacks(unittest.TestCase):
 
 # Where the doubles sit: command gamma_l, q_l; feedback gamma_r, f_k, beta1, beta2, alpha, d_k.
 FIELD_OFFSETS = {TYPE_COMMAND: (28, 36), TYPE_FEEDBACK: (28, 40, 48, 56, 64, 72)}
+
+
+def is_command_in_clear(d):
+    """The two doubles of a command in clear are gamma^l and q^l with gamma^l = 0.4 q^l (both
+    exactly 0 at rest; 16 zero bytes from a cipher have probability 2^-128)."""
+    gamma, q = struct.unpack("<dd", d[28:44])
+    if gamma == 0.0 and q == 0.0:
+        return True
+    return math.isfinite(q) and math.isfinite(gamma) and abs(q) > 1e-9 and abs(gamma - 0.4 * q) <= 1e-9 * abs(q)
 
 
 def holds_value(window, values):
