@@ -59,3 +59,27 @@ add_subdirectory(tests)
 if(TELEMANIP_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Install like a Debian user expects: programs in bin/, data in share/telemanip/ (the programs
+# find their objects relative to their own location), and `cpack -G DEB` for a .deb whose
+# dependencies dpkg-shlibdeps computes from the binaries.
+include(GNUInstallDirs)
+install(TARGETS local_station remote_station telemanip_sim delay_relay RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY remote_station/objects/ DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/objects FILES_MATCHING PATTERN "*.toml")
+install(PROGRAMS tools/plot_run.py tools/reach_table.py tools/sweep.py tools/contact_audit.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/tools)
+install(PROGRAMS netem_scripts/loopback netem_scripts/netns netem_scripts/vary
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/netem_scripts)
+install(FILES netem_scripts/lib.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/netem_scripts)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME telemanip)
+set(CPACK_PACKAGE_CONTACT "telemanip maintainers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Bilateral dexterous telemanipulation under time delay: local and remote stations over UDP")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_STRIP_FILES ON)  # the debug info stays in the build tree
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib, iproute2")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+include(CPack)

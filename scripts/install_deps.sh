@@ -7,8 +7,8 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libboost-dev libspdlog-dev libfmt-dev libcli11-dev libsodium-dev
   libmujoco-dev libtomlplusplus-dev libgtest-dev libgmock-dev libbenchmark-dev
-  clang libclang-rt-14-dev
-  python3 python3-matplotlib python3-cryptography iproute2
+  clang libclang-rt-dev
+  python3 python3-matplotlib python3-cryptography iproute2 time dpkg-dev
 )
 
 missing=()

@@ -49,7 +49,7 @@ add_test(NAME wire_vectors_independent
 set_tests_properties(wire_vectors_independent PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
-foreach(suite stations runner contact_truth relay netem_scripts netns bad_config attacks faults)
+foreach(suite stations runner contact_truth relay netem_scripts netns bad_config attacks faults package)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
   set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"
