@@ -43,7 +43,7 @@ int run(int argc, char** argv) {
   bool rt = false;
   protocol::SecurityOptions sec;
   remote::RemoteControlOptions ctl;
-  app.add_option("--bind", bind, "ADDR:PORT to listen on")->capture_default_str();
+  app.add_option("--bind", bind, "ADDR:PORT to listen on (port 0: any free port; the log says which)")->capture_default_str();
   app.add_option("--peer", peer, "send feedback to ADDR:PORT (default: the sender of the newest valid command)");
   protocol::add_security_options(app, sec);
   app.add_option("--delay", delay, "delay shim on the outgoing (remote->local) direction: SPEC, see README")
@@ -65,7 +65,7 @@ int run(int argc, char** argv) {
 
   if (protocol::run_keygen_if_asked(sec)) return 0;
   // Everything is checked before anything is created, so a bad start leaves nothing behind.
-  const Endpoint bind_ep = parse_endpoint(bind);
+  const Endpoint bind_ep = parse_endpoint(bind, true);  // port 0: any free port, printed below
   std::optional<Endpoint> peer_ep;
   if (!peer.empty()) peer_ep = parse_endpoint(peer);
   if (!(duration_s >= 0.0)) throw ConfigError("--duration must be >= 0");
@@ -92,7 +92,7 @@ int run(int argc, char** argv) {
   remote::RemoteStation station(ctl.station, hand, &hand, link, &recorder);
 
   spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
-               hand.name(), object.name, object.shape, object.mass_kg * 1e3, object.friction, bind_ep.to_string(),
+               hand.name(), object.name, object.shape, object.mass_kg * 1e3, object.friction, Endpoint{bind_ep.address, transport.local_port()}.to_string(),
                delay, ctl.estimator, auth.secure() ? "sealed (PSK handshake, ChaCha20-Poly1305)" : "INSECURE");
   if (rt) spdlog::info("--rt: {}", request_realtime(80).detail);
   install_stop_signal_handlers();

@@ -25,7 +25,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
 import scenario  # noqa: E402
-from test_stations import LOCAL, REMOTE, free_udp_port, stop, wait_for_line  # noqa: E402
+from test_stations import LOCAL, REMOTE, listening_port, stop, wait_for_line  # noqa: E402
 import testmain  # noqa: E402
 
 
@@ -95,14 +95,12 @@ class Attacks(unittest.TestCase):
         cls.tmp.cleanup()
 
     def start_remote(self, run_dir, rt=False, security=None):
-        port = free_udp_port()
         rlog = open(os.path.join(run_dir, "remote.log"), "w")
-        remote = subprocess.Popen([REMOTE, "--bind", f"127.0.0.1:{port}", "--delay", "constant:delay=0.05",
+        remote = subprocess.Popen([REMOTE, "--bind", "127.0.0.1:0", "--delay", "constant:delay=0.05",
                                    "--object", "ellipsoid_25x18", "--duration", "0", "--log-dir", run_dir]
                                   + (security or ["--key-file", self.key_path]) + (["--rt"] if rt else []),
                                   stdout=rlog, stderr=subprocess.STDOUT)
-        wait_for_line(os.path.join(run_dir, "remote.log"), "listening on", remote)
-        return remote, port
+        return remote, listening_port(os.path.join(run_dir, "remote.log"), remote)
 
     def start_local(self, run_dir, port, duration_s, operator, rt=False, security=None):
         llog = open(os.path.join(run_dir, "local.log"), "w")
@@ -200,7 +198,8 @@ class Attacks(unittest.TestCase):
             recording = [p for p in cap.payloads if len(p) >= 4 and p[:2] == b"TM" and p[3] in (TYPE_COMMAND, TYPE_HELLO)]
             self.assertGreater(len(of_type(recording, TYPE_COMMAND)), 500)
             local, _ = self.start_local(b_dir, port, 16, down)
-            time.sleep(5)  # B live and holding at -8 deg
+            wait_for_line(os.path.join(b_dir, "local.log"), "with the remote is live", local)
+            time.sleep(4)  # B in control for 4 s: the object on its way to -8 deg
             s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             local.send_signal(signal.SIGSTOP)
             frozen_at = time.monotonic()

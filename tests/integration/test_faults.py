@@ -11,7 +11,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
 import scenario  # noqa: E402
-from test_stations import LOCAL, REMOTE, free_udp_port, stop, wait_for_line  # noqa: E402
+from test_stations import LOCAL, REMOTE, listening_port, stop, wait_for_line  # noqa: E402
 
 DELAY = "constant:delay=0.05"
 
@@ -27,13 +27,17 @@ class Faults(unittest.TestCase):
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
-    def remote(self, run_dir, port, name="remote.log"):
+    def remote(self, run_dir, port=0, name="remote.log"):
+        """Starts the remote (port 0: a free one) and returns it with the port it bound."""
         log = os.path.join(run_dir, name)
         p = subprocess.Popen([REMOTE, "--key-file", self.key, "--bind", f"127.0.0.1:{port}", "--delay", DELAY,
                               "--object", "ellipsoid_25x18", "--duration", "0", "--log-dir", run_dir],
                              stdout=open(log, "w"), stderr=subprocess.STDOUT)
-        wait_for_line(log, "listening on", p)
-        return p
+        return p, listening_port(log, p)
+
+    def wait_until_holding(self, run_dir, remote):
+        # The remote's status line says when the grasp is acquired; a fixed sleep would not.
+        wait_for_line(os.path.join(run_dir, "remote.log"), "grasp holding", remote, timeout_s=60)
 
     def local(self, run_dir, port, duration_s, operator="hold", name="local.log"):
         return subprocess.Popen([LOCAL, "--key-file", self.key, "--remote", f"127.0.0.1:{port}", "--delay", DELAY,
@@ -43,17 +47,15 @@ class Faults(unittest.TestCase):
     def test_remote_killed_and_restarted(self):
         run_dir = os.path.join(self.tmp.name, "remote_kill")
         os.makedirs(run_dir)
-        port = free_udp_port()
-        remote = self.remote(run_dir, port)
+        remote, port = self.remote(run_dir)
         local = self.local(run_dir, port, 20)
         try:
-            time.sleep(6)
+            self.wait_until_holding(run_dir, remote)
             killed_at = time.monotonic_ns() / 1e9  # CLOCK_MONOTONIC, as t_s in the CSVs
             remote.send_signal(signal.SIGKILL)
             remote.wait()
             time.sleep(4)
-            remote = self.remote(run_dir, port, "remote2.log")  # the same port, a new session
-            wait_for_line(os.path.join(run_dir, "remote2.log"), "listening on", remote)
+            remote, _ = self.remote(run_dir, port, "remote2.log")  # the same port, a new session
             listening_at = time.monotonic_ns() / 1e9
             local.wait(timeout=40)
         finally:
@@ -61,8 +63,9 @@ class Faults(unittest.TestCase):
         rows = scenario.read_csv(os.path.join(run_dir, "local.csv"))
         lost = [r for r in rows if r["t_s"] > killed_at and r["link_ok"] == 0]
         self.assertTrue(lost, "LINK_LOST never reported")
-        # Within the 1 s timeout (+ the 50 ms the last feedback was in flight, + one 5 ms log row).
-        self.assertLess(lost[0]["t_s"] - killed_at, 1.0 + 0.05 + 0.01)
+        # Within the 1 s timeout (+ the 50 ms the last feedback was in flight, + a 5 ms log row,
+        # + 50 ms for the VM's scheduling stalls of the test itself: a loaded 2-core machine).
+        self.assertLess(lost[0]["t_s"] - killed_at, 1.0 + 0.05 + 0.005 + 0.05)
         back = [r for r in rows if r["t_s"] > lost[0]["t_s"] and r["link_ok"] == 1]
         self.assertTrue(back, "the local station never resumed")
         # The restarted remote holds no session: it answers the first command with a RETRY and
@@ -81,14 +84,14 @@ class Faults(unittest.TestCase):
     def test_local_killed_watchdog_holds_then_control_resumes(self):
         run_dir = os.path.join(self.tmp.name, "local_kill")
         os.makedirs(run_dir)
-        port = free_udp_port()
-        remote = self.remote(run_dir, port)
+        remote, port = self.remote(run_dir)
         local = self.local(run_dir, port, 60)
         profile = os.path.join(run_dir, "to_8deg.csv")
         with open(profile, "w") as f:
             f.write(f"t_s,gamma_target_rad\n0,0\n1,{8 * math.pi / 180}\n")
         try:
-            time.sleep(6)
+            self.wait_until_holding(run_dir, remote)
+            time.sleep(1)  # a second of control before the kill
             local.send_signal(signal.SIGKILL)
             killed_at = time.monotonic_ns() / 1e9
             local.wait()

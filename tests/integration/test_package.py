@@ -14,7 +14,6 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
 import testmain  # noqa: E402
-from test_stations import free_udp_port  # noqa: E402
 
 BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
 
@@ -39,7 +38,7 @@ class Package(unittest.TestCase):
         for program in ("remote_station", "local_station", "telemanip_sim", "delay_relay"):
             r = subprocess.run([os.path.join(root, "bin", program), "--help"], capture_output=True, text=True, env=env)
             self.assertEqual(r.returncode, 0, program + r.stderr)
-        r = subprocess.run([os.path.join(root, "bin", "remote_station"), "--insecure", "--bind", f"127.0.0.1:{free_udp_port()}",
+        r = subprocess.run([os.path.join(root, "bin", "remote_station"), "--insecure", "--bind", "127.0.0.1:0",
                             "--object", "only_in_this_tree", "--duration", "0.5", "--log-dir", log_dir],
                            capture_output=True, text=True, cwd="/", env=env, timeout=60)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)

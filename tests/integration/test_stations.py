@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Integration: both real binaries on localhost over UDP (short runs, small delays)."""
 import os
-import socket
+import re
 import subprocess
 import sys
 import tempfile
@@ -14,12 +14,6 @@ import scenario  # noqa: E402
 BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
 LOCAL = os.path.join(BUILD, "local_station", "local_station")
 REMOTE = os.path.join(BUILD, "remote_station", "remote_station")
-
-
-def free_udp_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def wait_for_line(path, text, proc, timeout_s=15.0):
@@ -42,14 +36,21 @@ def stop(local, remote):
     remote.wait(timeout=20)
 
 
+def listening_port(log_path, proc):
+    """Waits for the remote's start line and returns the port it bound (given port 0, the kernel
+    picks a free one: no race with other tests for a port chosen in advance)."""
+    wait_for_line(log_path, "listening on", proc)
+    with open(log_path) as f:
+        return int(re.search(r"listening on [^ ,]+:(\d+)", f.read()).group(1))
+
+
 def run_pair(run_dir, local_key, remote_key, duration_s, delay_l, delay_r, operator, object_name="ellipsoid_25x18"):
-    port = free_udp_port()
     rlog = open(os.path.join(run_dir, "remote.log"), "w")
-    remote = subprocess.Popen([REMOTE, "--key-file", remote_key, "--bind", f"127.0.0.1:{port}", "--delay", delay_r,
+    remote = subprocess.Popen([REMOTE, "--key-file", remote_key, "--bind", "127.0.0.1:0", "--delay", delay_r,
                                "--object", object_name, "--duration", "0", "--log-dir", run_dir],
                               stdout=rlog, stderr=subprocess.STDOUT)
     try:
-        wait_for_line(os.path.join(run_dir, "remote.log"), "listening on", remote)
+        port = listening_port(os.path.join(run_dir, "remote.log"), remote)
         with open(os.path.join(run_dir, "local.log"), "w") as llog:
             subprocess.run([LOCAL, "--key-file", local_key, "--remote", f"127.0.0.1:{port}", "--delay", delay_l,
                             "--operator", operator, "--duration", str(duration_s), "--log-dir", run_dir],
