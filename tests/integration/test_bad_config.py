@@ -9,6 +9,7 @@ import tempfile
 import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
+import testmain  # noqa: E402
 from test_stations import LOCAL, REMOTE  # noqa: E402
 
 BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
@@ -88,10 +89,7 @@ class BadConfig(unittest.TestCase):
                 self.refuse(argv, mention)
 
     def test_remote_station(self):
-        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-            s.bind(("127.0.0.1", 0))
-            free = s.getsockname()[1]
-        ok = [REMOTE, "--bind", f"127.0.0.1:{free}", "--key-file", self.key]
+        ok = [REMOTE, "--bind", "127.0.0.1:0", "--key-file", self.key]  # port 0: any free one
         unknown = os.path.join(self.tmp.name, "remote_unknown.toml")
         with open(unknown, "w") as f:
             f.write('insecure = true\nobject = "box40"\ncolour = "red"\n')
@@ -102,10 +100,10 @@ class BadConfig(unittest.TestCase):
             (ok + ["--fd", "0"], "--fd"),
             (ok + ["--estimator", "magic"], "--estimator"),
             (ok + ["--checker-period", "5"], "--checker-period"),
-            ([REMOTE, "--bind", f"127.0.0.1:{free}"], "--key-file"),
+            ([REMOTE, "--bind", "127.0.0.1:0"], "--key-file"),
             (ok + ["--delay", "constant:delay=0.9"], "--tbar-r"),
             (ok + ["--delay", "constant:delay=1e12", "--allow-unsafe-gains"], "86400"),
-            ([REMOTE, "--bind", "127.0.0.1:0", "--key-file", self.key], "port"),
+            ([REMOTE, "--bind", "127.0.0.1:65536", "--key-file", self.key], "port"),
             ([REMOTE, "--bind", f"127.0.0.1:{self.busy_port}", "--key-file", self.key], str(self.busy_port)),
             (ok + ["--delay", "jitter:min=1"], "jitter"),
         ]
@@ -123,4 +121,4 @@ class BadConfig(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    unittest.main(verbosity=2)
+    testmain.main()

@@ -7,6 +7,9 @@ import os
 import sys
 import tempfile
 import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import testmain  # noqa: E402
 from concurrent.futures import ThreadPoolExecutor
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -62,4 +65,4 @@ class ContactTruth(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    unittest.main(verbosity=2)
+    testmain.main()

@@ -10,6 +10,7 @@ import time
 import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
+import testmain  # noqa: E402
 import scenario  # noqa: E402
 from test_stations import LOCAL, REMOTE, listening_port, stop, wait_for_line  # noqa: E402
 
@@ -119,4 +120,4 @@ class Faults(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    unittest.main(verbosity=2)
+    testmain.main()

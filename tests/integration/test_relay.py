@@ -2,12 +2,16 @@
 """delay_relay: timestamped datagrams through it, both directions; the delay distribution
 against the spec."""
 import os
+import sys
 import select
 import socket
 import struct
 import subprocess
 import time
 import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import testmain  # noqa: E402
 
 BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
 RELAY = os.path.join(BUILD, "netem_scripts", "delay_relay")
@@ -160,4 +164,4 @@ class Relay(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    unittest.main(verbosity=2)
+    testmain.main()
