@@ -48,6 +48,9 @@ add_test(NAME wire_vectors_independent
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol/check_wire_vectors.py)
 set_tests_properties(wire_vectors_independent PROPERTIES SKIP_RETURN_CODE 77)
 
+# The README's generated blocks match the files they come from (tools/refresh_docs.py).
+add_test(NAME docs_in_sync COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/refresh_docs.py --check)
+
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
 foreach(suite stations runner contact_truth relay netem_scripts netns bad_config attacks faults package)
   add_test(NAME integration_${suite}

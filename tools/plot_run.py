@@ -165,27 +165,37 @@ def figures(run_dir, loc, rem, fd):
     save(fig, "fig10_delay.png")
 
 
-def print_summary(s):
+def summary_lines(s):
+    """The run's figures as text lines (the README's demo block is exactly these)."""
     t, f, d, w = s["tracking"], s["force"], s["delay"], s["wall"]
-    fmt = lambda v, spec: ("n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec))
-    print(f"run: {s['run_dir']}")
-    print(f"  grasp acquired after {fmt(s['grasp']['acquired_after_s'], '.2f')} s, object dropped: {s['grasp']['object_dropped']}")
-    print(f"  tracking (B = 0): RMS {fmt(t['rms_gamma_l_minus_gamma_r_deg_while_b0'], '.2f')} deg, "
-          f"median |err| {fmt(t['median_abs_error_deg_while_b0'], '.2f')} deg; eq.15 vs true RMS {fmt(t['eq15_minus_true_rms_deg'], '.2f')} deg")
-    print(f"  wall: B = 1 for {fmt(w['time_with_b_s'], '.1f')} s in {w['b_episodes']} episodes")
-    print(f"  force: {fmt(f['min_n'], '.2f')}..{fmt(f['max_n'], '.2f')} N, {fmt(100 * f['within_fd_1p5_fraction'] if f['within_fd_1p5_fraction'] is not None else None, '.1f')}% within f_d +- 1.5 N")
+    fmt = lambda v, spec: ("n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec))  # noqa: E731
+    out = [f"grasp acquired after {fmt(s['grasp']['acquired_after_s'], '.2f')} s, object dropped: {s['grasp']['object_dropped']}",
+           f"tracking (B = 0): RMS {fmt(t['rms_gamma_l_minus_gamma_r_deg_while_b0'], '.2f')} deg, "
+           f"median |err| {fmt(t['median_abs_error_deg_while_b0'], '.2f')} deg; eq.15 vs true RMS {fmt(t['eq15_minus_true_rms_deg'], '.2f')} deg",
+           f"wall: B = 1 for {fmt(w['time_with_b_s'], '.1f')} s in {w['b_episodes']} episodes",
+           f"force: {fmt(f['min_n'], '.2f')}..{fmt(f['max_n'], '.2f')} N, "
+           f"{fmt(100 * f['within_fd_1p5_fraction'] if f['within_fd_1p5_fraction'] is not None else None, '.1f')}% within f_d +- 1.5 N"]
     tr = s.get("truth") or {}
     if tr.get("grip_within_fd_1p5_fraction") is not None:
-        print(f"  true grip (simulator): {fmt(tr['grip_min_n'], '.2f')}..{fmt(tr['grip_max_n'], '.2f')} N, "
-              f"{fmt(100 * tr['grip_within_fd_1p5_fraction'], '.1f')}% within f_d +- 1.5 N; pad reading - truth RMS "
-              f"{fmt(tr['pad_force_error_rms_n'], '.3f')} N; contact point error p90 {fmt(tr['contact_point_error_p90_mm'], '.2f')} mm")
-    print(f"  delay T^l+T^r: p50 {fmt(d['round_trip_T_l_plus_T_r_p50_s'], '.3f')} s, p99 {fmt(d['round_trip_p99_s'], '.3f')} s, max {fmt(d['round_trip_max_s'], '.3f')} s")
+        out.append(f"true grip (simulator): {fmt(tr['grip_min_n'], '.2f')}..{fmt(tr['grip_max_n'], '.2f')} N, "
+                   f"{fmt(100 * tr['grip_within_fd_1p5_fraction'], '.1f')}% within f_d +- 1.5 N; pad reading - truth RMS "
+                   f"{fmt(tr['pad_force_error_rms_n'], '.3f')} N; contact point error p90 {fmt(tr['contact_point_error_p90_mm'], '.2f')} mm")
+    out.append(f"delay T^l+T^r: p50 {fmt(d['round_trip_T_l_plus_T_r_p50_s'], '.3f')} s, p99 {fmt(d['round_trip_p99_s'], '.3f')} s, "
+               f"max {fmt(d['round_trip_max_s'], '.3f')} s")
     lp, rp = s["packets"]["local"], s["packets"]["remote"]
-    print(f"  packets: commands sent {lp.get('commands_sent')} / accepted {rp.get('command_accepted')} / rejected {rp.get('command_rejected')}; "
-          f"feedback sent {rp.get('feedback_sent')} / accepted {lp.get('feedback_accepted')} / rejected {lp.get('feedback_rejected')}")
+    out.append(f"packets: commands sent {lp.get('commands_sent')} / accepted {rp.get('command_accepted')} / rejected {rp.get('command_rejected')}; "
+               f"feedback sent {rp.get('feedback_sent')} / accepted {lp.get('feedback_accepted')} / rejected {lp.get('feedback_rejected')}")
     ll, rl = s["loop_lateness"]["local"], s["loop_lateness"]["remote"]
-    print(f"  loop lateness p50/p99/max: local {ll.get('lateness_p50_us')}/{ll.get('lateness_p99_us')}/{ll.get('lateness_max_us')} us, "
-          f"remote {rl.get('lateness_p50_us')}/{rl.get('lateness_p99_us')}/{rl.get('lateness_max_us')} us")
+    us = lambda v: fmt(v, ".0f")  # noqa: E731
+    out.append(f"loop lateness p50/p99/max: local {us(ll.get('lateness_p50_us'))}/{us(ll.get('lateness_p99_us'))}/{us(ll.get('lateness_max_us'))} us, "
+               f"remote {us(rl.get('lateness_p50_us'))}/{us(rl.get('lateness_p99_us'))}/{us(rl.get('lateness_max_us'))} us")
+    return out
+
+
+def print_summary(s):
+    print(f"run: {s['run_dir']}")
+    for line in summary_lines(s):
+        print("  " + line)
 
 
 def main():
