@@ -52,8 +52,10 @@ HandshakeConfig config() {
   HandshakeConfig c;
   c.random_bytes = &fake_random;
   c.wall_clock_ns = &fake_wall;
-  c.hello_retry_ns = 20'000'000;
-  c.rekey_after_silence_ns = 60'000'000;
+  // Short enough that the clock jumps (op 9, up to 510 ms) reach resends and re-keys; long
+  // enough that X25519 (4 per handshake) does not dominate the execution rate.
+  c.hello_retry_ns = 150'000'000;
+  c.rekey_after_silence_ns = 400'000'000;
   return c;
 }
 
