@@ -58,10 +58,17 @@ TEST_P(ShippedObject, FollowsHoldsAtTheWallAndComesBack) {
   // +-5 deg of estimate lies inside every shipped object's reach (README reach table).
   const auto up = leg(h, 8.0, +5.0);
   EXPECT_NEAR(up.gamma_r_end_deg, 5.0, 0.5);
-  EXPECT_GT(up.true_end_deg, 0.5);  // the object really turned the same way
+  // The object really turned, the same way, by the share of the estimate that eq. 15's
+  // over-reading (3.4-5.9x for the shipped objects, README reach table) leaves: judged on the
+  // simulator's true angle, between 10 % and 100 % of the commanded estimate.
+  EXPECT_GT(up.true_end_deg, 0.1 * 5.0);
+  EXPECT_LT(up.true_end_deg, 5.0);
   const auto down = leg(h, 8.0, -5.0);
   EXPECT_NEAR(down.gamma_r_end_deg, -5.0, 0.5);
-  EXPECT_LT(down.true_end_deg, -0.5);
+  EXPECT_LT(down.true_end_deg, -0.1 * 5.0);
+  EXPECT_GT(down.true_end_deg, -5.0);
+  // Going +5 and -5 turns the object by about the same amount each way.
+  EXPECT_NEAR(up.true_end_deg, -down.true_end_deg, 0.5 * up.true_end_deg);
 
   const auto wall = leg(h, 8.0, +60.0);
   ASSERT_FALSE(std::isnan(wall.b_first_t_s)) << "B never rose on a command beyond reach";
