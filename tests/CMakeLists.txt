@@ -8,9 +8,14 @@ add_executable(protocol_tests
   protocol/wire_vectors_test.cpp
   protocol/channel_model_test.cpp
   protocol/delay_shim_test.cpp
-  protocol/link_test.cpp
-  common/common_test.cpp)
+  protocol/link_test.cpp)
 target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_main)
+
+add_executable(common_tests
+  common/common_test.cpp
+  common/telemetry_files_test.cpp)
+target_link_libraries(common_tests PRIVATE telemanip_common GTest::gtest_main)
+gtest_discover_tests(common_tests DISCOVERY_TIMEOUT 30)
 target_compile_definitions(protocol_tests PRIVATE WIRE_VECTORS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/protocol/wire_v2_vectors.txt")
 gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 30)
 

@@ -26,7 +26,7 @@ int run_guarded(const char* program, const std::function<int()>& body) {
     return kExitConfigError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", program, e.what());
-    return kExitConfigError;
+    return kExitRunFailed;
   }
 }
 

@@ -12,12 +12,13 @@ namespace telemanip {
 
 CsvRecorder::CsvRecorder(const std::string& path, std::vector<std::string> columns, Mode mode,
                          std::size_t capacity_rows)
-    : columns_(std::move(columns)), mode_(mode), capacity_rows_(capacity_rows) {
+    : path_(path), columns_(std::move(columns)), mode_(mode), capacity_rows_(capacity_rows) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throw ConfigError("cannot create " + path + ": " + std::strerror(errno));
   std::string header;
   for (std::size_t i = 0; i < columns_.size(); ++i) header += (i ? "," : "") + columns_[i];
-  std::fprintf(file_, "%s\n", header.c_str());
+  header += '\n';
+  if (std::fwrite(header.data(), 1, header.size(), file_) != header.size()) write_errors_.fetch_add(1);
   line_.reserve(columns_.size() * 24);
   if (mode_ == Mode::kBackgroundThread) {
     ring_.assign(capacity_rows_ * columns_.size(), 0.0);
@@ -57,7 +58,10 @@ void CsvRecorder::write_row(const double* row) {
     }
   }
   line_ += '\n';
-  std::fwrite(line_.data(), 1, line_.size(), file_);
+  if (std::fwrite(line_.data(), 1, line_.size(), file_) != line_.size()) {
+    write_errors_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
   written_.fetch_add(1, std::memory_order_relaxed);
 }
 
@@ -74,19 +78,29 @@ std::size_t CsvRecorder::drain() {
   return n;
 }
 
+void CsvRecorder::flush() {
+  if (std::fflush(file_) != 0) write_errors_.fetch_add(1, std::memory_order_relaxed);
+}
+
 void CsvRecorder::writer_main() {
   while (!closing_.load()) {
-    if (drain() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (drain() == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    } else {
+      flush();  // what is on disk is at most one drain behind
+    }
   }
   drain();
 }
 
-void CsvRecorder::close() {
-  if (file_ == nullptr) return;
+bool CsvRecorder::close() {
+  if (file_ == nullptr) return write_errors_.load() == 0;
   closing_.store(true);
   if (writer_.joinable()) writer_.join();
-  std::fclose(file_);
+  flush();
+  if (std::fclose(file_) != 0) write_errors_.fetch_add(1);
   file_ = nullptr;
+  return write_errors_.load() == 0;
 }
 
 }  // namespace telemanip

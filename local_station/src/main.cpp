@@ -11,6 +11,7 @@
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/periodic_reporter.hpp"
+#include "telemanip/common/run_files.hpp"
 #include "telemanip/common/realtime.hpp"
 #include "telemanip/common/snapshot.hpp"
 #include "telemanip/common/stop_signal.hpp"
@@ -78,7 +79,8 @@ int run(int argc, char** argv) {
   handshake.rekey_after_silence_ns = 2 * handshake.hello_retry_ns;
   protocol::LocalLink link(auth, protocol::random_session_id(), std::move(outgoing), transport, false, shim_slots,
                            handshake);
-  CsvRecorder recorder(log_dir + "/local.csv", local::local_csv_columns());
+  const RunFiles files = claim_run_files(log_dir, "local");  // never over an earlier run
+  CsvRecorder recorder(files.csv, local::local_csv_columns());
   local::LocalStation station(ctl.station, device, link, &recorder);
 
   spdlog::info("local_station: device '{}', operator '{}', remote {}, bind port {}, delay '{}', {} Hz, {}",
@@ -139,13 +141,15 @@ int run(int argc, char** argv) {
   status_line.stop();
   device.write(0.0);
   device.deactivate();
-  recorder.close();
   const double ran_s = ns_to_s(clock.now_ns() - start_ns);
-  write_text_file_atomically(log_dir + "/local_summary.json",
-                             station.summary(loop.lateness(), loop.overruns(), ran_s).str() + "\n");
-  spdlog::info("local_station: done after {:.1f} s; lateness p99 {:.0f} us; {} rows; summary in {}/local_summary.json",
-               ran_s, loop.lateness().percentile_us(0.99), recorder.written_rows(), log_dir);
-  return 0;
+  RunOutcome outcome{stop_requested() ? "signal" : "duration", {}};
+  if (link.receiver().counters().accepted == 0) outcome.failures.push_back("the link never came up");
+  if (station.device_errors() > 0) outcome.failures.push_back(fmt::format("{} device errors", station.device_errors()));
+  if (station.controller_faults() > 0) {
+    outcome.failures.push_back(fmt::format("{} non-finite controller faults", station.controller_faults()));
+  }
+  return finish_run("local_station", files, recorder, station.summary(loop.lateness(), loop.overruns(), ran_s),
+                    outcome, ran_s, loop.lateness().percentile_us(0.99));
 }
 
 }  // namespace

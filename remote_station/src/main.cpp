@@ -10,6 +10,7 @@
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/periodic_reporter.hpp"
+#include "telemanip/common/run_files.hpp"
 #include "telemanip/common/realtime.hpp"
 #include "telemanip/common/snapshot.hpp"
 #include "telemanip/common/stop_signal.hpp"
@@ -88,7 +89,8 @@ int run(int argc, char** argv) {
   protocol::wipe_key(key);  // the Authenticator holds the only copy now
   protocol::RemoteLink link(auth, protocol::random_session_id(), protocol::ChannelModel(delay_spec, 2), transport,
                             !peer_ep.has_value());
-  CsvRecorder recorder(log_dir + "/remote.csv", remote::remote_csv_columns());
+  const RunFiles files = claim_run_files(log_dir, "remote");  // never over an earlier run
+  CsvRecorder recorder(files.csv, remote::remote_csv_columns());
   remote::RemoteStation station(ctl.station, hand, &hand, link, &recorder);
 
   spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
@@ -140,13 +142,13 @@ int run(int argc, char** argv) {
   }
   status_line.stop();
   hand.deactivate();
-  recorder.close();
   const double ran_s = ns_to_s(clock.now_ns() - start_ns);
-  write_text_file_atomically(log_dir + "/remote_summary.json",
-                             station.summary(loop.lateness(), loop.overruns(), ran_s).str() + "\n");
-  spdlog::info("remote_station: done after {:.1f} s; lateness p99 {:.0f} us; summary in {}/remote_summary.json", ran_s,
-               loop.lateness().percentile_us(0.99), log_dir);
-  return 0;
+  // A remote that no operator reached has not failed: it waited, holding nothing.
+  RunOutcome outcome{stop_requested() ? "signal" : "duration", {}};
+  if (station.hand_errors() > 0) outcome.failures.push_back(fmt::format("{} hand errors", station.hand_errors()));
+  if (station.safe_stops() > 0) outcome.failures.push_back(fmt::format("{} non-finite safe stops", station.safe_stops()));
+  return finish_run("remote_station", files, recorder, station.summary(loop.lateness(), loop.overruns(), ran_s),
+                    outcome, ran_s, loop.lateness().percentile_us(0.99));
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/periodic_reporter.hpp"
+#include "telemanip/common/run_files.hpp"
 #include "telemanip/local/local_options.hpp"
 #include "telemanip/local/simulated_haptic_device.hpp"
 #include "telemanip/protocol/memory_transport.hpp"

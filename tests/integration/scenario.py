@@ -23,9 +23,17 @@ def write_profile(path):
 
 
 def read_csv(path):
+    """Rows as floats. A station killed with -9 may leave one partial last line: it is dropped."""
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
-    return [{k: float(v) for k, v in r.items()} for r in rows]
+    out = []
+    for i, r in enumerate(rows):
+        try:
+            out.append({k: float(v) for k, v in r.items()})
+        except (TypeError, ValueError):
+            if i != len(rows) - 1:
+                raise
+    return out
 
 
 def load(run_dir):

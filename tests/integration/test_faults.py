@@ -1,5 +1,6 @@
 #!/usr/bin/python3
 """Faults with the real binaries: kill -9 of either station mid-run and its restart."""
+import json
 import math
 import os
 import signal
@@ -75,9 +76,19 @@ class Faults(unittest.TestCase):
         self.assertLess(back[0]["t_s"] - listening_at, 1.0)
         steps = [abs(b["tau_device_nm"] - a["tau_device_nm"]) for a, b in zip(rows, rows[1:])]
         self.assertLessEqual(max(steps), 1.8, "torque jump beyond the device saturation")
-        lsum = scenario.load(run_dir)[2]
+        with open(os.path.join(run_dir, "local_summary.json")) as f:
+            lsum = json.load(f)
         self.assertEqual(lsum["packets"]["sessions_adopted"], 2)
         self.assertGreaterEqual(lsum["packets"]["handshake"]["retries_accepted"], 1)
+        # Nothing lost in silence: the killed remote's CSV reaches to within 0.2 s of the kill
+        # (flushed at every drain), the restarted one wrote the next set instead of over it.
+        first = scenario.read_csv(os.path.join(run_dir, "remote.csv"))
+        self.assertGreater(first[-1]["t_s"], killed_at - 0.2, "the killed remote's CSV lost its tail")
+        self.assertFalse(os.path.exists(os.path.join(run_dir, "remote_summary.json")))  # kill -9: no summary
+        second = scenario.read_csv(os.path.join(run_dir, "remote.1.csv"))
+        self.assertGreater(second[0]["t_s"], killed_at)
+        with open(os.path.join(run_dir, "remote_summary.1.json")) as f:
+            self.assertEqual(json.load(f)["outcome"], {"end": "signal", "clean": True, "failures": "", "exit_code": 0})
         print(f"\nremote restart: link back {back[0]['t_s'] - listening_at:.3f} s after the new remote listened")
         self.assertGreaterEqual(lsum["link_lost_events"], 1)
         self.assertIn("LINK_LOST", open(os.path.join(run_dir, "local.log")).read())

@@ -53,14 +53,14 @@ def run_pair(run_dir, local_key, remote_key, duration_s, delay_l, delay_r, opera
     try:
         port = listening_port(os.path.join(run_dir, "remote.log"), remote)
         with open(os.path.join(run_dir, "local.log"), "w") as llog:
-            subprocess.run([LOCAL, "--key-file", local_key, "--remote", f"127.0.0.1:{port}", "--delay", delay_l,
-                            "--operator", operator, "--duration", str(duration_s), "--log-dir", run_dir],
-                           stdout=llog, stderr=subprocess.STDOUT, check=True, timeout=duration_s + 30)
+            local = subprocess.run([LOCAL, "--key-file", local_key, "--remote", f"127.0.0.1:{port}", "--delay", delay_l,
+                                    "--operator", operator, "--duration", str(duration_s), "--log-dir", run_dir],
+                                   stdout=llog, stderr=subprocess.STDOUT, timeout=duration_s + 30)
     finally:
         remote.send_signal(2)
         remote.wait(timeout=20)
         rlog.close()
-    return remote.returncode
+    return remote.returncode, local.returncode
 
 
 class Stations(unittest.TestCase):
@@ -83,7 +83,7 @@ class Stations(unittest.TestCase):
         os.makedirs(run_dir)
         rc = run_pair(run_dir, self.key, self.key, scenario.DURATION_S, "constant:delay=0.05", "constant:delay=0.05",
                       self.profile)
-        self.assertEqual(rc, 0)
+        self.assertEqual(rc, (0, 0))
         local, remote, lsum, rsum = scenario.check_run(self, run_dir)
         self.assertEqual(rsum["packets"]["command_rejected"], 0)
         self.assertEqual(lsum["packets"]["feedback_rejected"], 0)
@@ -95,8 +95,12 @@ class Stations(unittest.TestCase):
     def test_wrong_key_every_datagram_rejected(self):
         run_dir = os.path.join(self.tmp.name, "wrong")
         os.makedirs(run_dir)
-        run_pair(run_dir, self.other_key, self.key, 3, "none", "none", "hold")
+        rc = run_pair(run_dir, self.other_key, self.key, 3, "none", "none", "hold")
         _, remote, lsum, rsum = scenario.load(run_dir)
+        # The local station's run failed (exit 3, said in its summary); the remote only waited.
+        self.assertEqual(rc, (0, 3))
+        self.assertEqual(lsum["outcome"]["failures"], "the link never came up")
+        self.assertTrue(rsum["outcome"]["clean"])
         p = rsum["packets"]
         # With the wrong key the handshake never completes: the local station sends HELLOs only
         # (every one refused by its MAC, no state kept) and not a single command.

@@ -13,7 +13,12 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Exit codes of every program (README, "The programs"): 0 a clean run; 2 bad configuration
+// (nothing ran); 3 a run that failed (the local station's link never came up, a device or
+// hand fault, a non-finite value caught, a telemetry write error, an unexpected error).
+constexpr int kExitOk = 0;
 constexpr int kExitConfigError = 2;
+constexpr int kExitRunFailed = 3;
 
 // Throws ConfigError "--OPTION must be > 0 (got V)" unless v is finite and positive.
 void require_positive(const char* option, double v);
@@ -23,8 +28,8 @@ void require_positive(const char* option, double v);
 // checked against. The caller skips it with --allow-unsafe-gains.
 void require_delay_within(const char* delay_option, double worst_delay_s, const char* bound_option, double bound_s);
 
-// Runs body(); a ConfigError (or any std::exception escaping set-up) becomes
-// "<program>: error: <what>" on stderr and exit code 2.
+// Runs body(); a ConfigError becomes "<program>: error: <what>" on stderr and exit code 2, any
+// other std::exception the same line and exit code 3.
 int run_guarded(const char* program, const std::function<int()>& body);
 
 }  // namespace telemanip

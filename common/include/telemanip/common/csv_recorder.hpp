@@ -2,8 +2,11 @@
 // Telemetry to CSV without touching the loop's timing: push() copies one row of doubles
 // into a preallocated single-producer/single-consumer ring (no allocation, no lock, no I/O);
 // a writer thread formats and writes rows off the loop thread. If the ring ever fills, the
-// row is counted in dropped_rows() instead of blocking the loop. The virtual-time runner
-// uses the synchronous mode (rows written in push order, deterministic).
+// row is counted in dropped_rows() instead of blocking the loop. The writer flushes after
+// every drain (every 20 ms at most), so a kill -9 loses at most the rows of the last ~100 ms
+// and one partial last line. Every write, flush and close is checked; failures are counted in
+// write_errors(). The virtual-time runner uses the synchronous mode (rows written in push
+// order, deterministic).
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
@@ -28,17 +31,22 @@ class CsvRecorder {
   std::size_t columns() const { return columns_.size(); }
   // values.size() must equal columns(). Hot-path safe.
   void push(std::span<const double> values);
-  // Writes every pushed row and closes the file; idempotent.
-  void close();
+  // Writes every pushed row and closes the file; idempotent. False if any write failed.
+  bool close();
 
   std::uint64_t written_rows() const { return written_.load(); }
   std::uint64_t dropped_rows() const { return dropped_.load(); }
+  std::uint64_t write_errors() const { return write_errors_.load(); }
+  const std::string& path() const { return path_; }
 
  private:
   void writer_main();
   std::size_t drain();
   void write_row(const double* row);
 
+  void flush();
+
+  std::string path_;
   std::vector<std::string> columns_;
   Mode mode_;
   std::FILE* file_ = nullptr;
@@ -48,6 +56,7 @@ class CsvRecorder {
   std::atomic<std::uint64_t> tail_{0};  // next row the consumer reads
   std::atomic<std::uint64_t> written_{0};
   std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> write_errors_{0};
   std::atomic<bool> closing_{false};
   std::thread writer_;
   std::string line_;

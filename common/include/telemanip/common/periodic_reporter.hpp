@@ -37,7 +37,4 @@ class PeriodicReporter {
   std::thread thread_;
 };
 
-// Creates dir (and parents) and checks it is writable; throws ConfigError otherwise.
-void prepare_log_dir(const std::string& dir);
-
 }  // namespace telemanip

@@ -73,6 +73,7 @@ class RemoteStation {
   const RemoteStatus& status() const { return status_; }
   // Setpoints refused because they were not finite (the hand keeps the last finite one).
   std::uint64_t safe_stops() const { return safe_stops_; }
+  std::uint64_t hand_errors() const { return hand_errors_; }
   const protocol::RemoteLink& link() const { return link_; }
   JsonObject summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const;
 
