@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "telemanip/common/config_error.hpp"
+#include "telemanip/common/realtime.hpp"
 
 namespace telemanip {
 
@@ -83,6 +84,7 @@ void CsvRecorder::flush() {
 }
 
 void CsvRecorder::writer_main() {
+  run_as_normal_thread();  // disk I/O never at the loop's real-time priority
   while (!closing_.load()) {
     if (drain() == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -23,4 +23,10 @@ RealtimeResult request_realtime(int priority) {
   return r;
 }
 
+void run_as_normal_thread() {
+  sched_param param{};
+  param.sched_priority = 0;
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &param);
+}
+
 }  // namespace telemanip

@@ -96,9 +96,18 @@ int run(int argc, char** argv) {
   }
   install_stop_signal_handlers();
 
-  Snapshot<local::LocalStatus> snapshot;
+  // The loop publishes this every tick and never logs; the helper threads read it.
+  struct LoopView {
+    local::LocalStatus status;
+    std::uint64_t controller_faults = 0;
+    std::uint64_t sessions = 0;
+    std::uint64_t session_id = 0;
+    std::uint64_t hellos_sent = 0;
+  };
+  Snapshot<LoopView> snapshot;
+  snapshot.publish(LoopView{});
   PeriodicReporter status_line(std::chrono::milliseconds(1000), [&] {
-    const auto s = snapshot.read();
+    const auto s = snapshot.read().status;
     spdlog::info("[local] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  B {}  tau {:+.3f} Nm  "
                  "RTT {:.3f} s  link {}  grasp {}",
                  s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.b ? 1 : 0,
@@ -109,8 +118,20 @@ int run(int argc, char** argv) {
   FixedRateLoop loop(clock, static_cast<std::int64_t>(1e9 / rate_hz));
   const std::int64_t start_ns = clock.now_ns();
   const std::int64_t end_ns = duration_s > 0 ? start_ns + s_to_ns(duration_s) : INT64_MAX;
-  local::LinkState last_link = local::LinkState::kWaiting;
-  std::uint64_t last_sessions = 0, last_faults = 0;
+  // State changes, logged within 20 ms of the tick that made them (off the loop thread).
+  LoopView seen;
+  PeriodicReporter event_log(std::chrono::milliseconds(20), [&] {
+    const LoopView v = snapshot.read();
+    if (v.status.link != seen.status.link) spdlog::warn("link state -> {}", local::to_string(v.status.link));
+    if (v.controller_faults != seen.controller_faults) {
+      spdlog::error("SAFE STATE: the controller produced a non-finite value; device torque 0, nothing sent, "
+                    "integrator restarted ({} so far)", v.controller_faults);
+    }
+    if (v.sessions != seen.sessions) {
+      spdlog::info("session {:016x} with the remote is live (handshakes sent {})", v.session_id, v.hellos_sent);
+    }
+    seen = v;
+  });
   FdReadinessWaiter socket_waiter(transport.native_fd(), clock);
   loop.start();
   while (!stop_requested()) {
@@ -121,23 +142,10 @@ int run(int argc, char** argv) {
                      : loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_pending(now); });
     if (tick_ns >= end_ns) break;
     station.step(clock.now_ns(), dt_s);
-    snapshot.publish(station.status());
-    if (station.status().link != last_link) {
-      last_link = station.status().link;
-      // Rare (a state change), so it is logged from here rather than throttled.
-      spdlog::warn("link state -> {}", local::to_string(last_link));
-    }
-    if (station.controller_faults() != last_faults) {
-      last_faults = station.controller_faults();
-      spdlog::error("SAFE STATE: the controller produced a non-finite value; device torque 0, nothing sent, "
-                    "integrator restarted ({} so far)", last_faults);
-    }
-    if (link.receiver().counters().sessions_adopted != last_sessions) {
-      last_sessions = link.receiver().counters().sessions_adopted;
-      spdlog::info("session {:016x} with the remote is live (handshakes sent {})", link.receiver().session_id(),
-                   link.channel().counters().hellos_sent);
-    }
+    snapshot.publish(LoopView{station.status(), station.controller_faults(), link.receiver().counters().sessions_adopted,
+                              link.receiver().session_id(), link.channel().counters().hellos_sent});
   }
+  event_log.stop();
   status_line.stop();
   device.write(0.0);
   device.deactivate();

@@ -97,6 +97,23 @@ std::size_t UdpTransport::receive(std::span<std::uint8_t> buf) {
 void UdpTransport::reply_to_last_sender() { impl_->peer = impl_->last_sender; }
 bool UdpTransport::has_peer() const { return impl_->peer.has_value(); }
 
+PeerAddress UdpTransport::peer_address() const {
+  PeerAddress a;
+  if (!impl_->peer) return a;
+  const std::size_t n = std::min<std::size_t>(impl_->peer->size(), a.bytes.size());
+  std::memcpy(a.bytes.data(), impl_->peer->data(), n);
+  a.size = static_cast<std::uint8_t>(n);
+  return a;
+}
+
+std::string UdpTransport::to_string(const PeerAddress& a) {
+  if (a.size == 0) return "(none yet)";
+  udp::endpoint ep;
+  std::memcpy(ep.data(), a.bytes.data(), a.size);
+  ep.resize(a.size);
+  return ep.address().to_string() + ":" + std::to_string(ep.port());
+}
+
 std::string UdpTransport::peer_string() const {
   if (!impl_->peer) return "(none yet)";
   return impl_->peer->address().to_string() + ":" + std::to_string(impl_->peer->port());

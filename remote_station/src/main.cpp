@@ -99,9 +99,18 @@ int run(int argc, char** argv) {
   if (rt) spdlog::info("--rt: {}", request_realtime(80).detail);
   install_stop_signal_handlers();
 
-  Snapshot<remote::RemoteStatus> snapshot;
+  // The loop publishes this every tick and never logs; the helper threads read it.
+  struct LoopView {
+    remote::RemoteStatus status;
+    std::uint64_t safe_stops = 0;
+    std::uint64_t sessions = 0;
+    std::uint64_t session_id = 0;
+    protocol::PeerAddress peer;
+  };
+  Snapshot<LoopView> snapshot;
+  snapshot.publish(LoopView{});
   PeriodicReporter status_line(std::chrono::milliseconds(1000), [&] {
-    const auto s = snapshot.read();
+    const auto s = snapshot.read().status;
     spdlog::info("[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  true {:+6.2f} deg  B {}  "
                  "f_k {:4.2f} N  d_k {:4.1f} mm  grasp {}{}",
                  s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.gamma_true_rad * kRadToDeg,
@@ -113,8 +122,20 @@ int run(int argc, char** argv) {
   FixedRateLoop loop(clock, static_cast<std::int64_t>(kServoDt * 1e9));
   const std::int64_t start_ns = clock.now_ns();
   const std::int64_t end_ns = duration_s > 0 ? start_ns + s_to_ns(duration_s) : INT64_MAX;
-  protocol::GraspState last_grasp = protocol::GraspState::kIdle;
-  std::uint64_t last_sessions = 0, last_safe_stops = 0;
+  // State changes, logged within 20 ms of the tick that made them (off the loop thread).
+  LoopView seen;
+  PeriodicReporter event_log(std::chrono::milliseconds(20), [&] {
+    const LoopView v = snapshot.read();
+    if (v.status.grasp != seen.status.grasp) spdlog::info("grasp -> {}", grasp_name(v.status.grasp));
+    if (v.safe_stops != seen.safe_stops) {
+      spdlog::error("SAFE STOP: the Checker produced a non-finite setpoint; the hand keeps the last finite one "
+                    "({} so far)", v.safe_stops);
+    }
+    if (v.sessions != seen.sessions) {
+      spdlog::info("operator session {:016x} from {} is live", v.session_id, protocol::UdpTransport::to_string(v.peer));
+    }
+    seen = v;
+  });
   FdReadinessWaiter socket_waiter(transport.native_fd(), clock);
   loop.start();
   while (!stop_requested()) {
@@ -125,21 +146,10 @@ int run(int argc, char** argv) {
                      : loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_pending(now); });
     if (tick_ns >= end_ns) break;
     station.step(clock.now_ns());
-    snapshot.publish(station.status());
-    if (station.status().grasp != last_grasp) {
-      last_grasp = station.status().grasp;
-      spdlog::info("grasp -> {}", grasp_name(last_grasp));
-    }
-    if (station.safe_stops() != last_safe_stops) {
-      last_safe_stops = station.safe_stops();
-      spdlog::error("SAFE STOP: the Checker produced a non-finite setpoint; the hand keeps the last finite one "
-                    "({} so far)", last_safe_stops);
-    }
-    if (link.receiver().counters().sessions_adopted != last_sessions) {
-      last_sessions = link.receiver().counters().sessions_adopted;
-      spdlog::info("operator session {:016x} from {} is live", link.receiver().session_id(), transport.peer_string());
-    }
+    snapshot.publish(LoopView{station.status(), station.safe_stops(), link.receiver().counters().sessions_adopted,
+                              link.receiver().session_id(), transport.peer_address()});
   }
+  event_log.stop();
   status_line.stop();
   hand.deactivate();
   const double ran_s = ns_to_s(clock.now_ns() - start_ns);

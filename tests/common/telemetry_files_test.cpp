@@ -1,6 +1,10 @@
 // Nothing lost in silence: the CSV recorder counts what it drops and what it fails to write,
 // keeps the disk at most one drain behind, and a station never writes over an earlier run.
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
+
+#include <atomic>
 
 #include <chrono>
 #include <filesystem>
@@ -12,6 +16,7 @@
 
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/csv_recorder.hpp"
+#include "telemanip/common/periodic_reporter.hpp"
 #include "telemanip/common/run_files.hpp"
 
 using namespace telemanip;
@@ -99,4 +104,29 @@ TEST(RunGuarded, ConfigErrorsExit2AndOtherErrors3) {
   EXPECT_EQ(run_guarded("t", [] () -> int { throw ConfigError("bad option"); }), kExitConfigError);
   EXPECT_EQ(run_guarded("t", [] () -> int { throw std::runtime_error("disk gone"); }), kExitRunFailed);
   EXPECT_EQ(run_guarded("t", [] { return 0; }), kExitOk);
+}
+
+TEST(HelperThreads, NeverInheritTheLoopsRealTimePriority) {
+  // Created from a SCHED_FIFO thread (as the stations' loop is with --rt), the status line's
+  // and the CSV writer's threads still run SCHED_OTHER.
+  sched_param fifo{};
+  fifo.sched_priority = 10;
+  const pthread_t self = pthread_self();
+  int old_policy = 0;
+  sched_param old_param{};
+  pthread_getschedparam(self, &old_policy, &old_param);
+  if (pthread_setschedparam(self, SCHED_FIFO, &fifo) != 0) GTEST_SKIP() << "SCHED_FIFO not permitted here";
+  std::atomic<int> reporter_policy{-1};
+  {
+    PeriodicReporter r(std::chrono::milliseconds(1), [&] {
+      int policy = 0;
+      sched_param p{};
+      pthread_getschedparam(pthread_self(), &policy, &p);
+      reporter_policy = policy;
+    });
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (reporter_policy.load() < 0 && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
+  }
+  pthread_setschedparam(self, old_policy, &old_param);
+  EXPECT_EQ(reporter_policy.load(), SCHED_OTHER);
 }

@@ -7,12 +7,15 @@
 #include <mutex>
 #include <thread>
 
+#include "telemanip/common/realtime.hpp"
+
 namespace telemanip {
 
 class PeriodicReporter {
  public:
   PeriodicReporter(std::chrono::milliseconds period, std::function<void()> report)
       : thread_([this, period, report = std::move(report)] {
+          run_as_normal_thread();  // never the loop's real-time priority
           std::unique_lock lock(mutex_);
           while (!cv_.wait_for(lock, period, [this] { return stop_; })) {
             lock.unlock();

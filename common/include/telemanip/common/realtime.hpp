@@ -13,4 +13,9 @@ struct RealtimeResult {
 // Never fails the program: the caller logs what it got.
 RealtimeResult request_realtime(int priority);
 
+// Puts the calling thread back to SCHED_OTHER. Helper threads (status line, event log, CSV
+// writer) call it first: a thread inherits its creator's policy, and only the loop itself may
+// run at real-time priority.
+void run_as_normal_thread();
+
 }  // namespace telemanip

@@ -28,6 +28,9 @@ class UdpTransport final : public DatagramTransport {
   void reply_to_last_sender() override;
   bool has_peer() const override;
   std::string peer_string() const override;
+  // The peer as a plain value (copyable into a loop snapshot), and its text for a log line.
+  PeerAddress peer_address() const;
+  static std::string to_string(const PeerAddress& a);
   std::uint16_t local_port() const;
   // The socket's descriptor, for a loop that waits on it (never read from it directly).
   int native_fd();
