@@ -24,6 +24,10 @@ void add_remote_control_options(CLI::App& app, RemoteControlOptions& o) {
   app.add_option("--checker-period", o.station.checker_period_s, "Checker period Delta_r2 [s]")->capture_default_str();
   app.add_option("--channel-period", o.station.channel_period_s, "channel read / feedback period Delta_r3 [s]")
       ->capture_default_str();
+  app.add_option("--feedback", o.feedback,
+                 "when feedback is sent: periodic (every Delta_r3, the paper) | on-command (also at once on each "
+                 "fresh command: at 1 kHz commands, 1000 feedback datagrams/s instead of 100)")
+      ->capture_default_str();
   app.add_option("--watchdog-timeout", o.station.watchdog_timeout_s, "no valid command for this long -> flag [s]")
       ->capture_default_str();
   app.add_option("--servo-kp", o.hand.servo_kp_nm_per_rad, "simulated hand position servo stiffness [Nm/rad]")
@@ -59,6 +63,9 @@ void finish_remote_control_options(RemoteControlOptions& o) {
   if (o.estimator == "eq15") o.station.estimator = EstimatorKind::kEq15;
   else if (o.estimator == "steps") o.station.estimator = EstimatorKind::kSteps;
   else throw ConfigError("--estimator must be eq15 or steps (got '" + o.estimator + "')");
+  if (o.feedback == "periodic") o.station.feedback_on_command = false;
+  else if (o.feedback == "on-command") o.station.feedback_on_command = true;
+  else throw ConfigError("--feedback must be periodic or on-command (got '" + o.feedback + "')");
   c.dgamma_rad = o.dgamma_deg * sdh2::kDeg;
   o.station.pregrasp_tilt_rad = o.hand.pregrasp_tilt_rad;
 }

@@ -52,10 +52,9 @@ void RemoteStation::step(std::int64_t now_ns) {
   // The socket is drained every servo tick so that a burst (or a flood) never overflows the
   // kernel's receive buffer; the Checker still uses the newest command at its own rate.
   link_.service(now_ns);
-  if (now_ns >= next_channel_ns_) {
-    next_channel_ns_ += s_to_ns(cfg_.channel_period_s);
-    channel_tick(now_ns);
-  }
+  const bool periodic_due = now_ns >= next_channel_ns_;
+  if (periodic_due) next_channel_ns_ += s_to_ns(cfg_.channel_period_s);
+  if (periodic_due || (cfg_.feedback_on_command && link_.receiver().is_fresh())) channel_tick(now_ns);
   // The physics step comes after the feedback is sent: nothing in the feedback depends on it,
   // and the datagram leaves without waiting for the ~30-60 us MuJoCo step.
   if (hand_.cycle(now_ns) != HandStatus::kOk) ++hand_errors_;

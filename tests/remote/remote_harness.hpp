@@ -44,7 +44,7 @@ class RemoteHarness {
   }
   // One servo tick of the station alone (for timing it); commands as run_until does.
   void command(const std::function<double(double)>& gamma_l_of_t) {
-    if (now_ns_ % (10 * kNsPerMs) != 0) return;
+    if (now_ns_ % (command_period_ms * kNsPerMs) != 0) return;
     const double g = gamma_l_of_t(ns_to_s(now_ns_));
     if (!std::isnan(g)) {
       protocol::CommandMsg c;
@@ -69,6 +69,9 @@ class RemoteHarness {
   remote::MujocoHand& hand() { return hand_; }
 
   std::vector<RemoteSample> samples;
+  std::int64_t command_period_ms = 10;  // how often run_until() commands
+  const protocol::LocalLink& local_link() const { return local_link_; }
+  const protocol::RemoteLink& remote_link() const { return remote_link_; }
 
  private:
   remote::MujocoHand hand_;

@@ -77,6 +77,8 @@ class MessageReceiver {
   bool has_message() const { return has_message_; }
   const Msg& newest() const { return newest_; }
   std::int64_t newest_receive_ns() const { return newest_receive_ns_; }
+  // Whether a message was accepted since the last take_fresh().
+  bool is_fresh() const { return fresh_; }
   // True once after each newly accepted message.
   bool take_fresh() {
     const bool f = fresh_;

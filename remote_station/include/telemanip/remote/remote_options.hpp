@@ -15,6 +15,7 @@ struct RemoteControlOptions {
   MujocoHandParams hand;
   std::string object = "box40";
   std::string estimator = "eq15";
+  std::string feedback = "periodic";
   double dgamma_deg = 0.25;
   double joint_margin_deg = 5.0;
 };

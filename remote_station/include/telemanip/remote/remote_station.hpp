@@ -25,6 +25,9 @@ struct RemoteStationConfig {
   EstimatorKind estimator = EstimatorKind::kEq15;
   double checker_period_s = 0.05;   // Delta_r2 (SDH2 tactile delivers <= 30 frames/s)
   double channel_period_s = 0.01;   // Delta_r3
+  // true: a fresh command is also answered at once (the next servo tick) with feedback; the
+  // Delta_r3 schedule still runs, so feedback never stops when commands do (--feedback).
+  bool feedback_on_command = false;
   double watchdog_timeout_s = 1.0;  // no valid command for longer -> flag, keep last target
   double close_rate_rad_s = 0.17;   // proximal closing speed while acquiring the grasp (~10 deg/s)
   double contact_force_n = 0.3;     // a pad is "in contact" above this
