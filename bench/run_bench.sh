@@ -19,10 +19,10 @@ echo
 echo "== software latency, shim 'none', vs a bare UDP ping-pong of the same sizes"
 ./build/bench/bench_udp_pingpong --count 20000
 ./build/local_station/local_station --keygen "$out/k.key" >/dev/null
-run_pair() {  # rate_hz seconds dir
+run_pair() {  # rate_hz seconds dir [remote options...]
   mkdir -p "$3"
   /usr/bin/time -f "%U %S %e" -o "$3/remote.time" ./build/remote_station/remote_station --key-file "$out/k.key" \
-    --bind 127.0.0.1:47061 --object ellipsoid_25x18 --duration 0 --log-dir "$3" >"$3/remote.log" 2>&1 &
+    --bind 127.0.0.1:47061 --object ellipsoid_25x18 --duration 0 --log-dir "$3" "${@:4}" >"$3/remote.log" 2>&1 &
   local rpid=$!
   until grep -q "listening on" "$3/remote.log"; do sleep 0.1; done
   /usr/bin/time -f "%U %S %e" -o "$3/local.time" ./build/local_station/local_station --key-file "$out/k.key" \
@@ -51,6 +51,25 @@ def cpu(name):
 l = json.load(open(f"{d}/local_summary.json")); r = json.load(open(f"{d}/remote_summary.json"))
 print(f"rate {rate:>5} Hz: local CPU {cpu('local'):5.1f} % of a core, lateness p50 {l['loop']['lateness_p50_us']:.0f} us p99 {l['loop']['lateness_p99_us']:.0f} us; "
       f"remote CPU {cpu('remote'):5.1f} %, lateness p99 {r['loop']['lateness_p99_us']:.0f} us")
+PY
+done
+echo
+echo "== feedback periodic (every Delta_r3 = 10 ms, the paper) vs on-command, 1 kHz commands, $secs s each"
+for mode in periodic on-command; do
+  run_pair 1000 "$secs" "$out/fb-$mode" --feedback "$mode"
+  /usr/bin/python3 - "$out/fb-$mode" "$mode" <<'PY'
+import json, sys
+d, mode = sys.argv[1], sys.argv[2]
+def cpu(name):
+    u, s, e = map(float, open(f"{d}/{name}.time").read().split()[-3:])
+    return 100 * (u + s) / e
+l = json.load(open(f"{d}/local_summary.json")); r = json.load(open(f"{d}/remote_summary.json"))
+rate = r["packets"]["feedback_sent"] / r["duration_s"]
+rt = l["round_trip_T_l_plus_T_r"]
+# 120-byte datagram + 8 UDP + 20 IPv4 header bytes on the wire
+print(f"{mode:>10}: {rate:6.0f} feedback/s = {rate * 148 * 8 / 1e6:.2f} Mbit/s, so the newest feedback at the local "
+      f"station is up to {1e3 / rate:.1f} ms old; the remote holds the newest command p50 {rt['remote_hold_p50_us']:.0f} / "
+      f"p99 {rt['remote_hold_p99_us']:.0f} us before its answer leaves; CPU local {cpu('local'):.1f} %, remote {cpu('remote'):.1f} %")
 PY
 done
 echo
