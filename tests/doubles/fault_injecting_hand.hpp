@@ -1,0 +1,44 @@
+#pragma once
+// Test double at the hand seam: forwards every call to a real driver (the MuJoCo hand) and
+// returns kFault from the calls a test switches off, recording how often each was made.
+#include <string>
+
+#include "telemanip/remote/hand_driver.hpp"
+
+namespace telemanip::test {
+
+class FaultInjectingHand final : public remote::HandDriver {
+ public:
+  explicit FaultInjectingHand(remote::HandDriver& real) : real_(real) {}
+
+  bool fail_tactile = false, fail_joints = false, fail_targets = false, fail_cycle = false;
+  int target_writes = 0, target_writes_refused = 0;
+
+  remote::HandStatus configure(double dt) override { return real_.configure(dt); }
+  remote::HandStatus activate() override { return real_.activate(); }
+  remote::HandStatus deactivate() override { return real_.deactivate(); }
+  remote::HandStatus set_joint_targets(const remote::HandJoints& q_d) override {
+    ++target_writes;
+    if (fail_targets) {
+      ++target_writes_refused;
+      return remote::HandStatus::kFault;
+    }
+    return real_.set_joint_targets(q_d);
+  }
+  remote::HandStatus read_joints(remote::HandJoints& q) override {
+    return fail_joints ? remote::HandStatus::kFault : real_.read_joints(q);
+  }
+  remote::HandStatus read_tactile(remote::TactileFrame& l, remote::TactileFrame& r) override {
+    return fail_tactile ? remote::HandStatus::kFault : real_.read_tactile(l, r);
+  }
+  remote::HandStatus cycle(std::int64_t now_ns) override {
+    const auto s = real_.cycle(now_ns);  // the physics goes on whatever the driver reports
+    return fail_cycle ? remote::HandStatus::kFault : s;
+  }
+  std::string name() const override { return "fault-injecting " + real_.name(); }
+
+ private:
+  remote::HandDriver& real_;
+};
+
+}  // namespace telemanip::test

@@ -1,0 +1,80 @@
+// RemoteStation over a MemoryPipe with a hand whose calls a test can make fail: a failed
+// tactile or joint read skips the Checker iteration (no new setpoint) and is counted, a failed
+// servo cycle or target write is counted, and feedback keeps flowing through all of it.
+#include <gtest/gtest.h>
+
+#include "../doubles/fault_injecting_hand.hpp"
+#include "telemanip/common/clock.hpp"
+#include "telemanip/protocol/link.hpp"
+#include "telemanip/protocol/memory_transport.hpp"
+#include "telemanip/remote/mujoco_hand.hpp"
+#include "telemanip/remote/remote_station.hpp"
+
+using namespace telemanip;
+
+namespace {
+struct Rig {
+  remote::MujocoHand real{remote::load_object("box40"), remote::MujocoHandParams{}};
+  test::FaultInjectingHand hand{real};
+  protocol::Authenticator auth{std::nullopt};
+  protocol::MemoryPipe pipe;
+  protocol::LocalLink local{auth, 1, protocol::ChannelModel(protocol::parse_channel_spec("none")), pipe.a(), false};
+  protocol::RemoteLink link{auth, 2, protocol::ChannelModel(protocol::parse_channel_spec("none")), pipe.b(), true};
+  std::unique_ptr<remote::RemoteStation> station;
+  std::int64_t now_ns = 0;
+
+  Rig() {
+    remote::RemoteStationConfig cfg;
+    cfg.pregrasp = real.pregrasp_pose();
+    hand.configure(0.001);
+    hand.activate();
+    station = std::make_unique<remote::RemoteStation>(cfg, hand, &real, link, nullptr);
+  }
+  void run_for(double seconds) {
+    for (const std::int64_t end = now_ns + s_to_ns(seconds); now_ns < end; now_ns += kNsPerMs) {
+      local.send(protocol::CommandMsg{}, now_ns);
+      local.service(now_ns);
+      station->step(now_ns);
+    }
+  }
+  std::uint64_t feedback_sent() const { return link.counters().sent; }
+};
+}  // namespace
+
+TEST(RemoteStationFaults, AFailedTactileReadSkipsTheCheckerAndIsCounted) {
+  Rig r;
+  r.run_for(0.5);
+  const auto writes_before = r.hand.target_writes;
+  const auto fb_before = r.feedback_sent();
+  r.hand.fail_tactile = true;
+  r.run_for(0.5);  // 10 Checker periods of 50 ms
+  EXPECT_EQ(r.hand.target_writes, writes_before) << "a setpoint was computed from no tactile frame";
+  EXPECT_GE(r.station->hand_errors(), 10u);
+  EXPECT_NEAR(static_cast<double>(r.feedback_sent() - fb_before), 50.0, 2.0);  // feedback every 10 ms still
+  r.hand.fail_tactile = false;
+  r.run_for(0.2);
+  EXPECT_GT(r.hand.target_writes, writes_before);  // the Checker runs again
+}
+
+TEST(RemoteStationFaults, AFailedJointReadAlsoSkipsTheChecker) {
+  Rig r;
+  r.run_for(0.3);
+  const auto writes_before = r.hand.target_writes;
+  r.hand.fail_joints = true;
+  r.run_for(0.3);
+  EXPECT_EQ(r.hand.target_writes, writes_before);
+  EXPECT_GE(r.station->hand_errors(), 5u);
+}
+
+TEST(RemoteStationFaults, FailedServoCyclesAndTargetWritesAreCounted) {
+  Rig r;
+  r.hand.fail_cycle = true;
+  r.run_for(0.1);
+  EXPECT_GE(r.station->hand_errors(), 100u);  // one per 1 ms servo tick
+  const auto errors = r.station->hand_errors();
+  r.hand.fail_cycle = false;
+  r.hand.fail_targets = true;
+  r.run_for(0.3);
+  EXPECT_GT(r.hand.target_writes_refused, 0);
+  EXPECT_EQ(r.station->hand_errors() - errors, static_cast<std::uint64_t>(r.hand.target_writes_refused));
+}
