@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "telemanip/common/units.hpp"
+
 #include "../tests/remote/remote_harness.hpp"
 
 int main(int argc, char** argv) {
@@ -20,7 +22,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const double t0 = h.now_s();
-  const auto sweep = [&](double t) { return 8.0 * 3.14159265358979 / 180.0 * std::sin(2.0 * 3.14159265358979 * (t - t0) / 8.0); };
+  const auto sweep = [&](double t) { return 8.0 * kDegToRad * std::sin(2.0 * kPi * (t - t0) / 8.0); };
   std::vector<double> us;
   us.reserve(static_cast<std::size_t>(seconds * 1000.0) + 1);
   while (h.now_s() < t0 + seconds) {

@@ -1,3 +1,4 @@
+#include "telemanip/common/units.hpp"
 #include "telemanip/local/local_controller.hpp"
 
 #include <algorithm>
@@ -28,7 +29,7 @@ ControllerOutput LocalController::step(const ControllerInput& in, double dt_s) {
   // Joint velocity by finite difference, low-passed (~50 Hz), for link-lost damping only.
   const double q_dot = (in.q_l_rad - prev_q_) / dt_s;
   prev_q_ = in.q_l_rad;
-  const double a = std::min(1.0, dt_s * 2.0 * 3.14159265358979 * 50.0);
+  const double a = std::min(1.0, dt_s * 2.0 * kPi * 50.0);
   q_dot_filtered_ += a * (q_dot - q_dot_filtered_);
 
   double tau_device = P.fk_scale * tau_l;

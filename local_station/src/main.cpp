@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "telemanip/common/units.hpp"
 #include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/config_error.hpp"
@@ -24,7 +25,6 @@ using namespace telemanip;
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 int run(int argc, char** argv) {
   CLI::App app{"local_station: haptic device + P+d controller (operator side)", "local_station"};

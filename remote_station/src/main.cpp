@@ -5,6 +5,7 @@
 
 #include <chrono>
 
+#include "telemanip/common/units.hpp"
 #include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/config_error.hpp"
@@ -22,7 +23,6 @@ using namespace telemanip;
 
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 const char* grasp_name(protocol::GraspState s) {
   switch (s) {

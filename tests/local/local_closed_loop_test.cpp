@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "telemanip/common/units.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/local/local_controller.hpp"
@@ -17,7 +18,7 @@ using namespace telemanip::local;
 using namespace telemanip::protocol;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kDegToRad;
 
 struct LoopResult {
   double final_error_rad;

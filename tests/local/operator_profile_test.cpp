@@ -1,3 +1,4 @@
+#include "telemanip/common/units.hpp"
 #include "telemanip/local/operator_profile.hpp"
 
 #include <filesystem>
@@ -11,7 +12,7 @@ using namespace telemanip;
 using namespace telemanip::local;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kDegToRad;
 std::string write_temp(const std::string& name, const std::string& text) {
   const auto p = std::filesystem::temp_directory_path() / name;
   std::ofstream(p) << text;

@@ -2,6 +2,8 @@
 // tactile synthesis, contact estimate, Checker, eq. 15) following scripted gamma^l commands.
 #include <cmath>
 
+#include "telemanip/common/units.hpp"
+
 #include <gtest/gtest.h>
 
 #include "remote_harness.hpp"
@@ -9,7 +11,7 @@
 using namespace telemanip;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = kDegToRad;
 
 struct LegResult {
   // Mean over the leg's last second: eq. 15 closes the loop with a small limit cycle (its

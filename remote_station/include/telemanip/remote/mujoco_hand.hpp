@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "telemanip/common/units.hpp"
 #include "telemanip/remote/hand_driver.hpp"
 #include "telemanip/remote/object_spec.hpp"
 #include "telemanip/remote/tactile_pad.hpp"
@@ -21,11 +22,11 @@ namespace telemanip::remote {
 struct MujocoHandParams {
   double servo_kp_nm_per_rad = 20.0;
   double servo_kv_nms_per_rad = 0.4;
-  double proximal_max_velocity_rad_s = 200.0 * 3.14159265358979323846 / 180.0;
-  double distal_max_velocity_rad_s = 158.0 * 3.14159265358979323846 / 180.0;
+  double proximal_max_velocity_rad_s = 200.0 * kDegToRad;
+  double distal_max_velocity_rad_s = 158.0 * kDegToRad;
   double tactile_rate_hz = 30.0;     // SDH2 DSA controller: at most 30 frames/s
-  double pregrasp_tilt_rad = 10.0 * 3.14159265358979323846 / 180.0;  // distal inward tilt (q1 + q2)
-  double pregrasp_proximal_rad = -14.0 * 3.14159265358979323846 / 180.0;
+  double pregrasp_tilt_rad = 10.0 * kDegToRad;  // distal inward tilt (q1 + q2)
+  double pregrasp_proximal_rad = -14.0 * kDegToRad;
   int noslip_iterations = 8;
   PatchModel patch;
   std::uint64_t seed = 1;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "telemanip/common/units.hpp"
 #include "telemanip/common/csv_recorder.hpp"
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/latency_histogram.hpp"
@@ -35,7 +36,7 @@ struct RemoteStationConfig {
   int settle_iterations = 5;
   double contact_loss_s = 0.5;      // both pads needed; losing one for longer -> LOST
   HandJoints pregrasp{};            // open pose to close from
-  double pregrasp_tilt_rad = 10.0 * 3.14159265358979323846 / 180.0;
+  double pregrasp_tilt_rad = 10.0 * kDegToRad;
 };
 
 struct RemoteStatus {
