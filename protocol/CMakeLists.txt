@@ -5,6 +5,7 @@ add_library(telemanip_protocol
   src/handshake.cpp
   src/secure_channel.cpp
   src/session_guard.cpp
+  src/message_receiver.cpp
   src/channel_model.cpp
   src/delay_shim.cpp
   src/udp_transport.cpp
