@@ -69,7 +69,10 @@ rt = l["round_trip_T_l_plus_T_r"]
 # 120-byte datagram + 8 UDP + 20 IPv4 header bytes on the wire
 print(f"{mode:>10}: {rate:6.0f} feedback/s = {rate * 148 * 8 / 1e6:.2f} Mbit/s, so the newest feedback at the local "
       f"station is up to {1e3 / rate:.1f} ms old; the remote holds the newest command p50 {rt['remote_hold_p50_us']:.0f} / "
-      f"p99 {rt['remote_hold_p99_us']:.0f} us before its answer leaves; CPU local {cpu('local'):.1f} %, remote {cpu('remote'):.1f} %")
+      f"p99 {rt['remote_hold_p99_us']:.0f} us before its answer leaves; round trip through both stations (software, "
+      f"loopback) p50 {rt['fine_p50_us']:.0f} / p99 {rt['fine_p99_us']:.0f} us; local loop lateness with this incoming "
+      f"stream p50 {l['loop']['lateness_p50_us']:.0f} / p99 {l['loop']['lateness_p99_us']:.0f} us; "
+      f"CPU local {cpu('local'):.1f} %, remote {cpu('remote'):.1f} %")
 PY
 done
 echo

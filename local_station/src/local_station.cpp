@@ -59,6 +59,7 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
       const auto rtt_ns = round_trip_ns(rx.newest_receive_ns(), fb.echo_send_time_ns, fb.echo_hold_ns);
       if (rtt_ns) {
         rtt_hist_.record(*rtt_ns);
+        rtt_fine_.record(*rtt_ns);
         hold_hist_.record(fb.echo_hold_ns);  // how long the remote held our command before answering
         status_.rtt_s = ns_to_s(*rtt_ns);
       } else {
@@ -160,6 +161,8 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("p99_s", rtt_hist_.percentile_s(0.99))
       .add("max_s", rtt_hist_.max_s())
       .add("mean_s", rtt_hist_.mean_ns() * 1e-9)
+      .add("fine_p50_us", rtt_fine_.percentile_us(0.5))
+      .add("fine_p99_us", rtt_fine_.percentile_us(0.99))
       .add("remote_hold_p50_us", hold_hist_.percentile_us(0.5))
       .add("remote_hold_p99_us", hold_hist_.percentile_us(0.99));
   JsonObject cond;

@@ -87,6 +87,7 @@ class LocalStation {
   double tau_abs_sum_[2] = {0.0, 0.0};   // sum of |tau^l| over ticks with B = 0 / B = 1 [Nm]
   std::uint64_t tau_ticks_[2] = {0, 0};
   LatencyHistogram rtt_hist_{250'000};  // 0.25 ms bins, up to 5 s
+  LatencyHistogram rtt_fine_{1'000};    // the same at 1 us resolution up to 20 ms (a LAN, loopback)
   LatencyHistogram hold_hist_{1'000};   // the remote's echo hold: 1 us bins, up to 20 ms
   ControllerOutput last_out_;
   double last_q_ = 0.0;
