@@ -1,7 +1,8 @@
 // Loop timing side by side in one process: the real local station loop (simulated device,
 // controller, UDP link, telemetry ring) on one thread and a bare clock_nanosleep
 // absolute-deadline loop on another, both at 1 kHz for the same seconds.
-// Usage: bench_loop [--seconds 30] [--rt]
+// Usage: bench_loop [--seconds 30] [--rt] [--bare-only]
+// --bare-only: only the bare loop (run beside the real station programs by bench/run_bench.sh).
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -37,9 +38,10 @@ void print(const char* name, const LatencyHistogram& h) {
 
 int main(int argc, char** argv) {
   double seconds = 30;
-  bool rt = false;
+  bool rt = false, bare_only = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--rt")) rt = true;
+    if (!std::strcmp(argv[i], "--bare-only")) bare_only = true;
     if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = std::atof(argv[++i]);
   }
   if (rt && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) std::perror("mlockall");
@@ -61,6 +63,13 @@ int main(int argc, char** argv) {
       bare_hist.record((now.tv_sec - next.tv_sec) * 1'000'000'000 + (now.tv_nsec - next.tv_nsec));
     }
   });
+  if (bare_only) {
+    bare.join();
+    std::printf("bare 1 kHz loop for %.0f s, %s: p50 %.1f us p99 %.1f us max %.1f us\n", seconds,
+                rt ? "SCHED_FIFO 80 + mlockall" : "SCHED_OTHER", bare_hist.percentile_us(0.5), bare_hist.percentile_us(0.99),
+                bare_hist.max_us());
+    return 0;
+  }
   LatencyHistogram station_hist;
   std::thread station_thread([&] {
     maybe_rt(rt);

@@ -54,6 +54,22 @@ print(f"rate {rate:>5} Hz: local CPU {cpu('local'):5.1f} % of a core, lateness p
 PY
 done
 echo
+echo "== loop lateness of the real programs (sockets, CSV on disk, MuJoCo), beside a bare loop process, $secs s"
+./build/bench/bench_loop --bare-only --seconds "$secs" > "$out/bare.txt" &
+bare_pid=$!
+run_pair 1000 "$secs" "$out/real"
+wait $bare_pid
+/usr/bin/python3 - "$out/real" "$out/bare.txt" <<'PY'
+import json, re, sys
+d, bare = sys.argv[1], open(sys.argv[2]).read()
+p50, p99 = map(float, re.search(r"p50 ([\d.]+) us p99 ([\d.]+) us", bare).groups())
+l = json.load(open(f"{d}/local_summary.json")); r = json.load(open(f"{d}/remote_summary.json"))
+for name, s in (("local_station", l), ("remote_station", r)):
+    lp50, lp99 = s["loop"]["lateness_p50_us"], s["loop"]["lateness_p99_us"]
+    print(f"{name:>14}: lateness p50 {lp50:.0f} / p99 {lp99:.0f} us against the bare loop's {p50:.0f} / {p99:.0f} us "
+          f"(p99 ratio {lp99 / p99:.2f})")
+PY
+echo
 echo "== feedback periodic (every Delta_r3 = 10 ms, the paper) vs on-command, 1 kHz commands, $secs s each"
 for mode in periodic on-command; do
   run_pair 1000 "$secs" "$out/fb-$mode" --feedback "$mode"
