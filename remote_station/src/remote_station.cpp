@@ -97,6 +97,7 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
   link_.send(fb, now_ns);
 }
 
+// One Checker iteration (Delta_r2): read the pads and joints, run the grasp stage, publish.
 void RemoteStation::checker_tick(std::int64_t now_ns) {
   TactileFrame frames[2];
   HandJoints q{};
@@ -115,84 +116,96 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   out.diag.f2_n = in.contact[1].force_n;
   out.diag.f_k_n = 0.5 * (out.diag.f1_n + out.diag.f2_n);
   out.diag.alpha_rad = checker_.alpha_rad();
-  const double dt = cfg_.checker_period_s;
 
   switch (status_.grasp) {
     case GraspState::kIdle:
-    case GraspState::kClosing: {
-      // a2: each finger closes (constant distal tilt) until its pad reports contact.
-      HandJoints target = q_d_;
-      int touching = 0;
-      for (int f = 0; f < 2; ++f) {
-        if (in.contact[f].force_n >= cfg_.contact_force_n) {
-          ++touching;
-          continue;
-        }
-        target[f].proximal_rad += cfg_.close_rate_rad_s * dt;
-        target[f].distal_rad = cfg_.pregrasp_tilt_rad - target[f].proximal_rad;
-      }
-      apply(target);
-      if (touching == 2) status_.grasp = GraspState::kRaisingForce;
-      break;
-    }
-    case GraspState::kRaisingForce: {
-      // a3: the Checker's force regulation alone (no rotation) up to f_d.
-      in.allow_rotation = false;
-      out = checker_.step(in);
-      if (out.moved) apply(out.q_d);
-      settled_ = std::abs(out.diag.f_k_n - cfg_.checker.f_d_n) < cfg_.settle_band_n ? settled_ + 1 : 0;
-      if (settled_ >= cfg_.settle_iterations) {
-        estimator_.reset(q);
-        if (truth_) {
-          truth_->mark_reference_orientation();
-          truth_->release_fixture();
-        }
-        grasp_time_s_ = ns_to_s(now_ns - start_ns_);
-        status_.grasp = GraspState::kHolding;
-      }
-      out.b = false;
-      break;
-    }
+    case GraspState::kClosing: close_fingers(in); break;
+    case GraspState::kRaisingForce: out = raise_force(in, q, now_ns); break;
     case GraspState::kHolding:
-    case GraspState::kLost: {
-      // LOST = no contact on a pad for longer than contact_loss_s; the setpoint is held and the
-      // state returns to HOLDING as soon as both pads report contact again.
-      in.gamma_l_rad = have_command_ ? gamma_l_rad_ : 0.0;
-      const GraspGeometry grasp = measure_grasp(in.contact, q);
-      estimator_.observe(q, grasp.valid ? grasp.d_k_mm : last_out_.diag.d_k_mm);
-      in.gamma_r_rad = estimator_.value(cfg_.estimator);
-      in.allow_rotation = have_command_;
-      out = checker_.step(in);
-      if (out.moved) apply(out.q_d);
-      estimator_.add_step(out.applied_rotation_rad);
-      if (!out.diag.contacts_ok) {
-        if (contact_lost_since_ns_ < 0) contact_lost_since_ns_ = now_ns;
-        if (now_ns - contact_lost_since_ns_ > s_to_ns(cfg_.contact_loss_s)) status_.grasp = GraspState::kLost;
-      } else {
-        contact_lost_since_ns_ = -1;
-        status_.grasp = GraspState::kHolding;
-      }
-      ++holding_iterations_;
-      if (std::abs(out.diag.f_k_n - cfg_.checker.f_d_n) <= kForceBand_n) ++in_band_iterations_;
-      if (out.b) ++b_iterations_;
-      count_b_episode(now_ns, out.b);
-      audit_contacts(in.contact);
-      f_min_ = std::min(f_min_, out.diag.f_k_n);
-      f_max_ = std::max(f_max_, out.diag.f_k_n);
-      if (truth_) {
-        const double t = truth_->object_angle_rad();
-        est_err_sq_ += (estimator_.eq15_rad() - t) * (estimator_.eq15_rad() - t);
-        steps_err_sq_ += (estimator_.steps_rad() - t) * (estimator_.steps_rad() - t);
-        gamma_true_min_ = std::min(gamma_true_min_, t);
-        gamma_true_max_ = std::max(gamma_true_max_, t);
-      }
-      break;
-    }
-    case GraspState::kCount:
-      out.b = true;
-      break;
+    case GraspState::kLost: out = hold(in, q, now_ns); break;
+    case GraspState::kCount: out.b = true; break;
   }
   last_out_ = out;
+  publish_status(out, now_ns);
+  record(now_ns, &out, q);
+}
+
+// a2: each finger closes (constant distal tilt) until its pad reports contact.
+void RemoteStation::close_fingers(const CheckerInput& in) {
+  HandJoints target = q_d_;
+  int touching = 0;
+  for (int f = 0; f < 2; ++f) {
+    if (in.contact[f].force_n >= cfg_.contact_force_n) {
+      ++touching;
+      continue;
+    }
+    target[f].proximal_rad += cfg_.close_rate_rad_s * cfg_.checker_period_s;
+    target[f].distal_rad = cfg_.pregrasp_tilt_rad - target[f].proximal_rad;
+  }
+  apply(target);
+  if (touching == 2) status_.grasp = GraspState::kRaisingForce;
+}
+
+// a3: the Checker's force regulation alone (no rotation) up to f_d; settled -> holding.
+CheckerOutput RemoteStation::raise_force(CheckerInput& in, const HandJoints& q, std::int64_t now_ns) {
+  in.allow_rotation = false;
+  CheckerOutput out = checker_.step(in);
+  if (out.moved) apply(out.q_d);
+  settled_ = std::abs(out.diag.f_k_n - cfg_.checker.f_d_n) < cfg_.settle_band_n ? settled_ + 1 : 0;
+  if (settled_ >= cfg_.settle_iterations) {
+    estimator_.reset(q);
+    if (truth_) {
+      truth_->mark_reference_orientation();
+      truth_->release_fixture();
+    }
+    grasp_time_s_ = ns_to_s(now_ns - start_ns_);
+    status_.grasp = GraspState::kHolding;
+  }
+  out.b = false;
+  return out;
+}
+
+// a4: the paper's loop. LOST = no contact on a pad for longer than contact_loss_s; the
+// setpoint is held and the state returns to HOLDING as soon as both pads report contact again.
+CheckerOutput RemoteStation::hold(CheckerInput& in, const HandJoints& q, std::int64_t now_ns) {
+  in.gamma_l_rad = have_command_ ? gamma_l_rad_ : 0.0;
+  const GraspGeometry grasp = measure_grasp(in.contact, q);
+  estimator_.observe(q, grasp.valid ? grasp.d_k_mm : last_out_.diag.d_k_mm);
+  in.gamma_r_rad = estimator_.value(cfg_.estimator);
+  in.allow_rotation = have_command_;
+  const CheckerOutput out = checker_.step(in);
+  if (out.moved) apply(out.q_d);
+  estimator_.add_step(out.applied_rotation_rad);
+  if (!out.diag.contacts_ok) {
+    if (contact_lost_since_ns_ < 0) contact_lost_since_ns_ = now_ns;
+    if (now_ns - contact_lost_since_ns_ > s_to_ns(cfg_.contact_loss_s)) status_.grasp = GraspState::kLost;
+  } else {
+    contact_lost_since_ns_ = -1;
+    status_.grasp = GraspState::kHolding;
+  }
+  accumulate_holding(in, out, now_ns);
+  return out;
+}
+
+// The run statistics of the summary, over the holding iterations.
+void RemoteStation::accumulate_holding(const CheckerInput& in, const CheckerOutput& out, std::int64_t now_ns) {
+  ++holding_iterations_;
+  if (std::abs(out.diag.f_k_n - cfg_.checker.f_d_n) <= kForceBand_n) ++in_band_iterations_;
+  if (out.b) ++b_iterations_;
+  count_b_episode(now_ns, out.b);
+  audit_contacts(in.contact);
+  f_min_ = std::min(f_min_, out.diag.f_k_n);
+  f_max_ = std::max(f_max_, out.diag.f_k_n);
+  if (truth_) {
+    const double t = truth_->object_angle_rad();
+    est_err_sq_ += (estimator_.eq15_rad() - t) * (estimator_.eq15_rad() - t);
+    steps_err_sq_ += (estimator_.steps_rad() - t) * (estimator_.steps_rad() - t);
+    gamma_true_min_ = std::min(gamma_true_min_, t);
+    gamma_true_max_ = std::max(gamma_true_max_, t);
+  }
+}
+
+void RemoteStation::publish_status(const CheckerOutput& out, std::int64_t now_ns) {
   status_.t_s = ns_to_s(now_ns - start_ns_);
   status_.gamma_l_rad = gamma_l_rad_;
   status_.gamma_r_rad = status_.grasp == GraspState::kHolding || status_.grasp == GraspState::kLost
@@ -210,7 +223,6 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   status_.beta2_rad = out.diag.beta2_rad;
   status_.b_cause = out.b ? out.cause : BCause::kNone;
   status_.b_direction = out.b ? out.refused_direction : 0.0;
-  record(now_ns, &out, q);
 }
 
 void RemoteStation::count_b_episode(std::int64_t now_ns, bool b) {

@@ -84,6 +84,11 @@ class RemoteStation {
  private:
   void channel_tick(std::int64_t now_ns);
   void checker_tick(std::int64_t now_ns);
+  void close_fingers(const CheckerInput& in);
+  CheckerOutput raise_force(CheckerInput& in, const HandJoints& q, std::int64_t now_ns);
+  CheckerOutput hold(CheckerInput& in, const HandJoints& q, std::int64_t now_ns);
+  void accumulate_holding(const CheckerInput& in, const CheckerOutput& out, std::int64_t now_ns);
+  void publish_status(const CheckerOutput& out, std::int64_t now_ns);
   void apply(const HandJoints& q_d);
   void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q);
   // Compares the reading with the simulator's truth (no-op for a real hand).
