@@ -42,39 +42,14 @@ LocalStation::LocalStation(const LocalStationConfig& cfg, HapticDevice& device, 
       controller_(cfg.controller),
       log_period_ns_(static_cast<std::int64_t>(1e9 / cfg.log_rate_hz)) {}
 
+// One tick: read (feedback, link state, device), update (controller), write (device, command,
+// statistics, telemetry).
 void LocalStation::step(std::int64_t now_ns, double dt_s) {
   if (start_ns_ < 0) start_ns_ = now_ns;
   ++ticks_;
   link_.service(now_ns);
-  auto& rx = link_.receiver();
-  if (rx.take_fresh()) {
-    const auto& fb = rx.newest();
-    had_feedback_ = true;
-    status_.gamma_r_rad = fb.gamma_r_rad;
-    status_.b = fb.b != 0;
-    status_.grasp_state = fb.grasp_state;
-    status_.remote_flags = fb.flags;
-    if (fb.echo_sequence != 0) {
-      // Round trip without synchronised clocks: both times are ours; subtract the remote's hold.
-      const auto rtt_ns = round_trip_ns(rx.newest_receive_ns(), fb.echo_send_time_ns, fb.echo_hold_ns);
-      if (rtt_ns) {
-        rtt_hist_.record(*rtt_ns);
-        rtt_fine_.record(*rtt_ns);
-        hold_hist_.record(fb.echo_hold_ns);  // how long the remote held our command before answering
-        status_.rtt_s = ns_to_s(*rtt_ns);
-      } else {
-        ++bad_echoes_;
-      }
-    }
-  }
-  // Link supervision: LINK_LOST when no valid feedback for longer than the timeout.
-  LinkState link_state = LinkState::kWaiting;
-  if (had_feedback_) {
-    const bool fresh = now_ns - rx.newest_receive_ns() <= s_to_ns(cfg_.link_timeout_s);
-    link_state = fresh ? LinkState::kOk : LinkState::kLost;
-  }
-  if (link_state == LinkState::kLost && status_.link != LinkState::kLost) ++link_lost_events_;
-  status_.link = link_state;
+  take_feedback();
+  status_.link = supervise_link(now_ns);
 
   double q = last_q_;
   if (device_.read(q) != DeviceStatus::kOk || !std::isfinite(q)) {
@@ -91,15 +66,12 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   in.b_direction = (status_.remote_flags & protocol::kFlagRefusedPositive)   ? 1.0
                    : (status_.remote_flags & protocol::kFlagRefusedNegative) ? -1.0
                                                                              : 0.0;
-  in.link_ok = link_state == LinkState::kOk;
+  in.link_ok = status_.link == LinkState::kOk;
   const ControllerOutput out = controller_.step(in, dt_s);
   if (out.fault) ++controller_faults_;
-  if (device_.write(out.tau_device_nm) != DeviceStatus::kOk) {
-    ++device_errors_;
-    status_.device_fault = true;
-  } else {
-    status_.device_fault = false;
-  }
+  const bool written = device_.write(out.tau_device_nm) == DeviceStatus::kOk;
+  if (!written) ++device_errors_;
+  status_.device_fault = !written;
   last_out_ = out;
 
   protocol::CommandMsg cmd;
@@ -114,23 +86,59 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   // Mean |tau^l| with and without B: how much more the operator feels at a wall.
   tau_abs_sum_[status_.b ? 1 : 0] += std::abs(out.tau_l);
   ++tau_ticks_[status_.b ? 1 : 0];
+  record(now_ns, q, out);
+}
 
-  if (recorder_ && now_ns >= next_log_ns_) {
-    // Keep the row schedule on its own grid, re-anchored only after a long stall.
-    next_log_ns_ = now_ns - next_log_ns_ > log_period_ns_ ? now_ns + log_period_ns_ : next_log_ns_ + log_period_ns_;
-    double gamma_target = NAN, op_torque = NAN;
-    if (sim_telemetry_) {
-      gamma_target = sim_telemetry_->gamma_target_rad();
-      op_torque = sim_telemetry_->operator_torque_nm();
-    }
-    const std::array<double, 16> row{ns_to_s(now_ns), q, out.gamma_l_rad, out.theta_rad, out.tau_l,
-                                     out.tau_device_nm, status_.gamma_r_rad, status_.b ? 1.0 : 0.0,
-                                     link_state == LinkState::kOk ? 1.0 : 0.0, gamma_target, op_torque,
-                                     status_.rtt_s, static_cast<double>(status_.grasp_state),
-                                     static_cast<double>(status_.remote_flags), out.fault ? 1.0 : 0.0,
-                                     out.tau_wall};
-    recorder_->push(row);
+// The newest feedback, if a new one came: gamma^r, B, the remote's state, the round trip.
+void LocalStation::take_feedback() {
+  auto& rx = link_.receiver();
+  if (!rx.take_fresh()) return;
+  const auto& fb = rx.newest();
+  had_feedback_ = true;
+  status_.gamma_r_rad = fb.gamma_r_rad;
+  status_.b = fb.b != 0;
+  status_.grasp_state = fb.grasp_state;
+  status_.remote_flags = fb.flags;
+  if (fb.echo_sequence == 0) return;
+  // Round trip without synchronised clocks: both times are ours; subtract the remote's hold.
+  const auto rtt_ns = round_trip_ns(rx.newest_receive_ns(), fb.echo_send_time_ns, fb.echo_hold_ns);
+  if (!rtt_ns) {
+    ++bad_echoes_;
+    return;
   }
+  rtt_hist_.record(*rtt_ns);
+  rtt_fine_.record(*rtt_ns);
+  hold_hist_.record(fb.echo_hold_ns);  // how long the remote held our command before answering
+  status_.rtt_s = ns_to_s(*rtt_ns);
+}
+
+// LINK_LOST when no valid feedback for longer than the timeout (WAITING before the first).
+LinkState LocalStation::supervise_link(std::int64_t now_ns) {
+  LinkState link_state = LinkState::kWaiting;
+  if (had_feedback_) {
+    const bool fresh = now_ns - link_.receiver().newest_receive_ns() <= s_to_ns(cfg_.link_timeout_s);
+    link_state = fresh ? LinkState::kOk : LinkState::kLost;
+  }
+  if (link_state == LinkState::kLost && status_.link != LinkState::kLost) ++link_lost_events_;
+  return link_state;
+}
+
+// One local.csv row per log period, on its own grid (re-anchored only after a long stall).
+void LocalStation::record(std::int64_t now_ns, double q, const ControllerOutput& out) {
+  if (!recorder_ || now_ns < next_log_ns_) return;
+  next_log_ns_ = now_ns - next_log_ns_ > log_period_ns_ ? now_ns + log_period_ns_ : next_log_ns_ + log_period_ns_;
+  double gamma_target = NAN, op_torque = NAN;
+  if (sim_telemetry_) {
+    gamma_target = sim_telemetry_->gamma_target_rad();
+    op_torque = sim_telemetry_->operator_torque_nm();
+  }
+  const std::array<double, 16> row{ns_to_s(now_ns), q, out.gamma_l_rad, out.theta_rad, out.tau_l,
+                                   out.tau_device_nm, status_.gamma_r_rad, status_.b ? 1.0 : 0.0,
+                                   status_.link == LinkState::kOk ? 1.0 : 0.0, gamma_target, op_torque,
+                                   status_.rtt_s, static_cast<double>(status_.grasp_state),
+                                   static_cast<double>(status_.remote_flags), out.fault ? 1.0 : 0.0,
+                                   out.tau_wall};
+  recorder_->push(row);
 }
 
 JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const {

@@ -67,6 +67,10 @@ class LocalStation {
   JsonObject summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const;
 
  private:
+  void take_feedback();
+  LinkState supervise_link(std::int64_t now_ns);
+  void record(std::int64_t now_ns, double q, const ControllerOutput& out);
+
   LocalStationConfig cfg_;
   HapticDevice& device_;
   protocol::LocalLink& link_;
