@@ -144,25 +144,7 @@ void LocalStation::record(std::int64_t now_ns, double q, const ControllerOutput&
 JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const {
   const auto stab = check_delay_stability(cfg_.controller.d, cfg_.controller.p, cfg_.tbar_l_s, cfg_.tbar_r_s);
   const JsonObject loop = loop_lateness_json(lateness, overruns);
-  const auto& rc = link_.receiver().counters();
-  const JsonObject rejected = protocol::rejected_by_reason_json(rc);
-  JsonObject packets;
-  packets.add("commands_sent", link_.counters().sent)
-      .add("send_failed", link_.counters().send_failed)
-      .add("receive_capped", link_.counters().receive_capped)
-      .add("shim_lost", link_.shim().counters().lost)
-      .add("shim_duplicated", link_.shim().counters().duplicated)
-      .add("shim_overflow", link_.shim().counters().overflow)
-      .add("feedback_datagrams", rc.datagrams)
-      .add("feedback_accepted", rc.accepted)
-      .add("feedback_rejected", rc.rejected_total())
-      .add("feedback_duplicate", rc.duplicate)
-      .add("feedback_stale", rc.stale)
-      .add("sessions_adopted", rc.sessions_adopted)
-      .add("no_session", link_.counters().no_session)
-      .add("handshake_sent", link_.counters().handshake_sent)
-      .add("handshake", protocol::handshake_json(link_.channel()))
-      .add("rejected_by_reason", rejected);
+  const JsonObject packets = protocol::link_packets_json(link_, "commands", "feedback");
   JsonObject rtt;
   rtt.add("samples", rtt_hist_.count())
       .add("p50_s", rtt_hist_.percentile_s(0.5))

@@ -283,23 +283,7 @@ void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const 
 JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const {
   const JsonObject loop = loop_lateness_json(lateness, overruns);
   const auto& rc = link_.receiver().counters();
-  const JsonObject rejected = protocol::rejected_by_reason_json(rc);
-  JsonObject packets;
-  packets.add("feedback_sent", link_.counters().sent)
-      .add("send_failed", link_.counters().send_failed)
-      .add("receive_capped", link_.counters().receive_capped)
-      .add("shim_lost", link_.shim().counters().lost)
-      .add("shim_duplicated", link_.shim().counters().duplicated)
-      .add("command_datagrams", rc.datagrams)
-      .add("command_accepted", rc.accepted)
-      .add("command_rejected", rc.rejected_total())
-      .add("command_duplicate", rc.duplicate)
-      .add("command_stale", rc.stale)
-      .add("sessions_adopted", rc.sessions_adopted)
-      .add("no_session", link_.counters().no_session)
-      .add("handshake_sent", link_.counters().handshake_sent)
-      .add("handshake", protocol::handshake_json(link_.channel()))
-      .add("rejected_by_reason", rejected);
+  const JsonObject packets = protocol::link_packets_json(link_, "feedback", "command");
   const double n = static_cast<double>(std::max<std::uint64_t>(holding_iterations_, 1));
   JsonObject grasp;
   grasp.add("acquired_after_s", grasp_time_s_)

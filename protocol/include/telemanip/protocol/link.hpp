@@ -7,6 +7,7 @@
 // station's link is the handshake's initiator, the remote's its responder.
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <type_traits>
 
 #include "telemanip/protocol/delay_shim.hpp"
@@ -148,5 +149,32 @@ class Link {
 
 using LocalLink = Link<CommandMsg, FeedbackMsg>;
 using RemoteLink = Link<FeedbackMsg, CommandMsg>;
+
+// Every counter of a link end for a summary's "packets" block, one definition for both
+// stations: "<sent_name>_sent" and "<received_name>_datagrams/_accepted/_rejected/
+// _duplicate/_stale" name the two directions (commands / feedback); the rest is shared.
+template <typename TxMsg, typename RxMsg>
+JsonObject link_packets_json(const Link<TxMsg, RxMsg>& link, const std::string& sent_name,
+                             const std::string& received_name) {
+  const auto& rc = link.receiver().counters();
+  JsonObject o;
+  o.add(sent_name + "_sent", link.counters().sent)
+      .add("send_failed", link.counters().send_failed)
+      .add("receive_capped", link.counters().receive_capped)
+      .add("shim_lost", link.shim().counters().lost)
+      .add("shim_duplicated", link.shim().counters().duplicated)
+      .add("shim_overflow", link.shim().counters().overflow)
+      .add(received_name + "_datagrams", rc.datagrams)
+      .add(received_name + "_accepted", rc.accepted)
+      .add(received_name + "_rejected", rc.rejected_total())
+      .add(received_name + "_duplicate", rc.duplicate)
+      .add(received_name + "_stale", rc.stale)
+      .add("sessions_adopted", rc.sessions_adopted)
+      .add("no_session", link.counters().no_session)
+      .add("handshake_sent", link.counters().handshake_sent)
+      .add("handshake", handshake_json(link.channel()))
+      .add("rejected_by_reason", rejected_by_reason_json(rc));
+  return o;
+}
 
 }  // namespace telemanip::protocol
