@@ -40,7 +40,7 @@ LocalStation::LocalStation(const LocalStationConfig& cfg, HapticDevice& device, 
       recorder_(recorder),
       sim_telemetry_(dynamic_cast<const SimulatedTelemetry*>(&device)),
       controller_(cfg.controller),
-      log_period_ns_(static_cast<std::int64_t>(1e9 / cfg.log_rate_hz)) {}
+      log_schedule_(static_cast<std::int64_t>(1e9 / cfg.log_rate_hz), PeriodicTrigger::AfterStall::kReanchor) {}
 
 // One tick: read (feedback, link state, device), update (controller), write (device, command,
 // statistics, telemetry).
@@ -125,8 +125,7 @@ LinkState LocalStation::supervise_link(std::int64_t now_ns) {
 
 // One local.csv row per log period, on its own grid (re-anchored only after a long stall).
 void LocalStation::record(std::int64_t now_ns, double q, const ControllerOutput& out) {
-  if (!recorder_ || now_ns < next_log_ns_) return;
-  next_log_ns_ = now_ns - next_log_ns_ > log_period_ns_ ? now_ns + log_period_ns_ : next_log_ns_ + log_period_ns_;
+  if (!recorder_ || !log_schedule_.due(now_ns)) return;
   double gamma_target = NAN, op_torque = NAN;
   if (sim_telemetry_) {
     gamma_target = sim_telemetry_->gamma_target_rad();

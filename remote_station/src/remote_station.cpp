@@ -44,24 +44,20 @@ void RemoteStation::apply(const HandJoints& q_d) {
 void RemoteStation::step(std::int64_t now_ns) {
   if (start_ns_ < 0) {
     start_ns_ = now_ns;
-    next_channel_ns_ = now_ns;
-    next_checker_ns_ = now_ns;
+    channel_schedule_.start(now_ns);
+    checker_schedule_.start(now_ns);
     apply(cfg_.pregrasp);
     status_.grasp = GraspState::kClosing;
   }
   // The socket is drained every servo tick so that a burst (or a flood) never overflows the
   // kernel's receive buffer; the Checker still uses the newest command at its own rate.
   link_.service(now_ns);
-  const bool periodic_due = now_ns >= next_channel_ns_;
-  if (periodic_due) next_channel_ns_ += s_to_ns(cfg_.channel_period_s);
+  const bool periodic_due = channel_schedule_.due(now_ns);
   if (periodic_due || (cfg_.feedback_on_command && link_.receiver().is_fresh())) channel_tick(now_ns);
   // The physics step comes after the feedback is sent: nothing in the feedback depends on it,
   // and the datagram leaves without waiting for the ~30-60 us MuJoCo step.
   if (hand_.cycle(now_ns) != HandStatus::kOk) ++hand_errors_;
-  if (now_ns >= next_checker_ns_) {
-    next_checker_ns_ += s_to_ns(cfg_.checker_period_s);
-    checker_tick(now_ns);
-  }
+  if (checker_schedule_.due(now_ns)) checker_tick(now_ns);
 }
 
 void RemoteStation::channel_tick(std::int64_t now_ns) {

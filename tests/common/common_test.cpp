@@ -14,6 +14,7 @@
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/common/periodic_trigger.hpp"
 #include "telemanip/common/readiness_waiter.hpp"
 
 using namespace telemanip;
@@ -150,4 +151,27 @@ TEST(FdReadinessWaiter, ReturnsAtOnceWhenReadableAndAtTheDeadlineWhenNot) {
   EXPECT_TRUE(waiter.wait_readable_until(clock.now_ns() + kNsPerSecond));
   ::close(fds[0]);
   ::close(fds[1]);
+}
+
+TEST(PeriodicTrigger, CatchUpKeepsTheCountAndReanchorRestartsTheGrid) {
+  PeriodicTrigger control(10, PeriodicTrigger::AfterStall::kCatchUp), rows(10, PeriodicTrigger::AfterStall::kReanchor);
+  control.start(0);
+  rows.start(0);
+  int control_runs = 0, row_runs = 0;
+  for (std::int64_t t = 0; t < 100; ++t) {  // on time: 10 slots in 100 ns
+    control_runs += control.due(t);
+    row_runs += rows.due(t);
+  }
+  EXPECT_EQ(control_runs, 10);
+  EXPECT_EQ(row_runs, 10);
+  // A 45 ns stall: the control schedule runs its missed slots on the next ticks, the row
+  // schedule skips them and restarts from the tick after the stall.
+  control_runs = row_runs = 0;
+  for (std::int64_t t = 145; t < 150; ++t) {
+    control_runs += control.due(t);
+    row_runs += rows.due(t);
+  }
+  EXPECT_EQ(control_runs, 5);  // slots 100..140
+  EXPECT_EQ(row_runs, 1);
+  EXPECT_EQ(rows.next_ns(), 155);
 }

@@ -6,6 +6,7 @@
 #include <optional>
 #include <memory>
 
+#include "telemanip/common/periodic_trigger.hpp"
 #include "telemanip/common/csv_recorder.hpp"
 #include "telemanip/common/latency_histogram.hpp"
 #include "telemanip/common/json_writer.hpp"
@@ -79,8 +80,7 @@ class LocalStation {
   LocalController controller_;
   LocalStatus status_;
   std::int64_t start_ns_ = -1;
-  std::int64_t next_log_ns_ = 0;
-  std::int64_t log_period_ns_;
+  PeriodicTrigger log_schedule_;  // local.csv rows
   bool had_feedback_ = false;
   std::uint64_t link_lost_events_ = 0;
   std::uint64_t device_errors_ = 0;

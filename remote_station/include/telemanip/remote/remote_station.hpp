@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/periodic_trigger.hpp"
 #include "telemanip/common/units.hpp"
 #include "telemanip/common/csv_recorder.hpp"
 #include "telemanip/common/json_writer.hpp"
@@ -104,8 +106,8 @@ class RemoteStation {
   GammaEstimator estimator_;
   HandJoints q_d_{};
   std::int64_t start_ns_ = -1;
-  std::int64_t next_channel_ns_ = 0;
-  std::int64_t next_checker_ns_ = 0;
+  PeriodicTrigger channel_schedule_{s_to_ns(cfg_.channel_period_s), PeriodicTrigger::AfterStall::kCatchUp};  // Delta_r3
+  PeriodicTrigger checker_schedule_{s_to_ns(cfg_.checker_period_s), PeriodicTrigger::AfterStall::kCatchUp};  // Delta_r2
   bool have_command_ = false;
   double gamma_l_rad_ = 0.0;
   std::int64_t last_command_rx_ns_ = 0;
