@@ -209,3 +209,28 @@ TEST(Sender, NothingLeavesBeforeASessionExists) {
   MessageSender tx(alone, 11);
   EXPECT_TRUE(tx.seal(CommandMsg{}, 1).empty());
 }
+
+TEST(Receiver, InsecureModeRetiresTheLiveSessionAndForgetsOnlyAfter16More) {
+  // --insecure keeps v1's adoption rule; its memory of retired sessions is a ring of 16. This
+  // pins both edges: the session a newer one replaced is refused at once, and is forgotten
+  // (adoptable again with a newer clock) only after 16 further sessions. Sealed mode has no
+  // such ring: an old session's keys are gone.
+  KeyedPair pair(std::nullopt);
+  MessageReceiver<CommandMsg> rx(pair.responder, 1'000'000'000);
+  MessageSender first(pair.initiator, 1000);
+  std::int64_t t = 1000;
+  ASSERT_EQ(rx.on_datagram(sealed_command(first, t), t), DecodeStatus::kOk);
+  MessageSender second(pair.initiator, 2000);
+  t += 1000;
+  ASSERT_EQ(rx.on_datagram(sealed_command(second, t), t), DecodeStatus::kOk);  // newer clock: adopted
+  t += 1000;
+  EXPECT_EQ(rx.on_datagram(sealed_command(first, t), t), DecodeStatus::kRetiredSession);
+  for (std::uint64_t id = 3000; id < 3000 + 16; ++id) {
+    MessageSender s(pair.initiator, id);
+    t += 1000;
+    ASSERT_EQ(rx.on_datagram(sealed_command(s, t), t), DecodeStatus::kOk);
+  }
+  t += 1000;
+  EXPECT_EQ(rx.on_datagram(sealed_command(first, t), t), DecodeStatus::kOk);  // evicted from the ring
+  EXPECT_EQ(rx.counters().sessions_adopted, 19u);
+}
