@@ -16,10 +16,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <set>
 #include <vector>
+
+#include <sodium.h>
 
 #include "telemanip/protocol/message_receiver.hpp"
 #include "telemanip/protocol/message_sender.hpp"
@@ -35,6 +38,15 @@ Key key_of(std::uint8_t seed) {
 const Authenticator right{key_of(1)};
 const Authenticator wrong{key_of(2)};
 
+// The fake generator restarts from the same seed for every input of one process (programs
+// replay exactly within a run), but the seed itself is drawn once per process: keys are never
+// the same across processes, so no input - a saved crash or corpus file - can carry a datagram
+// that is genuine under the keys it will meet.
+const std::uint64_t kProcessSeed = [] {
+  std::uint64_t seed = 0;
+  randombytes_buf(&seed, sizeof seed);
+  return seed | 1;
+}();
 std::uint64_t g_rng = 1;
 void fake_random(void* out, std::size_t n) {
   auto* p = static_cast<std::uint8_t*>(out);
@@ -79,6 +91,45 @@ struct Reader {
 using Bytes = std::vector<std::uint8_t>;
 Bytes copy(std::span<const std::uint8_t> s) { return {s.begin(), s.end()}; }
 
+// Datagrams are remembered by two 64-bit digests, never by their bytes: comparing stored
+// datagrams with memcmp would let libFuzzer's comparison tracing copy genuine datagrams (with
+// their tags) into its dictionary. Keys here are deterministic per input, so such a copy of a
+// datagram from an earlier execution is genuine under this execution's keys too, and it would
+// be reported as a forgery that passed - a false finding no attacker without the keys has.
+struct DatagramSet {
+  std::set<std::pair<std::uint64_t, std::uint64_t>> digests;
+  static std::pair<std::uint64_t, std::uint64_t> digest(const Bytes& d) {
+    std::uint64_t a = 0xcbf29ce484222325ull, b = 0x84222325cbf29ce4ull ^ d.size();
+    for (std::uint8_t x : d) {
+      a = (a ^ x) * 0x100000001b3ull;
+      b = (b + x + 1) * 0x9e3779b97f4a7c15ull;
+      b ^= b >> 29;
+    }
+    return {a, b};
+  }
+  bool insert(const Bytes& d) { return digests.insert(digest(d)).second; }
+  bool contains(const Bytes& d) const { return digests.count(digest(d)) != 0; }
+};
+
+// TM_FUZZ_TRACE=1 prints every operation, so a finding can be read step by step.
+const bool g_trace = std::getenv("TM_FUZZ_TRACE") != nullptr;
+void trace(const char* what, const Bytes& d, int status = -1) {
+  if (!g_trace) return;
+  std::fprintf(stderr, "%-22s len %3zu type %d", what, d.size(), d.size() > 3 ? d[3] : -1);
+  if (d.size() >= 20) {
+    std::uint64_t id = 0, seq = 0;
+    for (int i = 11; i >= 4; --i) id = (id << 8) | d[static_cast<std::size_t>(i)];
+    for (int i = 19; i >= 12; --i) seq = (seq << 8) | d[static_cast<std::size_t>(i)];
+    std::fprintf(stderr, " session %016llx seq %llu", static_cast<unsigned long long>(id), static_cast<unsigned long long>(seq));
+  }
+  if (status >= 0) std::fprintf(stderr, " -> %s", to_string(static_cast<DecodeStatus>(status)));
+  std::fprintf(stderr, "\n");
+}
+[[noreturn]] void fail(const char* why) {
+  std::fprintf(stderr, "INVARIANT BROKEN: %s\n", why);
+  std::abort();
+}
+
 // One end: a channel and the receiver of what the other end sends.
 template <typename RxMsg>
 struct End {
@@ -87,7 +138,7 @@ struct End {
   MessageReceiver<RxMsg> rx;
   MessageSender tx;
   std::uint64_t handshake_datagrams = 0, handshake_rejected = 0;
-  std::set<Bytes> accepted_bytes;
+  DatagramSet accepted_bytes;
   std::map<std::uint64_t, std::uint64_t> last_seq;
   std::set<std::uint64_t> superseded;
   std::uint64_t stream = 0;
@@ -97,29 +148,33 @@ struct End {
     if (d.size() >= 4 && d[0] == kMagic0 && d[1] == kMagic1 && (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry)) {
       std::span<const std::uint8_t> reply;
       const auto s = channel.on_handshake(d, now_ns, reply);
-      if (s == DecodeStatus::kOk && must_reject) std::abort();
+      trace("  handshake delivered", d, static_cast<int>(s));
+      if (s == DecodeStatus::kOk && must_reject) fail("a forged or flipped handshake message was accepted");
       ++handshake_datagrams;
       handshake_rejected += s != DecodeStatus::kOk;
       return copy(reply);
     }
     const auto before = rx.counters().accepted;
     const auto s = rx.on_datagram(d, now_ns);
+    trace("  data delivered", d, static_cast<int>(s));
     if (s != DecodeStatus::kOk) {
-      if (rx.counters().accepted != before) std::abort();
+      if (rx.counters().accepted != before) fail("a rejected datagram was counted as accepted");
       if (s == DecodeStatus::kUnknownSession) return copy(channel.on_unknown_session(rx.last_unknown_session(), now_ns));
       return {};
     }
-    if (must_reject) std::abort();
+    if (must_reject) fail("a forged or flipped data datagram was accepted");
     const auto& m = rx.newest();
     if constexpr (std::is_same_v<RxMsg, CommandMsg>) {
       if (!std::isfinite(m.gamma_l_rad) || !std::isfinite(m.q_l_rad)) std::abort();
     } else {
       if (!std::isfinite(m.gamma_r_rad) || !std::isfinite(m.f_k_n) || m.b > 1) std::abort();
     }
-    if (!accepted_bytes.insert(d).second) std::abort();
+    if (!accepted_bytes.insert(d)) fail("a datagram was accepted twice");
     const std::uint64_t id = m.header.session_id;
-    if (superseded.count(id)) std::abort();
-    if (auto it = last_seq.find(id); it != last_seq.end() && m.header.sequence <= it->second) std::abort();
+    if (superseded.count(id)) fail("a replaced session was accepted again");
+    if (auto it = last_seq.find(id); it != last_seq.end() && m.header.sequence <= it->second) {
+      fail("a sequence not above the last accepted one of its session was accepted");
+    }
     last_seq[id] = m.header.sequence;
     if (stream != 0 && id != stream) superseded.insert(stream);
     stream = id;
@@ -128,13 +183,13 @@ struct End {
   void check_counters() const {
     const auto& c = rx.counters();
     // Handshake datagrams are counted by the link, not here: only data datagrams in c.
-    if (c.datagrams != c.accepted + c.rejected_total()) std::abort();
+    if (c.datagrams != c.accepted + c.rejected_total()) fail("the counters do not add up");
   }
 };
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  g_rng = 0x9e3779b97f4a7c15ull;
+  g_rng = kProcessSeed;
   g_wall = 1'700'000'000'000'000'000;
   Reader in{data, size};
   End<FeedbackMsg> local(right, Role::kInitiator);
@@ -144,7 +199,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   SecureChannel forger(wrong, Role::kInitiator, config());
   std::int64_t now_ns = 1'000'000'000;
   std::vector<Bytes> to_remote, to_local;  // everything sent, for replays
-  std::set<Bytes> genuine;
+  DatagramSet genuine;
   std::vector<std::pair<bool, Bytes>> held;  // (to remote?, datagram) held back
   auto send_to_remote = [&](const Bytes& d, bool must_reject) {
     if (d.empty()) return;
@@ -164,7 +219,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (int op_count = 0; !in.done() && op_count < 256; ++op_count) {
     now_ns += 1'000'000;
     g_wall += static_cast<std::int64_t>(in.u8()) * 1000;
-    switch (in.u8() % 10) {
+    const int op = in.u8() % 10;
+    if (g_trace) {
+      static const char* const kNames[] = {"command", "feedback", "initiator tick", "deliver held", "replay",
+                                           "bit-flip", "second initiator", "forgeries", "junk", "clock jump"};
+      std::fprintf(stderr, "op %s (t = %lld ms)\n", kNames[op], static_cast<long long>(now_ns / 1'000'000));
+    }
+    switch (op) {
       case 0: {  // a command with fuzzed values
         CommandMsg m;
         const std::uint64_t bits = in.u64();
@@ -224,8 +285,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (hist.empty()) break;
         Bytes d = hist[in.u8() % hist.size()];
         if (d.empty()) break;
-        d[in.u8() % d.size()] ^= static_cast<std::uint8_t>(1u << (in.u8() % 8));
-        const bool must_reject = genuine.count(d) == 0;
+        const std::size_t at = in.u8() % d.size();
+        const auto bit = static_cast<std::uint8_t>(1u << (in.u8() % 8));
+        d[at] ^= bit;
+        if (g_trace) std::fprintf(stderr, "  flip byte %zu bit 0x%02x\n", at, bit);
+        const bool must_reject = !genuine.contains(d);
         if (to_r) {
           send_to_remote(d, must_reject);
         } else {
@@ -260,7 +324,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         d[3] = kTypeCommand;
         const std::uint64_t live = remote.channel.live().id();
         for (int i = 0; i < 8; ++i) d[4 + i] = static_cast<std::uint8_t>(live >> (8 * i));
-        send_to_remote(d, genuine.count(d) == 0);
+        send_to_remote(d, !genuine.contains(d));
         break;
       }
       case 8: {  // junk, to either end
@@ -268,9 +332,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         Bytes d(in.u8());
         for (auto& b : d) b = in.u8();
         if (to_r) {
-          send_to_remote(d, genuine.count(d) == 0);
+          send_to_remote(d, !genuine.contains(d));
         } else {
-          send_to_local(d, genuine.count(d) == 0);
+          send_to_local(d, !genuine.contains(d));
         }
         break;
       }
