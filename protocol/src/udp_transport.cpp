@@ -37,6 +37,19 @@ bool send_datagram(udp::socket& socket, const udp::endpoint& to, std::span<const
   }
   return true;
 }
+PeerAddress address_of(const udp::endpoint& ep) {
+  PeerAddress a;
+  const std::size_t n = std::min<std::size_t>(ep.size(), a.bytes.size());
+  std::memcpy(a.bytes.data(), ep.data(), n);
+  a.size = static_cast<std::uint8_t>(n);
+  return a;
+}
+udp::endpoint endpoint_of(const PeerAddress& a) {
+  udp::endpoint ep;
+  std::memcpy(ep.data(), a.bytes.data(), a.size);
+  ep.resize(a.size);
+  return ep;
+}
 }  // namespace
 
 UdpTransport::UdpTransport(const Endpoint& bind, const std::optional<Endpoint>& peer)
@@ -60,20 +73,11 @@ bool UdpTransport::send(std::span<const std::uint8_t> datagram) {
   return send_datagram(impl_->socket, *impl_->peer, datagram, counters_);
 }
 
-PeerAddress UdpTransport::last_sender() const {
-  PeerAddress a;
-  const std::size_t n = std::min<std::size_t>(impl_->last_sender.size(), a.bytes.size());
-  std::memcpy(a.bytes.data(), impl_->last_sender.data(), n);
-  a.size = static_cast<std::uint8_t>(n);
-  return a;
-}
+PeerAddress UdpTransport::last_sender() const { return address_of(impl_->last_sender); }
 
 bool UdpTransport::send_to(const PeerAddress& to, std::span<const std::uint8_t> datagram) {
   if (to.size == 0) return false;
-  udp::endpoint ep;
-  std::memcpy(ep.data(), to.bytes.data(), to.size);
-  ep.resize(to.size);
-  return send_datagram(impl_->socket, ep, datagram, counters_);
+  return send_datagram(impl_->socket, endpoint_of(to), datagram, counters_);
 }
 
 int UdpTransport::native_fd() { return impl_->socket.native_handle(); }
@@ -98,19 +102,12 @@ void UdpTransport::reply_to_last_sender() { impl_->peer = impl_->last_sender; }
 bool UdpTransport::has_peer() const { return impl_->peer.has_value(); }
 
 PeerAddress UdpTransport::peer_address() const {
-  PeerAddress a;
-  if (!impl_->peer) return a;
-  const std::size_t n = std::min<std::size_t>(impl_->peer->size(), a.bytes.size());
-  std::memcpy(a.bytes.data(), impl_->peer->data(), n);
-  a.size = static_cast<std::uint8_t>(n);
-  return a;
+  return impl_->peer ? address_of(*impl_->peer) : PeerAddress{};
 }
 
 std::string UdpTransport::to_string(const PeerAddress& a) {
   if (a.size == 0) return "(none yet)";
-  udp::endpoint ep;
-  std::memcpy(ep.data(), a.bytes.data(), a.size);
-  ep.resize(a.size);
+  const udp::endpoint ep = endpoint_of(a);
   return ep.address().to_string() + ":" + std::to_string(ep.port());
 }
 

@@ -11,6 +11,7 @@
 
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/protocol/byte_io.hpp"
 #include "telemanip/protocol/codec.hpp"
 #include "telemanip/protocol/secure_channel.hpp"
 #include "telemanip/protocol/session_guard.hpp"
@@ -97,8 +98,7 @@ class MessageReceiver {
   void count_rejected(DecodeStatus s) { ++counters_.rejected[static_cast<std::size_t>(s)]; }
 
   DecodeStatus open_secure(std::span<const std::uint8_t> d, std::int64_t now_ns, Msg& msg) {
-    std::uint64_t id = 0;
-    for (int i = 11; i >= 4; --i) id = (id << 8) | d[static_cast<std::size_t>(i)];
+    const std::uint64_t id = ByteReader(d, 4).u64();  // the header's session id
     const SecureChannel::Slot slot = channel_.find(id);
     if (slot == SecureChannel::Slot::kNone) {
       last_unknown_session_ = id;
