@@ -50,7 +50,13 @@ class Faults(unittest.TestCase):
         run_dir = os.path.join(self.tmp.name, "remote_kill")
         os.makedirs(run_dir)
         remote, port = self.remote(run_dir)
-        local = self.local(run_dir, port, 20)
+        # The operator holds at 5 deg (inside the ellipsoid's reach), so the coupling carries a
+        # torque when the link is lost and when it comes back: the torque-step check below
+        # then judges a real transition, not a device resting at 0 Nm.
+        profile = os.path.join(run_dir, "to_5deg.csv")
+        with open(profile, "w") as f:
+            f.write(f"t_s,gamma_target_rad\n0,0\n3,{5 * math.pi / 180}\n")
+        local = self.local(run_dir, port, 20, operator=profile)
         try:
             self.wait_until_holding(run_dir, remote)
             killed_at = time.monotonic_ns() / 1e9  # CLOCK_MONOTONIC, as t_s in the CSVs
@@ -74,8 +80,14 @@ class Faults(unittest.TestCase):
         # the local station re-keys at once - one round trip (2 x 50 ms) plus the RETRY's rate,
         # not a timeout.
         self.assertLess(back[0]["t_s"] - listening_at, 1.0)
+        # The operator feels no jolt when the link is lost or comes back: the P+d integrator
+        # (theta) carries the torque through both, so no step between consecutive rows exceeds a
+        # quarter of the largest torque of the run (a controller that zeroes the torque on
+        # LINK_LOST steps by the whole holding torque and fails this).
         steps = [abs(b["tau_device_nm"] - a["tau_device_nm"]) for a, b in zip(rows, rows[1:])]
-        self.assertLessEqual(max(steps), 1.8, "torque jump beyond the device saturation")
+        largest = max(abs(r["tau_device_nm"]) for r in rows)
+        self.assertGreater(largest, 0.02, "no torque to judge: the operator never loaded the coupling")
+        self.assertLess(max(steps), 0.25 * largest, f"torque step {max(steps):.4f} Nm against {largest:.4f} Nm held")
         with open(os.path.join(run_dir, "local_summary.json")) as f:
             lsum = json.load(f)
         self.assertEqual(lsum["packets"]["sessions_adopted"], 2)
