@@ -1,9 +1,21 @@
 #!/usr/bin/env bash
 # Benchmarks against the physical floor, measured side by side in one run on this machine.
-# Prints one table with the ratios. Takes about 3 minutes. Usage: bench/run_bench.sh [SECONDS]
+# Prints one table with the ratios. Takes about 5 minutes.
+# Usage: bench/run_bench.sh [SECONDS] [--json PATH]
+#   --json PATH  also writes the figures (tools/bench_figures.py parses this run's output), from
+#                which tools/refresh_docs.py renders the README's benchmark table
 set -euo pipefail
 cd "$(dirname "$0")/.."
-secs=${1:-20}
+secs=20 json=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --json) json=$2; shift 2 ;;
+    *) secs=$1; shift ;;
+  esac
+done
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+bench() {
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build -j "$(nproc)" --target bench_components bench_loop bench_udp_pingpong bench_remote_tick local_station remote_station telemanip_sim >/dev/null
 out=$(mktemp -d)
@@ -104,3 +116,9 @@ for n in 1 2 4; do
   /usr/bin/python3 -c "n=$n; w=$end-$start; print(f'{n} parallel: {w:.2f} s wall, {60/w:.0f}x real time each, {n*60/w:.0f}x aggregate')"
 done
 rm -rf "$out"
+}
+bench 2>&1 | tee "$log"
+if [ -n "$json" ]; then
+  echo
+  /usr/bin/python3 tools/bench_figures.py "$log" "$json"
+fi

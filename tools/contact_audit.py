@@ -3,19 +3,22 @@
 every shipped object (or the objects named), from telemanip_sim runs with the `reach` operator
 (pushes to +70 and -70 deg and back) and the `paper` operator, under the paper delay.
 
-Usage: tools/contact_audit.py [--out DIR] [--jobs N] [OBJECT_OR_FILE.toml ...]
-Prints one Markdown table. The integration test tests/integration/test_contact_truth.py
+Usage: tools/contact_audit.py [--out DIR] [--jobs N] [--json PATH] [OBJECT_OR_FILE.toml ...]
+Prints one Markdown table (with --json also its figures, which tools/refresh_docs.py renders). The integration test tests/integration/test_contact_truth.py
 asserts the same figures (this module's audit_reach / audit_wall) against the bars."""
 import argparse
 import csv
 import json
-import math
 import os
 import subprocess
+import sys
 from concurrent.futures import ThreadPoolExecutor
 
-DEG = 180.0 / math.pi
-ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import docs_meta  # noqa: E402
+from plot_run import DEG  # noqa: E402  (rad -> deg)
+
+ROOT = docs_meta.ROOT
 # The `reach` profile (local_station/src/operator_profile.cpp): holds inside every object's
 # reach end at these times [s], and it pushes beyond reach twice.
 REACH_HOLD_ENDS_S = (16.0, 39.0, 62.0, 70.0)
@@ -104,12 +107,31 @@ def audit_wall(sim, obj, out, extra=()):
     }
 
 
+def render(data):
+    """The Markdown table of the README's "What the object feels" (one row per object)."""
+    name = lambda o: os.path.basename(o).removesuffix(".toml")
+    lines = ["| object | true grip in f_d ± 1.5 N | measured − true pad force, RMS | contact point error, p90 "
+             "| worst \\|gamma^l − gamma^r\\| at hold ends | true motion while B = 1 | B episodes per push | dropped "
+             "| paper: \\|tau^l\\| B=1 / B=0 | paper: gamma^l short of target | x real time (reach) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r, w in zip(data["reach"], data["wall"]):
+        ratio = f"{w['tau_ratio']:.1f}x" if w["tau_ratio"] else "no wall met"
+        short = ", ".join(f"{s:.1f}" for s in w["shortfall_deg"]) + " deg" if w["shortfall_deg"] else "no wall met"
+        lines.append(f"| `{name(r['object'])}` | {100 * r['grip_in_band']:.1f} % ({r['grip_min_n']:.2f}-{r['grip_max_n']:.2f} N) "
+                     f"| {r['pad_force_rms_n']:.3f} N | {r['contact_p90_mm']:.2f} mm "
+                     f"| {max(abs(e) for e in r['hold_end_errors_deg']):.2f} deg | {r['true_motion_while_b_deg']:.2f} deg "
+                     f"| {r['b_episodes_per_push']:g} | {'yes' if r['dropped'] else 'no'} | {ratio} | {short} "
+                     f"| {r['x_real_time']:.0f}x |")
+    return "\n".join(lines)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("objects", nargs="*")
     ap.add_argument("--out", default="/tmp/contact_audit")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--json", help="also write the figures to this file (tools/refresh_docs.py renders them)")
     ap.add_argument("--wall-stiffness", default=None, help="passed to the runner (0 = the paper's bare coupling)")
     a = ap.parse_args()
     sim = os.path.join(a.build, "sim", "telemanip_sim")
@@ -119,19 +141,11 @@ def main():
     with ThreadPoolExecutor(a.jobs) as pool:
         reach = list(pool.map(lambda o: audit_reach(sim, o, os.path.join(a.out, "reach_" + name(o)), extra), objs))
         wall = list(pool.map(lambda o: audit_wall(sim, o, os.path.join(a.out, "paper_" + name(o)), extra), objs))
-    print("| object | true grip in f_d ± 1.5 N | measured − true pad force, RMS | contact point error, p90 "
-          "| worst \\|gamma^l − gamma^r\\| at hold ends | true motion while B = 1 | B episodes per push | dropped "
-          "| paper: \\|tau^l\\| B=1 / B=0 | paper: gamma^l short of target | x real time (reach) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for r, w in zip(reach, wall):
-        ratio = f"{w['tau_ratio']:.1f}x" if w["tau_ratio"] else "no wall met"
-        short = ", ".join(f"{s:.1f}" for s in w["shortfall_deg"]) + " deg" if w["shortfall_deg"] else "no wall met"
-        print(f"| `{name(r['object'])}` | {100 * r['grip_in_band']:.1f} % ({r['grip_min_n']:.2f}-{r['grip_max_n']:.2f} N) "
-              f"| {r['pad_force_rms_n']:.3f} N | {r['contact_p90_mm']:.2f} mm "
-              f"| {max(abs(e) for e in r['hold_end_errors_deg']):.2f} deg | {r['true_motion_while_b_deg']:.2f} deg "
-              f"| {r['b_episodes_per_push']:g} | {'yes' if r['dropped'] else 'no'} | {ratio} | {short} "
-              f"| {r['x_real_time']:.0f}x |")
-
+    data = {"meta": docs_meta.collect("tools/contact_audit.py" + (f" --wall-stiffness {a.wall_stiffness}" if extra else "")),
+            "reach": reach, "wall": wall}
+    print(render(data))
+    if a.json:
+        docs_meta.write_json(a.json, data)
 
 if __name__ == "__main__":
     main()

@@ -88,7 +88,17 @@ def summarize(run_dir):
             "round_trip_T_l_plus_T_r_p50_s": percentile(rtt, 0.5),
             "round_trip_p99_s": percentile(rtt, 0.99),
             "round_trip_max_s": max(rtt) if rtt else None,
+            "round_trip_min_s": min(rtt) if rtt else None,
             "one_way_T_l_p50_s_same_host": percentile(rem["command_age_s"], 0.5),
+        },
+        # What the operator felt: how far gamma^l got against the target, the torque with and
+        # without B (the local station's own means, local_summary.json).
+        "operator": {
+            "gamma_l_range_deg": [min(loc["gamma_l_rad"]) * DEG, max(loc["gamma_l_rad"]) * DEG] if loc["gamma_l_rad"] else None,
+            "gamma_target_range_deg": [min(loc["gamma_target_rad"]) * DEG, max(loc["gamma_target_rad"]) * DEG]
+            if loc["gamma_target_rad"] else None,
+            "tau_l_abs_mean_b1_nm": lsum.get("tau_l_abs_mean_b1"),
+            "tau_l_abs_mean_b0_nm": lsum.get("tau_l_abs_mean_b0"),
         },
         "packets": {"local": lsum.get("packets", {}), "remote": rsum.get("packets", {})},
         "loop_lateness": {"local": lsum.get("loop", {}), "remote": rsum.get("loop", {})},
@@ -180,8 +190,15 @@ def summary_lines(s):
         out.append(f"true grip (simulator): {fmt(tr['grip_min_n'], '.2f')}..{fmt(tr['grip_max_n'], '.2f')} N, "
                    f"{fmt(100 * tr['grip_within_fd_1p5_fraction'], '.1f')}% within f_d +- 1.5 N; pad reading - truth RMS "
                    f"{fmt(tr['pad_force_error_rms_n'], '.3f')} N; contact point error p90 {fmt(tr['contact_point_error_p90_mm'], '.2f')} mm")
+    op = s.get("operator")
+    if op and op.get("gamma_l_range_deg"):
+        b1, b0 = op.get("tau_l_abs_mean_b1_nm"), op.get("tau_l_abs_mean_b0_nm")
+        ratio = f" ({b1 / b0:.1f}x)" if b1 is not None and b0 else ""
+        out.append(f"operator: gamma^l {op['gamma_l_range_deg'][0]:+.1f}..{op['gamma_l_range_deg'][1]:+.1f} deg against targets "
+                   f"{op['gamma_target_range_deg'][0]:+.1f}..{op['gamma_target_range_deg'][1]:+.1f} deg; mean |tau^l| "
+                   f"{fmt(b1, '.2f')} Nm with B = 1, {fmt(b0, '.2f')} Nm with B = 0{ratio}")
     out.append(f"delay T^l+T^r: p50 {fmt(d['round_trip_T_l_plus_T_r_p50_s'], '.3f')} s, p99 {fmt(d['round_trip_p99_s'], '.3f')} s, "
-               f"max {fmt(d['round_trip_max_s'], '.3f')} s")
+               f"min {fmt(d.get('round_trip_min_s'), '.3f')} s, max {fmt(d['round_trip_max_s'], '.3f')} s")
     lp, rp = s["packets"]["local"], s["packets"]["remote"]
     out.append(f"packets: commands sent {lp.get('commands_sent')} / accepted {rp.get('command_accepted')} / rejected {rp.get('command_rejected')}; "
                f"feedback sent {rp.get('feedback_sent')} / accepted {lp.get('feedback_accepted')} / rejected {lp.get('feedback_rejected')}")

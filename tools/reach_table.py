@@ -1,30 +1,77 @@
 #!/usr/bin/python3
 """Reachable range of every shipped object: where B first rises when the operator pushes to +40
 and to -40 deg (no delay), the eq. 15 error against the true angle, and the runner speed.
-Prints a Markdown table. Usage: tools/reach_table.py (from the repository root, after building)."""
-import csv, os, subprocess, math
-D = 180 / math.pi
-objs = sorted(f[:-5] for f in os.listdir("remote_station/objects") if f.endswith(".toml"))
-prof = "/tmp/reach_profile.csv"
-with open(prof, "w") as f:
-    f.write("t_s,gamma_target_rad\n0,0\n4,0\n16,%f\n24,%f\n26,0\n30,0\n42,%f\n50,%f\n52,0\n56,0\n" % (40/D, 40/D, -40/D, -40/D))
-print("| object | B first rises going + (estimate / true) | going - (estimate / true) | eq. 15 - true, RMS | x real time |")
-print("|---|---|---|---|---|")
-for o in objs:
-    out = f"/tmp/reach/{o}"
-    subprocess.run(["build/sim/telemanip_sim", "--quiet", "--object", o, "--operator", prof, "--delay-l2r", "none", "--delay-r2l", "none", "--duration", "56", "--out", out], check=True, stdout=subprocess.DEVNULL)
-    rows = list(csv.DictReader(open(f"{out}/remote.csv")))
+
+Usage: tools/reach_table.py [--json PATH] [--build DIR]   (from any directory, after building)
+Prints a Markdown table; with --json also writes the figures (tools/refresh_docs.py renders the
+README's table from that file with this module's render())."""
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import docs_meta  # noqa: E402
+from plot_run import DEG  # noqa: E402  (rad -> deg)
+
+ROOT = docs_meta.ROOT
+# Operator profile [s, deg]: hold, push to +40, hold there, back to 0, push to -40, back to 0.
+PROFILE = ((0, 0), (4, 0), (16, 40), (24, 40), (26, 0), (30, 0), (42, -40), (50, -40), (52, 0), (56, 0))
+PUSH_UP_S, PUSH_DOWN_S = (4, 26), (30, 52)
+
+
+def measure_object(sim, obj, work):
+    prof = os.path.join(work, "reach_profile.csv")
+    with open(prof, "w") as f:
+        f.write("t_s,gamma_target_rad\n" + "".join(f"{t},{g / DEG:.9f}\n" for t, g in PROFILE))
+    out = os.path.join(work, obj)
+    subprocess.run([sim, "--quiet", "--object", obj, "--operator", prof, "--delay-l2r", "none", "--delay-r2l", "none",
+                    "--duration", str(PROFILE[-1][0]), "--out", out], check=True, stdout=subprocess.DEVNULL)
+    with open(os.path.join(out, "remote.csv"), newline="") as f:
+        rows = [r for r in csv.DictReader(f) if None not in r.values()]
     t0 = float(rows[0]["t_s"])
-    def first_b(t_from, t_to):
+
+    def first_b(window):
         for r in rows:
-            t = float(r["t_s"]) - t0
-            if t_from <= t <= t_to and r["b"] == "1":
-                return float(r["gamma_r_rad"]) * D, float(r["gamma_true_rad"]) * D
+            if window[0] <= float(r["t_s"]) - t0 <= window[1] and r["b"] == "1":
+                return [float(r["gamma_r_rad"]) * DEG, float(r["gamma_true_rad"]) * DEG]
         return None
-    up, down = first_b(4, 26), first_b(30, 52)
+
     hold = [r for r in rows if r["grasp_state"] == "3"]
-    rms = math.sqrt(sum((float(r["gamma_r_rad"]) - float(r["gamma_true_rad"])) ** 2 for r in hold) / len(hold)) * D
-    import json
-    x = json.load(open(f"{out}/remote_summary.json"))["virtual_time"]["x_real_time"]
+    rms = math.sqrt(sum((float(r["gamma_r_rad"]) - float(r["gamma_true_rad"])) ** 2 for r in hold) / len(hold)) * DEG
+    with open(os.path.join(out, "remote_summary.json")) as f:
+        x = json.load(f)["virtual_time"]["x_real_time"]
+    return {"object": obj, "up_deg": first_b(PUSH_UP_S), "down_deg": first_b(PUSH_DOWN_S),
+            "eq15_minus_true_rms_deg": rms, "x_real_time": x}
+
+
+def render(data):
     fmt = lambda v: f"{v[0]:+.1f} / {v[1]:+.1f} deg" if v else "not reached by ±40 deg"
-    print(f"| `{o}` | {fmt(up)} | {fmt(down)} | {rms:.1f} deg | {x:.0f}x |")
+    lines = ["| object | B first rises going + (estimate / true) | going - (estimate / true) | eq. 15 - true, RMS | x real time |",
+             "|---|---|---|---|---|"]
+    lines += [f"| `{r['object']}` | {fmt(r['up_deg'])} | {fmt(r['down_deg'])} | {r['eq15_minus_true_rms_deg']:.1f} deg "
+              f"| {r['x_real_time']:.0f}x |" for r in data["rows"]]
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", help="also write the figures to this file")
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    a = ap.parse_args()
+    sim = os.path.join(a.build, "sim", "telemanip_sim")
+    objs = sorted(f[:-5] for f in os.listdir(os.path.join(ROOT, "remote_station", "objects")) if f.endswith(".toml"))
+    with tempfile.TemporaryDirectory() as work:
+        data = {"meta": docs_meta.collect("tools/reach_table.py"), "rows": [measure_object(sim, o, work) for o in objs]}
+    print(render(data))
+    if a.json:
+        docs_meta.write_json(a.json, data)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

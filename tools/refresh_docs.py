@@ -1,14 +1,22 @@
 #!/usr/bin/python3
 """Keeps the README's generated blocks true to the files they come from.
 
-    tools/refresh_docs.py --check    the README blocks match docs/figures/*.json (the test command runs this)
-    tools/refresh_docs.py --write    rewrites the blocks from docs/figures/*.json
-    tools/refresh_docs.py --demo     runs scripts/run_demo.sh (box40, 60 s), copies its figures and
-                                     summary (stamped with the commit) to docs/figures/, then --write
+    tools/refresh_docs.py --check     the README blocks match docs/figures/*.json (the test command runs this)
+    tools/refresh_docs.py --write     rewrites the blocks from docs/figures/*.json
+    tools/refresh_docs.py MEASURE...  re-measures, writes docs/figures/*.json (stamped with the command,
+                                      the commit, the date and the machine), then --write. MEASURE is one of
+        --demo    scripts/run_demo.sh (box40, 60 s): Figs. 6-10 and the demo summary
+        --reach   tools/reach_table.py: the reachable range per object
+        --audit   tools/contact_audit.py: what the object feels, per object
+        --sweep   tools/sweep.py: the 105-run sweep, its CSV, figure and summary
+        --bench   bench/run_bench.sh: the benchmark goals table (about 5 minutes; run it on an idle machine)
+        --relay   tools/relay_figures.py: the relay's delay against its spec, stations through it
+        --all     all of the above
 
 A block sits between `<!-- begin generated: NAME -->` and `<!-- end generated: NAME -->`; NAME
-says what renders it. Blocks: demo_summary (docs/figures/demo_summary.json, rendered by
-tools/plot_run.py's summary_lines, the same text run_demo.sh prints)."""
+says what renders it: each block is rendered by the render() of the tool that measured it, from
+docs/figures/NAME.json, so a figure has one definition, and the provenance line under it names
+the command that produced it."""
 import glob
 import json
 import os
@@ -21,17 +29,41 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 README = os.path.join(ROOT, "README.md")
 FIGURES = os.path.join(ROOT, "docs", "figures")
 sys.path.insert(0, os.path.join(ROOT, "tools"))
+import bench_figures  # noqa: E402
+import contact_audit  # noqa: E402
+import docs_meta  # noqa: E402
 import plot_run  # noqa: E402
+import reach_table  # noqa: E402
+import relay_figures  # noqa: E402
+import sweep  # noqa: E402
+
+PY = "/usr/bin/python3"
+
+
+def figures_json(name):
+    with open(os.path.join(FIGURES, name + ".json")) as f:
+        return json.load(f)
 
 
 def render_demo_summary():
-    with open(os.path.join(FIGURES, "demo_summary.json")) as f:
-        s = json.load(f)
+    s = figures_json("demo_summary")
     stamp = f"(run {os.path.basename(s['run_dir'].rstrip('/'))}, commit {s.get('commit', 'unknown')[:10]}, `tools/refresh_docs.py --demo`)"
     return "\n".join(["    " + line for line in plot_run.summary_lines(s)] + ["", stamp])
 
 
-BLOCKS = {"demo_summary": render_demo_summary}
+def rendered_with_stamp(name, render):
+    d = figures_json(name)
+    return render(d) + "\n\n" + docs_meta.stamp(d["meta"])
+
+
+BLOCKS = {
+    "demo_summary": render_demo_summary,
+    "reach_table": lambda: rendered_with_stamp("reach_table", reach_table.render),
+    "contact_audit": lambda: rendered_with_stamp("contact_audit", contact_audit.render),
+    "sweep_summary": lambda: rendered_with_stamp("sweep_summary", sweep.render),
+    "bench_table": lambda: rendered_with_stamp("bench", bench_figures.render),
+    "relay_figures": lambda: rendered_with_stamp("relay_figures", relay_figures.render),
+}
 PATTERN = re.compile(r"(<!-- begin generated: (\w+) -->\n)(.*?)(\n<!-- end generated: \2 -->)", re.S)
 
 
@@ -39,21 +71,45 @@ def rewrite(text):
     return PATTERN.sub(lambda m: m.group(1) + BLOCKS[m.group(2)]() + m.group(4), text)
 
 
-def demo():
-    subprocess.run([os.path.join(ROOT, "scripts", "run_demo.sh"), "--object", "box40"], cwd=ROOT, check=True)
-    run = max(glob.glob(os.path.join(ROOT, "runs", "*/")), key=os.path.getmtime)
-    for png in glob.glob(os.path.join(run, "fig*.png")):
+def run(*cmd):
+    print("refresh_docs: running", " ".join(cmd), flush=True)
+    subprocess.run(list(cmd), cwd=ROOT, check=True)
+
+
+def measure_demo():
+    run(os.path.join(ROOT, "scripts", "run_demo.sh"), "--object", "box40")
+    latest = max(glob.glob(os.path.join(ROOT, "runs", "*/")), key=os.path.getmtime)
+    for png in glob.glob(os.path.join(latest, "fig*.png")):
         shutil.copy(png, FIGURES)
-    with open(os.path.join(run, "summary.json")) as f:
+    with open(os.path.join(latest, "summary.json")) as f:
         s = json.load(f)
-    s["commit"] = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
-    with open(os.path.join(FIGURES, "demo_summary.json"), "w") as f:
-        json.dump(s, f, indent=2)
-        f.write("\n")
+    s["commit"] = docs_meta.collect("")["commit"]
+    docs_meta.write_json(os.path.join(FIGURES, "demo_summary.json"), s)
+
+
+def measure_sweep():
+    out = os.path.join(ROOT, "runs", "sweep")
+    run(PY, "tools/sweep.py", "--out", out, "--json", os.path.join(FIGURES, "sweep_summary.json"))
+    for name in ("sweep.csv", "sweep.png"):
+        shutil.copy(os.path.join(out, name), FIGURES)
+
+
+MEASURES = {
+    "--demo": measure_demo,
+    "--reach": lambda: run(PY, "tools/reach_table.py", "--json", os.path.join(FIGURES, "reach_table.json")),
+    "--audit": lambda: run(PY, "tools/contact_audit.py", "--json", os.path.join(FIGURES, "contact_audit.json")),
+    "--sweep": measure_sweep,
+    "--bench": lambda: run("bench/run_bench.sh", "--json", os.path.join(FIGURES, "bench.json")),
+    "--relay": lambda: run(PY, "tools/relay_figures.py", "--json", os.path.join(FIGURES, "relay_figures.json")),
+}
 
 
 def main():
-    if len(sys.argv) != 2 or sys.argv[1] not in ("--check", "--write", "--demo"):
+    args = sys.argv[1:]
+    if "--all" in args:
+        args = list(MEASURES)
+    if not args or any(a not in MEASURES and a not in ("--check", "--write") for a in args) or (
+            ("--check" in args or "--write" in args) and len(args) != 1):
         print(__doc__)
         return 2
     with open(README) as f:
@@ -62,10 +118,11 @@ def main():
     if sorted(names) != sorted(BLOCKS):
         print(f"refresh_docs: README has blocks {names}, expected {sorted(BLOCKS)}")
         return 1
-    if sys.argv[1] == "--demo":
-        demo()
+    for a in args:
+        if a in MEASURES:
+            MEASURES[a]()
     fresh = rewrite(text)
-    if sys.argv[1] == "--check":
+    if args == ["--check"]:
         if fresh != text:
             print("refresh_docs: the README's generated blocks differ from docs/figures/*.json; run tools/refresh_docs.py --write")
             return 1

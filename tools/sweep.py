@@ -14,8 +14,10 @@ import csv
 import os
 import subprocess
 import sys
+import time
 
 sys.path.insert(0, os.path.dirname(__file__))
+import docs_meta  # noqa: E402
 import plot_run  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
@@ -80,6 +82,33 @@ def figure(rows, path):
     fig.savefig(path, dpi=110)
 
 
+def summarize(rows, wall_s, a):
+    """The figures the README says about a sweep, from its rows."""
+    stuck = [r for r in rows if r["final_b"] or r["final_err_deg"] > 1.0]
+    return {
+        "runs": len(rows), "wall_s": wall_s, "jobs": a.jobs, "duration_s": a.duration,
+        "objects": len({r["object"] for r in rows}), "delays": sorted({r["delay"] for r in rows}),
+        "operators": sorted({r["operator"] for r in rows}),
+        "true_grip_in_band_min": min(r["true_grip_in_band"] for r in rows),
+        "dropped": sum(r["dropped"] for r in rows), "stuck": len(stuck),
+        "max_b_episodes_per_run": {op: max(r["b_episodes"] for r in rows if r["operator"] == op)
+                                   for op in sorted({r["operator"] for r in rows})},
+        "median_track_err_deg_max": max(r["median_track_err_deg"] for r in rows),
+    }
+
+
+def render(d):
+    eps = ", ".join(f"{op} {n}" for op, n in d["max_b_episodes_per_run"].items())
+    return (f"{d['runs']} runs ({d['objects']} objects x {len(d['delays'])} delay models ({', '.join(d['delays'])}) x "
+            f"{len(d['operators'])} operator profiles ({', '.join(d['operators'])}), {d['duration_s']:g} s each) in "
+            f"{d['wall_s']:.0f} s of wall time with {d['jobs']} runs in parallel. The true grip was within f_d ± 1.5 N "
+            f"in at least {100 * d['true_grip_in_band_min']:.1f} % of the holding iterations of every run; "
+            f"{d['dropped']} run(s) dropped the object; {d['stuck']} run(s) ended away from the final command "
+            f"(B = 1 or more than 1 deg off); the most B episodes in one run, per operator: {eps} "
+            f"(the `paper` operator pushes beyond reach 3 times, `reach` 2 times); the worst median tracking error "
+            f"with B = 0 was {d['median_track_err_deg_max']:.2f} deg.")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="runs/sweep")
@@ -90,7 +119,9 @@ def main():
                     help="NAME=SPEC entries separated by semicolons")
     ap.add_argument("--operators", default="paper,sine,reach")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--json", help="also write the sweep's summary to this file (tools/refresh_docs.py renders it)")
     a = ap.parse_args()
+    started = time.monotonic()
     delays = dict(item.split("=", 1) for item in a.delays.split(";"))
     os.makedirs(a.out, exist_ok=True)
     grid = [(o, d, delays[d], op) for o in a.objects.split(",") for d in delays for op in a.operators.split(",")]
@@ -110,6 +141,11 @@ def main():
         w.writerows(rows)
     figure(rows, os.path.join(a.out, "sweep.png"))
     print(f"{len(rows)} runs -> {a.out}/sweep.csv, {a.out}/sweep.png")
+    if a.json:
+        data = summarize(rows, time.monotonic() - started, a)
+        data["meta"] = docs_meta.collect("tools/sweep.py --out runs/sweep")
+        docs_meta.write_json(a.json, data)
+        print(render(data))
     return 0
 
 

@@ -1,0 +1,116 @@
+#!/usr/bin/python3
+"""The benchmark goals table of the README, from the text bench/run_bench.sh prints.
+
+    tools/bench_figures.py BENCH_OUTPUT.txt JSON_OUT    parse one run's output into figures
+The parser reads the lines the benchmark programs print (bench_loop, bench_udp_pingpong,
+bench_remote_tick, the run_pair summaries), so a figure has one definition: the program's.
+render() gives the Markdown table that tools/refresh_docs.py puts in the README; each goal's
+status is computed here from the figures against the goal, never written by hand."""
+import os
+import re
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import docs_meta  # noqa: E402
+
+FLOAT = r"([\d.]+)"
+
+
+def _one(pattern, text, what):
+    m = re.search(pattern, text)
+    if not m:
+        raise ValueError(f"bench_figures: no {what} in the benchmark output (pattern {pattern!r})")
+    return [float(g) for g in m.groups()]
+
+
+def parse(text):
+    loops = {}
+    for section in re.finditer(r"1 kHz loops side by side for [\d.]+ s, ([^\n]+)\n(.*?)ratio p99", text, re.S):
+        mode = "rt" if "SCHED_FIFO" in section.group(1) else "other"
+        body = section.group(2)
+        loops[mode] = {
+            who: dict(zip(("p50_us", "p99_us"), _one(rf"{label}\s+p50\s+{FLOAT} us\s+p99\s+{FLOAT} us", body, label)))
+            for who, label in (("bare", "bare loop"), ("station", "local station"))}
+    floor_p50, floor_p99 = _one(rf"bare UDP ping-pong.*?p50 {FLOAT} us, p99 {FLOAT} us", text, "UDP floor")
+    cmd50, cmd99, fb50, fb99 = _one(rf"command local -> remote {FLOAT} / {FLOAT} us, feedback remote -> local "
+                                    rf"{FLOAT} / {FLOAT} us", text, "station one-way latency")
+    rates = {int(m.group(1)): {"local_cpu_pct": float(m.group(2)), "local_p99_us": float(m.group(3)),
+                               "remote_cpu_pct": float(m.group(4))}
+             for m in re.finditer(rf"rate\s+(\d+) Hz: local CPU\s+{FLOAT} % of a core, lateness p50 [\d.]+ us p99 {FLOAT} us; "
+                                  rf"remote CPU\s+{FLOAT} %", text)}
+    real = {m.group(1): {"p50_us": float(m.group(2)), "p99_us": float(m.group(3)), "bare_p50_us": float(m.group(4)),
+                         "bare_p99_us": float(m.group(5))}
+            for m in re.finditer(rf"(local_station|remote_station): lateness p50 {FLOAT} / p99 {FLOAT} us against the "
+                                 rf"bare loop's {FLOAT} / {FLOAT} us", text)}
+    ticks = {m.group(1): {"p50_us": float(m.group(2)), "p99_us": float(m.group(3))}
+             for m in re.finditer(rf"remote servo tick, (\w+) held, .*?p50 {FLOAT} us, p99 {FLOAT} us", text)}
+    runner = {int(m.group(1)): {"wall_s": float(m.group(2)), "x_each": float(m.group(3)), "x_aggregate": float(m.group(4))}
+              for m in re.finditer(rf"(\d+) parallel: {FLOAT} s wall, {FLOAT}x real time each, {FLOAT}x aggregate", text)}
+    machine = re.search(r"machine: ([^\n]+)", text)
+    return {"machine": machine.group(1) if machine else "unknown", "loops": loops,
+            "one_way": {"floor_p50_us": floor_p50, "floor_p99_us": floor_p99, "command_p50_us": cmd50,
+                        "command_p99_us": cmd99, "feedback_p50_us": fb50, "feedback_p99_us": fb99},
+            "rates": rates, "real_programs": real, "remote_tick": ticks, "runner": runner}
+
+
+def _status(ok):
+    return "met" if ok else "**not met**"
+
+
+def render(d):
+    lo, ow, t = d["loops"], d["one_way"], d["remote_tick"]
+    ratio = {m: lo[m]["station"]["p99_us"] / lo[m]["bare"]["p99_us"] for m in lo}
+    c1k = d["rates"][1000]
+    run1 = d["runner"][1]
+    rows = [
+        ("local loop lateness p99 within 1.5x of a bare `clock_nanosleep` loop run beside it",
+         "; ".join(f"{'SCHED_OTHER' if m == 'other' else '`--rt`'}: station p99 {lo[m]['station']['p99_us']:.0f} us vs bare "
+                   f"{lo[m]['bare']['p99_us']:.0f} us (ratio {ratio[m]:.2f}), p50 {lo[m]['station']['p50_us']:.0f} vs "
+                   f"{lo[m]['bare']['p50_us']:.0f} us" for m in sorted(lo)),
+         _status(all(r <= 1.5 for r in ratio.values()))),
+        ("software one-way latency p50 within 2x of the bare UDP floor, p99 under 200 us",
+         f"floor (blocking ping-pong, 60/120 B) p50 {ow['floor_p50_us']:.1f} us; stations: command p50 "
+         f"{ow['command_p50_us']:.0f} us ({ow['command_p50_us'] / ow['floor_p50_us']:.1f}x), p99 {ow['command_p99_us']:.0f} us; "
+         f"feedback p50 {ow['feedback_p50_us']:.0f} us ({ow['feedback_p50_us'] / ow['floor_p50_us']:.1f}x), p99 "
+         f"{ow['feedback_p99_us']:.0f} us",
+         "command " + _status(ow["command_p50_us"] <= 2 * ow["floor_p50_us"] and ow["command_p99_us"] <= 200)
+         + "; feedback " + _status(ow["feedback_p50_us"] <= 2 * ow["floor_p50_us"] and ow["feedback_p99_us"] <= 200)),
+        ("each station under 10 % of one core at the default rates (1 kHz)",
+         f"local {c1k['local_cpu_pct']:.1f} %, remote {c1k['remote_cpu_pct']:.1f} %",
+         _status(c1k["local_cpu_pct"] < 10 and c1k["remote_cpu_pct"] < 10)),
+        ("one remote servo tick with the object held under 200 us at p99",
+         ", ".join(f"`{o}` p50 {v['p50_us']:.0f} / p99 {v['p99_us']:.0f} us" for o, v in t.items()),
+         _status(all(v["p99_us"] < 200 for v in t.values()))),
+        ("runner at least 40x real time on the `paper` scenario",
+         f"{run1['x_each']:.0f}x (`box40`, 60 s in {run1['wall_s']:.2f} s); "
+         + ", ".join(f"{n} in parallel {v['x_each']:.0f}x each, {v['x_aggregate']:.0f}x aggregate"
+                     for n, v in d["runner"].items() if n > 1),
+         _status(run1["x_each"] >= 40)),
+        ("the real programs' loop lateness beside a bare loop process (sockets, CSV on disk, MuJoCo)",
+         "; ".join(f"`{n}` p50 {v['p50_us']:.0f} / p99 {v['p99_us']:.0f} us vs bare {v['bare_p50_us']:.0f} / "
+                   f"{v['bare_p99_us']:.0f} us (p99 ratio {v['p99_us'] / v['bare_p99_us']:.2f})"
+                   for n, v in d["real_programs"].items()),
+         _status(all(v["p99_us"] <= 1.5 * v["bare_p99_us"] for v in d["real_programs"].values()))),
+    ]
+    lines = ["| goal | measured | status |", "|---|---|---|"] + [f"| {g} | {m} | {s} |" for g, m, s in rows]
+    rate_line = "Command rate 100 / 1000 / 5000 Hz: local CPU " + " / ".join(
+        f"{v['local_cpu_pct']:.1f}" for _, v in sorted(d["rates"].items())) + " % of a core, lateness p99 " + " / ".join(
+        f"{v['local_p99_us']:.0f}" for _, v in sorted(d["rates"].items())) + " us; remote CPU " + " / ".join(
+        f"{v['remote_cpu_pct']:.1f}" for _, v in sorted(d["rates"].items())) + " %."
+    return "\n".join(lines + ["", rate_line])
+
+
+def main():
+    if len(sys.argv) != 3:
+        print(__doc__)
+        return 2
+    with open(sys.argv[1]) as f:
+        figures = parse(f.read())
+    figures["meta"] = docs_meta.collect("bench/run_bench.sh --json docs/figures/bench.json")
+    docs_meta.write_json(sys.argv[2], figures)
+    print(render(figures))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
