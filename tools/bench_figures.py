@@ -46,11 +46,22 @@ def parse(text):
              for m in re.finditer(rf"remote servo tick, (\w+) held, .*?p50 {FLOAT} us, p99 {FLOAT} us", text)}
     runner = {int(m.group(1)): {"wall_s": float(m.group(2)), "x_each": float(m.group(3)), "x_aggregate": float(m.group(4))}
               for m in re.finditer(rf"(\d+) parallel: {FLOAT} s wall, {FLOAT}x real time each, {FLOAT}x aggregate", text)}
+    components = {m.group(1): {"ns": float(m.group(2)) * {"ns": 1, "us": 1e3, "ms": 1e6}[m.group(3)],
+                               "allocs": int(m.group(4)) if m.group(4) else None}
+                  for m in re.finditer(r"^(BM_\w+)\s+([\d.]+) (ns|us|ms)\s+[\d.]+ (?:ns|us|ms)\s+\d+(?:.*?allocs=(\d+))?", text, re.M)}
+    feedback = {m.group(1): {"per_s": float(m.group(2)), "mbit_s": float(m.group(3)), "hold_p50_us": float(m.group(4)),
+                             "hold_p99_us": float(m.group(5)), "rtt_p50_us": float(m.group(6)), "rtt_p99_us": float(m.group(7)),
+                             "lateness_p50_us": float(m.group(8)), "lateness_p99_us": float(m.group(9)),
+                             "cpu_local_pct": float(m.group(10)), "cpu_remote_pct": float(m.group(11))}
+                for m in re.finditer(rf"(periodic|on-command):\s+{FLOAT} feedback/s = {FLOAT} Mbit/s.*?p50 {FLOAT} / p99 "
+                                     rf"{FLOAT} us before.*?p50 {FLOAT} / p99 {FLOAT} us; local loop lateness.*?p50 "
+                                     rf"{FLOAT} / p99 {FLOAT} us; CPU local {FLOAT} %, remote {FLOAT} %", text)}
     machine = re.search(r"machine: ([^\n]+)", text)
     return {"machine": machine.group(1) if machine else "unknown", "loops": loops,
             "one_way": {"floor_p50_us": floor_p50, "floor_p99_us": floor_p99, "command_p50_us": cmd50,
                         "command_p99_us": cmd99, "feedback_p50_us": fb50, "feedback_p99_us": fb99},
-            "rates": rates, "real_programs": real, "remote_tick": ticks, "runner": runner}
+            "rates": rates, "real_programs": real, "remote_tick": ticks, "runner": runner, "components": components,
+            "feedback": feedback}
 
 
 def _status(ok):
@@ -58,6 +69,8 @@ def _status(ok):
 
 
 def render(d):
+    # JSON turns the integer keys (rates, runs in parallel) into strings: back to numbers.
+    d = dict(d, rates={int(k): v for k, v in d["rates"].items()}, runner={int(k): v for k, v in d["runner"].items()})
     lo, ow, t = d["loops"], d["one_way"], d["remote_tick"]
     ratio = {m: lo[m]["station"]["p99_us"] / lo[m]["bare"]["p99_us"] for m in lo}
     c1k = d["rates"][1000]
@@ -97,7 +110,17 @@ def render(d):
         f"{v['local_cpu_pct']:.1f}" for _, v in sorted(d["rates"].items())) + " % of a core, lateness p99 " + " / ".join(
         f"{v['local_p99_us']:.0f}" for _, v in sorted(d["rates"].items())) + " us; remote CPU " + " / ".join(
         f"{v['remote_cpu_pct']:.1f}" for _, v in sorted(d["rates"].items())) + " %."
-    return "\n".join(lines + ["", rate_line])
+    comp = ["", "| component (Google Benchmark, `bench_components`) | time per call | allocations |", "|---|---|---|"]
+    comp += [f"| `{name}` | {v['ns'] / 1e3:.1f} us | {v['allocs'] if v['allocs'] is not None else '-'} |" if v["ns"] >= 1e4
+             else f"| `{name}` | {v['ns']:.1f} ns | {v['allocs'] if v['allocs'] is not None else '-'} |"
+             for name, v in d.get("components", {}).items()]
+    fb = ["", "| feedback (1 kHz commands) | feedback/s | on the wire | remote holds the newest command p50 / p99 "
+          "| round trip through both stations p50 / p99 | local lateness p50 / p99 | CPU local / remote |",
+          "|---|---|---|---|---|---|---|"]
+    fb += [f"| `{mode}` | {v['per_s']:.0f} | {v['mbit_s']:.2f} Mbit/s | {v['hold_p50_us']:.0f} / {v['hold_p99_us']:.0f} us "
+           f"| {v['rtt_p50_us']:.0f} / {v['rtt_p99_us']:.0f} us | {v['lateness_p50_us']:.0f} / {v['lateness_p99_us']:.0f} us "
+           f"| {v['cpu_local_pct']:.1f} / {v['cpu_remote_pct']:.1f} % |" for mode, v in d.get("feedback", {}).items()]
+    return "\n".join(lines + ["", rate_line] + comp + fb)
 
 
 def main():
