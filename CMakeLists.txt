@@ -35,6 +35,7 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # the console's JSON frames
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
@@ -49,6 +50,7 @@ target_link_libraries(mujoco_debian INTERFACE ${MUJOCO_LIBRARY})
 
 add_subdirectory(common)
 add_subdirectory(protocol)
+add_subdirectory(console)
 add_subdirectory(local_station)
 add_subdirectory(remote_station)
 add_subdirectory(sim)
@@ -72,6 +74,7 @@ install(PROGRAMS tools/plot_run.py tools/reach_table.py tools/sweep.py tools/con
 install(PROGRAMS netem_scripts/loopback netem_scripts/netns netem_scripts/vary
         DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/netem_scripts)
 install(FILES netem_scripts/lib.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/netem_scripts)
+install(DIRECTORY console/web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/console)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 set(CPACK_GENERATOR DEB)

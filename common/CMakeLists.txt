@@ -1,5 +1,6 @@
 add_library(telemanip_common
   src/clock.cpp
+  src/data_dir.cpp
   src/config_error.cpp
   src/endpoint.cpp
   src/latency_histogram.cpp

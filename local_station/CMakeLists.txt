@@ -4,9 +4,10 @@ add_library(telemanip_local
   src/local_controller.cpp
   src/wall_spring.cpp
   src/local_station.cpp
-  src/local_options.cpp)
+  src/local_options.cpp
+  src/local_console.cpp)
 target_include_directories(telemanip_local PUBLIC include)
-target_link_libraries(telemanip_local PUBLIC telemanip_protocol)
+target_link_libraries(telemanip_local PUBLIC telemanip_protocol PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(local_station src/main.cpp)
-target_link_libraries(local_station PRIVATE telemanip_local)
+target_link_libraries(local_station PRIVATE telemanip_local telemanip_console)

@@ -1,2 +1,2 @@
 add_executable(telemanip_sim src/main.cpp)
-target_link_libraries(telemanip_sim PRIVATE telemanip_local telemanip_remote)
+target_link_libraries(telemanip_sim PRIVATE telemanip_local telemanip_remote telemanip_console)

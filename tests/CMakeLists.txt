@@ -11,6 +11,10 @@ add_executable(protocol_tests
   protocol/link_test.cpp)
 target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_main)
 
+add_executable(console_tests console/console_test.cpp)
+target_link_libraries(console_tests PRIVATE telemanip_console telemanip_protocol GTest::gtest_main)
+gtest_discover_tests(console_tests DISCOVERY_TIMEOUT 30)
+
 add_executable(common_tests
   common/common_test.cpp
   common/telemetry_files_test.cpp)
@@ -60,7 +64,7 @@ set_tests_properties(wire_vectors_independent PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME docs_in_sync COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/refresh_docs.py --check)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
-foreach(suite stations runner contact_truth relay netem_scripts netns bad_config attacks faults package)
+foreach(suite stations runner contact_truth relay netem_scripts netns bad_config attacks faults package console)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
   set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <memory>
 #include <cmath>
 
 #include "telemanip/common/units.hpp"
@@ -17,6 +18,8 @@
 #include "telemanip/common/snapshot.hpp"
 #include "telemanip/common/stop_signal.hpp"
 #include "telemanip/local/local_options.hpp"
+#include "telemanip/local/local_console.hpp"
+#include "telemanip/console/console_options.hpp"
 #include "telemanip/local/simulated_haptic_device.hpp"
 #include "telemanip/protocol/security_options.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
@@ -47,6 +50,8 @@ int run(int argc, char** argv) {
   app.add_flag("--tick-receive", tick_receive,
                "read the socket once per loop tick instead of waking on it (less CPU, up to one period more latency)");
   local::add_local_control_options(app, ctl);
+  console::ConsoleCli console_cli;
+  console::add_console_options(app, console_cli);
   if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
 
   if (protocol::run_keygen_if_asked(sec)) return 0;
@@ -62,6 +67,8 @@ int run(int argc, char** argv) {
   local::validate_local_control_options(ctl, outgoing.max_delay_s());
   auto profile = local::OperatorProfile::from_name_or_file(ctl.operator_profile);
   auto key = protocol::resolve_key(sec, "local_station");
+  const auto console_options =
+      console::finish_console_options(console_cli, key ? key->data() : nullptr, key ? key->size() : 0);
   protocol::UdpTransport transport(bind_ep, remote_ep);
   const double dt_s = 1.0 / rate_hz;
   local::SimulatedHapticDevice device(std::move(profile), ctl.station.controller.fk_scale);
@@ -90,6 +97,18 @@ int run(int argc, char** argv) {
                                                  ctl.station.tbar_l_s, ctl.station.tbar_r_s);
   spdlog::info("condition (3): d = {} > (Tbar_l + Tbar_r) p / 2 = {:.3f}: margin {:.3f}{}", ctl.station.controller.d,
                stab.required_d, stab.margin, stab.ok ? "" : " (FAILS: --allow-unsafe-gains)");
+  // The console (off unless --console): its own thread reads this view, which the loop publishes.
+  Snapshot<local::LocalConsoleView> console_view;
+  const local::LocalConsoleConfig console_config{ctl.station.controller, ctl.station.tbar_l_s, ctl.station.tbar_r_s,
+                                                 rate_hz};
+  std::unique_ptr<console::ConsoleServer> console_server;
+  if (console_options) {
+    console_server = std::make_unique<console::ConsoleServer>(
+        *console_options, local::local_console_hello(console_config), [&] {
+          return local::local_console_frame(console_view.read(), console_config, realtime_now_ns() - monotonic_now_ns());
+        });
+    spdlog::info("console: {}", console_server->url());
+  }
   if (rt) {
     const auto r = request_realtime(80);
     spdlog::info("--rt: {}", r.detail);
@@ -144,6 +163,11 @@ int run(int argc, char** argv) {
     station.step(clock.now_ns(), dt_s);
     snapshot.publish(LoopView{station.status(), station.controller_faults(), link.receiver().counters().sessions_adopted,
                               link.receiver().session_id(), link.channel().counters().hellos_sent});
+    if (console_server) {
+      console_view.publish(local::LocalConsoleView{tick_ns, station.start_ns(), station.status(), link.receiver().newest(),
+                                                   link.receiver().counters(), station.link_lost_events(),
+                                                   station.controller_faults()});
+    }
   }
   event_log.stop();
   status_line.stop();
@@ -156,8 +180,10 @@ int run(int argc, char** argv) {
   if (station.controller_faults() > 0) {
     outcome.failures.push_back(fmt::format("{} non-finite controller faults", station.controller_faults()));
   }
-  return finish_run("local_station", files, recorder, station.summary(loop.lateness(), loop.overruns(), ran_s),
-                    outcome, ran_s, loop.lateness().percentile_us(0.99));
+  JsonObject summary = station.summary(loop.lateness(), loop.overruns(), ran_s);
+  if (console_server) summary.add("console", console_server->summary());
+  console_server.reset();
+  return finish_run("local_station", files, recorder, summary, outcome, ran_s, loop.lateness().percentile_us(0.99));
 }
 
 }  // namespace

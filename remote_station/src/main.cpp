@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <memory>
 
 #include "telemanip/common/units.hpp"
 #include "telemanip/common/cli.hpp"
@@ -18,23 +19,14 @@
 #include "telemanip/protocol/security_options.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
 #include "telemanip/remote/remote_options.hpp"
+#include "telemanip/remote/remote_console.hpp"
+#include "telemanip/console/console_options.hpp"
 
 using namespace telemanip;
 
 namespace {
 
 
-const char* grasp_name(protocol::GraspState s) {
-  switch (s) {
-    case protocol::GraspState::kIdle: return "idle";
-    case protocol::GraspState::kClosing: return "closing";
-    case protocol::GraspState::kRaisingForce: return "raising-force";
-    case protocol::GraspState::kHolding: return "holding";
-    case protocol::GraspState::kLost: return "LOST";
-    case protocol::GraspState::kCount: break;
-  }
-  return "?";
-}
 
 int run(int argc, char** argv) {
   CLI::App app{"remote_station: Checker + simulated SDH2 hand (robot side)", "remote_station"};
@@ -62,6 +54,8 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--allow-unsafe-gains", allow_unsafe_gains, "start even if --delay can exceed --tbar-r");
   remote::add_remote_control_options(app, ctl);
+  console::ConsoleCli console_cli;
+  console::add_console_options(app, console_cli);
   if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
 
   if (protocol::run_keygen_if_asked(sec)) return 0;
@@ -76,6 +70,8 @@ int run(int argc, char** argv) {
   if (!allow_unsafe_gains) require_delay_within("delay", protocol::ChannelModel(delay_spec, 2).max_delay_s(), "tbar-r", tbar_r_s);
   const auto object = remote::load_object(ctl.object);
   auto key = protocol::resolve_key(sec, "remote_station");
+  const auto console_options =
+      console::finish_console_options(console_cli, key ? key->data() : nullptr, key ? key->size() : 0);
   protocol::UdpTransport transport(bind_ep, peer_ep);
   remote::MujocoHand hand(object, ctl.hand);
   constexpr double kServoDt = 0.001;  // Delta_r1
@@ -96,6 +92,18 @@ int run(int argc, char** argv) {
   spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
                hand.name(), object.name, object.shape, object.mass_kg * 1e3, object.friction, Endpoint{bind_ep.address, transport.local_port()}.to_string(),
                delay, ctl.estimator, auth.secure() ? "sealed (PSK handshake, ChaCha20-Poly1305)" : "INSECURE");
+  // The console (off unless --console): its own thread reads this view, which the loop publishes.
+  Snapshot<remote::RemoteConsoleView> console_view;
+  const remote::RemoteConsoleConfig console_config{object.name, station.f_d_n(), station.force_band_n(),
+                                                   station.alpha_rad(), tbar_r_s};
+  std::unique_ptr<console::ConsoleServer> console_server;
+  if (console_options) {
+    console_server = std::make_unique<console::ConsoleServer>(
+        *console_options, remote::remote_console_hello(console_config), [&] {
+          return remote::remote_console_frame(console_view.read(), console_config, realtime_now_ns() - monotonic_now_ns());
+        });
+    spdlog::info("console: {}", console_server->url());
+  }
   if (rt) spdlog::info("--rt: {}", request_realtime(80).detail);
   install_stop_signal_handlers();
 
@@ -114,7 +122,7 @@ int run(int argc, char** argv) {
     spdlog::info("[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  true {:+6.2f} deg  B {}  "
                  "f_k {:4.2f} N  d_k {:4.1f} mm  grasp {}{}",
                  s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.gamma_true_rad * kRadToDeg,
-                 s.b ? 1 : 0, s.f_k_n, s.d_k_mm, grasp_name(s.grasp),
+                 s.b ? 1 : 0, s.f_k_n, s.d_k_mm, protocol::to_string(s.grasp),
                  (s.flags & protocol::kFlagCommandTimeout) ? "  WATCHDOG: no command" : "");
   });
 
@@ -126,7 +134,7 @@ int run(int argc, char** argv) {
   LoopView seen;
   PeriodicReporter event_log(std::chrono::milliseconds(20), [&] {
     const LoopView v = snapshot.read();
-    if (v.status.grasp != seen.status.grasp) spdlog::info("grasp -> {}", grasp_name(v.status.grasp));
+    if (v.status.grasp != seen.status.grasp) spdlog::info("grasp -> {}", protocol::to_string(v.status.grasp));
     if (v.safe_stops != seen.safe_stops) {
       spdlog::error("SAFE STOP: the Checker produced a non-finite setpoint; the hand keeps the last finite one "
                     "({} so far)", v.safe_stops);
@@ -148,6 +156,11 @@ int run(int argc, char** argv) {
     station.step(clock.now_ns());
     snapshot.publish(LoopView{station.status(), station.safe_stops(), link.receiver().counters().sessions_adopted,
                               link.receiver().session_id(), transport.peer_address()});
+    if (console_server) {
+      console_view.publish(remote::RemoteConsoleView{tick_ns, station.start_ns(), station.status(), station.last_reading(),
+                                                     link.receiver().counters(), station.safe_stops(),
+                                                     station.hand_errors()});
+    }
   }
   event_log.stop();
   status_line.stop();
@@ -157,8 +170,10 @@ int run(int argc, char** argv) {
   RunOutcome outcome{stop_requested() ? "signal" : "duration", {}};
   if (station.hand_errors() > 0) outcome.failures.push_back(fmt::format("{} hand errors", station.hand_errors()));
   if (station.safe_stops() > 0) outcome.failures.push_back(fmt::format("{} non-finite safe stops", station.safe_stops()));
-  return finish_run("remote_station", files, recorder, station.summary(loop.lateness(), loop.overruns(), ran_s),
-                    outcome, ran_s, loop.lateness().percentile_us(0.99));
+  JsonObject summary = station.summary(loop.lateness(), loop.overruns(), ran_s);
+  if (console_server) summary.add("console", console_server->summary());
+  console_server.reset();
+  return finish_run("remote_station", files, recorder, summary, outcome, ran_s, loop.lateness().percentile_us(0.99));
 }
 
 }  // namespace

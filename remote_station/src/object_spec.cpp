@@ -1,5 +1,7 @@
 #include "telemanip/remote/object_spec.hpp"
 
+#include "telemanip/common/data_dir.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -17,16 +19,7 @@
 namespace telemanip::remote {
 
 std::string shipped_objects_dir() {
-  if (const char* env = std::getenv("TELEMANIP_OBJECTS_DIR")) return env;
-  // An installed program (cmake --install, the .deb) finds its objects beside itself:
-  // <prefix>/bin/remote_station -> <prefix>/share/telemanip/objects, wherever the prefix is.
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto installed = exe.parent_path().parent_path() / "share" / "telemanip" / "objects";
-    if (std::filesystem::is_directory(installed, ec)) return installed.string();
-  }
-  return TELEMANIP_OBJECTS_DIR;  // a build tree: the source folder
+  return shipped_data_dir("TELEMANIP_OBJECTS_DIR", "objects", TELEMANIP_OBJECTS_DIR);
 }
 
 std::vector<std::string> shipped_object_names() {

@@ -11,7 +11,19 @@ using protocol::GraspState;
 
 namespace {
 constexpr double kForceBand_n = 1.5;  // "within f_d +- 1.5 N", the band the summaries report
+
+std::uint16_t cause_flag(BCause c) {
+  switch (c) {
+    case BCause::kReach: return protocol::kFlagCauseReach;
+    case BCause::kFrictionCone: return protocol::kFlagCauseFrictionCone;
+    case BCause::kNoContact: return protocol::kFlagCauseNoContact;
+    case BCause::kNone: break;
+  }
+  return 0;
 }
+}  // namespace
+
+double RemoteStation::force_band_n() const { return kForceBand_n; }
 
 std::vector<std::string> remote_csv_columns() {
   return {"t_s",       "gamma_l_rx_rad", "gamma_r_rad", "gamma_true_rad", "gamma_steps_rad", "gamma_eq15_rad",
@@ -74,7 +86,8 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
                                              (timed_out ? protocol::kFlagCommandTimeout : 0) |
                                              (have_command_ ? 0 : protocol::kFlagNoCommandYet) |
                                              (status_.b && status_.b_direction > 0.0 ? protocol::kFlagRefusedPositive : 0) |
-                                             (status_.b && status_.b_direction < 0.0 ? protocol::kFlagRefusedNegative : 0));
+                                             (status_.b && status_.b_direction < 0.0 ? protocol::kFlagRefusedNegative : 0) |
+                                             (status_.b ? cause_flag(status_.b_cause) : 0));
   protocol::FeedbackMsg fb;
   fb.gamma_r_rad = status_.gamma_r_rad;
   fb.b = status_.b ? 1 : 0;
@@ -104,6 +117,7 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   CheckerInput in;
   in.contact = {estimate_contact(frames[0]), estimate_contact(frames[1])};
   in.q = q;
+  reading_ = HandReading{{frames[0], frames[1]}, q, in.contact};
   in.q_d = q_d_;
   ++checker_iterations_;
   CheckerOutput out;

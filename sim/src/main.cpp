@@ -5,6 +5,9 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <memory>
+#include <optional>
+#include <thread>
 
 #include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
@@ -12,10 +15,14 @@
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/periodic_reporter.hpp"
 #include "telemanip/common/run_files.hpp"
+#include "telemanip/common/snapshot.hpp"
 #include "telemanip/local/local_options.hpp"
 #include "telemanip/local/simulated_haptic_device.hpp"
 #include "telemanip/protocol/memory_transport.hpp"
 #include "telemanip/remote/remote_options.hpp"
+#include "telemanip/local/local_console.hpp"
+#include "telemanip/remote/remote_console.hpp"
+#include "telemanip/console/console_options.hpp"
 
 using namespace telemanip;
 
@@ -45,6 +52,10 @@ int run(int argc, char** argv) {
   app.add_option("--out", out_dir, "run folder: local.csv, remote.csv and both summaries")->capture_default_str();
   app.add_option("--rate-hz", rate_hz, "local control loop and command rate [Hz]")->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress line");
+  bool realtime = false;
+  app.add_flag("--realtime", realtime, "pace the virtual clock at 1x real time (for --console: watch a run as it happens)");
+  console::ConsoleCli console_cli;
+  console::add_console_options(app, console_cli);
   local::add_local_control_options(app, lctl);
   remote::add_remote_control_options(app, rctl);
   if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
@@ -72,6 +83,9 @@ int run(int argc, char** argv) {
   // run, what they carry does not, so runs are reproducible byte for byte.
   protocol::Key key{};
   key.fill(0x5a);
+  // No key is configured for the runner: its console is loopback-only and needs no token.
+  const auto console_options = console::finish_console_options(console_cli, nullptr, 0);
+  if (console_options && !realtime) throw ConfigError("--console needs --realtime (otherwise the run is over in seconds)");
   protocol::Authenticator auth(key);
   protocol::MemoryPipe pipe;
   protocol::LocalLink local_link(auth, 0x1111, std::move(l2r), pipe.a(), false, shim_slots);
@@ -104,19 +118,53 @@ int run(int argc, char** argv) {
       spdlog::info("[sim] {:.0f}/{:.0f} s virtual", progress_s.load(), duration_s);
     });
   }
+  // The console shows both stations: each WebSocket message is a JSON array of the local and
+  // the remote message. Virtual time maps to CLOCK_REALTIME from the start (--realtime paces it).
+  Snapshot<local::LocalConsoleView> local_view;
+  Snapshot<remote::RemoteConsoleView> remote_view;
+  const local::LocalConsoleConfig local_config{lctl.station.controller, lctl.station.tbar_l_s, lctl.station.tbar_r_s, rate_hz};
+  const remote::RemoteConsoleConfig remote_config{object.name, remote_station.f_d_n(), remote_station.force_band_n(),
+                                                  remote_station.alpha_rad(), lctl.station.tbar_r_s};
+  const std::int64_t unix_offset_ns = realtime_now_ns() - start;
+  std::unique_ptr<console::ConsoleServer> console_server;
+  if (console_options) {
+    console_server = std::make_unique<console::ConsoleServer>(
+        *console_options,
+        "[" + local::local_console_hello(local_config) + "," + remote::remote_console_hello(remote_config) + "]", [&] {
+          return "[" + local::local_console_frame(local_view.read(), local_config, unix_offset_ns) + "," +
+                 remote::remote_console_frame(remote_view.read(), remote_config, unix_offset_ns) + "]";
+        });
+    spdlog::info("console: {}", console_server->url());
+  }
   while (true) {
     const std::int64_t now = std::min(next_local, next_servo);
     if (now >= end) break;
+    if (realtime) std::this_thread::sleep_until(wall_start + std::chrono::nanoseconds(now - start));
     clock.set_ns(now);
     if (now == next_local) {
       local_station.step(now, dt_local);
       next_local += local_period;
+      if (console_server) {
+        local_view.publish(local::LocalConsoleView{now, local_station.start_ns(), local_station.status(), local_link.receiver().newest(),
+                                                   local_link.receiver().counters(), local_station.link_lost_events(),
+                                                   local_station.controller_faults()});
+      }
     }
     if (now == next_servo) {
       remote_station.step(now);
       next_servo += servo_period;
       progress_s.store(ns_to_s(now - start));
+      if (console_server) {
+        remote_view.publish(remote::RemoteConsoleView{now, remote_station.start_ns(), remote_station.status(), remote_station.last_reading(),
+                                                      remote_link.receiver().counters(), remote_station.safe_stops(),
+                                                      remote_station.hand_errors()});
+      }
     }
+  }
+  std::optional<JsonObject> console_summary;
+  if (console_server) {
+    console_summary = console_server->summary();
+    console_server.reset();
   }
   if (progress) progress->stop();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -128,6 +176,7 @@ int run(int argc, char** argv) {
   sim.add("virtual_s", duration_s).add("wall_s", wall_s).add("x_real_time", duration_s / wall_s).add("seed", seed);
   lsum.add("virtual_time", sim);
   rsum.add("virtual_time", sim);
+  if (console_summary) lsum.add("console", *console_summary);
   write_text_file_atomically(out_dir + "/local_summary.json", lsum.str() + "\n");
   write_text_file_atomically(out_dir + "/remote_summary.json", rsum.str() + "\n");
   spdlog::info("telemanip_sim: {:.0f} s of '{}' with '{}' in {:.2f} s wall ({:.0f}x real time) -> {}", duration_s,

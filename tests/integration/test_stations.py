@@ -17,16 +17,23 @@ LOCAL = os.path.join(BUILD, "local_station", "local_station")
 REMOTE = os.path.join(BUILD, "remote_station", "remote_station")
 
 
-def wait_for_line(path, text, proc, timeout_s=15.0):
+def wait_for_match(path, pattern, proc, timeout_s=15.0):
+    """The first match of the regular expression in the program's log at path, waiting for the
+    program to print it (it fails at once if the program exits first)."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if proc.poll() is not None:
             raise RuntimeError(f"process exited early: {open(path).read()}")
         with open(path) as f:
-            if text in f.read():
-                return
+            m = re.search(pattern, f.read())
+        if m:
+            return m
         time.sleep(0.05)
-    raise TimeoutError(f"'{text}' not in {path}")
+    raise TimeoutError(f"{pattern!r} not in {path}")
+
+
+def wait_for_line(path, text, proc, timeout_s=15.0):
+    wait_for_match(path, re.escape(text), proc, timeout_s)
 
 
 def stop(local, remote):
@@ -40,9 +47,7 @@ def stop(local, remote):
 def listening_port(log_path, proc):
     """Waits for the remote's start line and returns the port it bound (given port 0, the kernel
     picks a free one: no race with other tests for a port chosen in advance)."""
-    wait_for_line(log_path, "listening on", proc)
-    with open(log_path) as f:
-        return int(re.search(r"listening on [^ ,]+:(\d+)", f.read()).group(1))
+    return int(wait_for_match(log_path, r"listening on [^ ,]+:(\d+)", proc).group(1))
 
 
 def run_pair(run_dir, local_key, remote_key, duration_s, delay_l, delay_r, operator, object_name="ellipsoid_25x18"):

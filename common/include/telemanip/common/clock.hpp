@@ -57,5 +57,7 @@ class FakeClock final : public Clock {
 
 // CLOCK_MONOTONIC now [ns], for code that needs no injection (log stamps).
 std::int64_t monotonic_now_ns();
+// CLOCK_REALTIME [ns since 1970]: what a browser's clock compares with (the console's stamps).
+std::int64_t realtime_now_ns();
 
 }  // namespace telemanip

@@ -58,6 +58,8 @@ class LocalStation {
   void step(std::int64_t now_ns, double dt_s);
 
   const LocalStatus& status() const { return status_; }
+  // The clock time of the first step [ns] (status().t_s counts from it; the CSV rows carry the clock).
+  std::int64_t start_ns() const { return start_ns_; }
   const LatencyHistogram& round_trip() const { return rtt_hist_; }
   std::uint64_t link_lost_events() const { return link_lost_events_; }
   std::uint64_t device_errors() const { return device_errors_; }

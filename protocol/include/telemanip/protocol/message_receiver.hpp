@@ -36,6 +36,13 @@ struct ReceiveCounters {
 
 // Rejection counts keyed by reason name, for the summaries.
 JsonObject rejected_by_reason_json(const ReceiveCounters& c);
+// f(reason name, count) for every reason with a non-zero count (the consoles' tables).
+template <typename F>
+void for_each_rejection(const ReceiveCounters& c, F&& f) {
+  for (std::size_t i = 1; i < c.rejected.size(); ++i) {
+    if (c.rejected[i]) f(to_string(static_cast<DecodeStatus>(i)), c.rejected[i]);
+  }
+}
 
 template <typename Msg>
 class MessageReceiver {

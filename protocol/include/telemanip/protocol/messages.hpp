@@ -22,7 +22,17 @@ enum FeedbackFlags : std::uint16_t {
   kFlagNoCommandYet = 1u << 2,    // no command received since start
   kFlagRefusedPositive = 1u << 3, // B = 1 refuses a rotation toward larger gamma
   kFlagRefusedNegative = 1u << 4, // B = 1 refuses a rotation toward smaller gamma
+  // Why B = 1 (at most one set, only while B = 1), so the operator's side can name it:
+  kFlagCauseReach = 1u << 5,        // the step is outside the fingers' IK / joint limits
+  kFlagCauseFrictionCone = 1u << 6, // the step would leave the friction cone (beta >= alpha)
+  kFlagCauseNoContact = 1u << 7,    // a pad lost its contact
 };
+constexpr std::uint16_t kFlagCauseMask = kFlagCauseReach | kFlagCauseFrictionCone | kFlagCauseNoContact;
+
+// "none", "reach", "friction_cone" or "no_contact", from a feedback's flags.
+const char* b_cause_name(std::uint16_t flags);
+// "idle", "closing", "raising-force", "holding", "LOST".
+const char* to_string(GraspState s);
 
 struct Header {
   std::uint64_t session_id = 0;  // random per process start

@@ -67,6 +67,14 @@ struct RemoteStatus {
 
 std::vector<std::string> remote_csv_columns();
 
+// What the newest Checker iteration read from the hand: both tactile frames, the joints and
+// the contact each pad reports (for the console; the Checker has already used it).
+struct HandReading {
+  std::array<TactileFrame, 2> frames{};
+  HandJoints q{};
+  std::array<ContactEstimate, 2> contact{};
+};
+
 class RemoteStation {
  public:
   // truth may be null (a real hand); it is used for telemetry and the fixture only.
@@ -77,6 +85,12 @@ class RemoteStation {
   void step(std::int64_t now_ns);
 
   const RemoteStatus& status() const { return status_; }
+  // The clock time of the first step [ns] (status().t_s counts from it; the CSV rows carry the clock).
+  std::int64_t start_ns() const { return start_ns_; }
+  const HandReading& last_reading() const { return reading_; }
+  double f_d_n() const { return cfg_.checker.f_d_n; }
+  double force_band_n() const;
+  double alpha_rad() const { return checker_.alpha_rad(); }
   // Setpoints refused because they were not finite (the hand keeps the last finite one).
   std::uint64_t safe_stops() const { return safe_stops_; }
   std::uint64_t hand_errors() const { return hand_errors_; }
@@ -114,6 +128,7 @@ class RemoteStation {
   int settled_ = 0;
   std::int64_t contact_lost_since_ns_ = -1;
   RemoteStatus status_;
+  HandReading reading_;
   CheckerOutput last_out_{};
   // Summary statistics.
   std::uint64_t checker_iterations_ = 0;
