@@ -8,6 +8,8 @@
 #include <cstring>
 #include <new>
 
+#include "telemanip/common/snapshot.hpp"
+#include "telemanip/local/local_console.hpp"
 #include "telemanip/local/local_controller.hpp"
 #include "telemanip/protocol/delay_shim.hpp"
 #include "telemanip/protocol/message_receiver.hpp"
@@ -15,6 +17,7 @@
 #include "telemanip/protocol/secure_channel.hpp"
 #include "telemanip/remote/checker.hpp"
 #include "telemanip/remote/mujoco_hand.hpp"
+#include "telemanip/remote/remote_console.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
 #include "telemanip/remote/tactile_pad.hpp"
 
@@ -236,6 +239,49 @@ void BM_MujocoHandStep(benchmark::State& state) {
   measured(state, [&] { hand.cycle(now += 1'000'000); });
 }
 BENCHMARK(BM_MujocoHandStep);
+
+// What the console adds to each 1 kHz tick when it is on: the loop builds its view and
+// publishes it through the seqlock. Never an allocation, a lock or a log (the frame is built
+// on the console thread, below).
+void BM_ConsoleViewPublishRemote(benchmark::State& state) {
+  Snapshot<remote::RemoteConsoleView> snapshot;
+  remote::RemoteStatus status;
+  remote::HandReading reading;
+  reading.frames[0].raw.fill(1200);
+  protocol::ReceiveCounters rx;
+  std::int64_t tick = 0;
+  measured(state, [&] {
+    snapshot.publish(remote::RemoteConsoleView{tick += 1'000'000, 0, status, reading, rx, 0, 0});
+    benchmark::DoNotOptimize(snapshot);
+  });
+}
+BENCHMARK(BM_ConsoleViewPublishRemote);
+
+void BM_ConsoleViewPublishLocal(benchmark::State& state) {
+  Snapshot<local::LocalConsoleView> snapshot;
+  local::LocalStatus status;
+  protocol::FeedbackMsg feedback;
+  protocol::ReceiveCounters rx;
+  std::int64_t tick = 0;
+  measured(state, [&] {
+    snapshot.publish(local::LocalConsoleView{tick += 1'000'000, 0, status, feedback, rx, 0, 0});
+    benchmark::DoNotOptimize(snapshot);
+  });
+}
+BENCHMARK(BM_ConsoleViewPublishLocal);
+
+// Off the loop, on the console thread, 30 times a second: the remote's JSON frame (it allocates,
+// which is why it is never built on the loop thread).
+void BM_ConsoleFrameBuildRemote(benchmark::State& state) {
+  remote::RemoteConsoleView view;
+  view.reading.frames[0].raw.fill(1200);
+  view.reading.contact[0].valid = view.reading.contact[1].valid = true;
+  const remote::RemoteConsoleConfig config{"box40", 5.0, 1.5, 0.38, 0.65};
+  std::size_t bytes = 0;
+  for (auto _ : state) bytes = remote::remote_console_frame(view, config, 0).size();
+  state.counters["bytes"] = static_cast<double>(bytes);
+}
+BENCHMARK(BM_ConsoleFrameBuildRemote);
 
 }  // namespace
 

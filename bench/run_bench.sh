@@ -104,6 +104,9 @@ print(f"{mode:>10}: {rate:6.0f} feedback/s = {rate * 148 * 8 / 1e6:.2f} Mbit/s, 
 PY
 done
 echo
+echo "== the console's cost: both stations without it, then with --console and 20 clients on each, $secs s each"
+/usr/bin/python3 bench/console_bench.py build "$secs" 20
+echo
 echo "== one remote servo tick with the object held (6 pad pieces per finger), 20 s of sweeps each"
 for o in box40 cylinder_r20 sphere_r15; do ./build/bench/bench_remote_tick "$o" 20; done
 echo

@@ -56,12 +56,17 @@ def parse(text):
                 for m in re.finditer(rf"(periodic|on-command):\s+{FLOAT} feedback/s = {FLOAT} Mbit/s.*?p50 {FLOAT} / p99 "
                                      rf"{FLOAT} us before.*?p50 {FLOAT} / p99 {FLOAT} us; local loop lateness.*?p50 "
                                      rf"{FLOAT} / p99 {FLOAT} us; CPU local {FLOAT} %, remote {FLOAT} %", text)}
+    console = {m.group(1): {"local_p50_us": float(m.group(2)), "local_p99_us": float(m.group(3)),
+                            "local_cpu_pct": float(m.group(4)), "remote_p50_us": float(m.group(5)),
+                            "remote_p99_us": float(m.group(6)), "remote_cpu_pct": float(m.group(7))}
+               for m in re.finditer(rf"console (off|on): local lateness p50 {FLOAT} / p99 {FLOAT} us, CPU {FLOAT} %; remote "
+                                    rf"lateness p50 {FLOAT} / p99 {FLOAT} us, CPU {FLOAT} %", text)}
     machine = re.search(r"machine: ([^\n]+)", text)
     return {"machine": machine.group(1) if machine else "unknown", "loops": loops,
             "one_way": {"floor_p50_us": floor_p50, "floor_p99_us": floor_p99, "command_p50_us": cmd50,
                         "command_p99_us": cmd99, "feedback_p50_us": fb50, "feedback_p99_us": fb99},
             "rates": rates, "real_programs": real, "remote_tick": ticks, "runner": runner, "components": components,
-            "feedback": feedback}
+            "feedback": feedback, "console": console}
 
 
 def _status(ok):
@@ -105,6 +110,15 @@ def render(d):
                    for n, v in d["real_programs"].items()),
          _status(all(v["p99_us"] <= 1.5 * v["bare_p99_us"] for v in d["real_programs"].values()))),
     ]
+    con = d.get("console", {})
+    if {"off", "on"} <= set(con):
+        off, on = con["off"], con["on"]
+        rows.append((
+            "the console with 20 clients on each station: CPU at most 10 % of a core more, loop lateness p99 within 10 %",
+            "; ".join(f"`{side}_station` CPU {off[side + '_cpu_pct']:.1f} -> {on[side + '_cpu_pct']:.1f} %, lateness p99 "
+                      f"{off[side + '_p99_us']:.0f} -> {on[side + '_p99_us']:.0f} us" for side in ("local", "remote")),
+            "CPU " + _status(all(on[s + "_cpu_pct"] - off[s + "_cpu_pct"] <= 10 for s in ("local", "remote")))
+            + "; lateness " + _status(all(on[s + "_p99_us"] <= 1.1 * off[s + "_p99_us"] for s in ("local", "remote")))))
     lines = ["| goal | measured | status |", "|---|---|---|"] + [f"| {g} | {m} | {s} |" for g, m, s in rows]
     rate_line = "Command rate 100 / 1000 / 5000 Hz: local CPU " + " / ".join(
         f"{v['local_cpu_pct']:.1f}" for _, v in sorted(d["rates"].items())) + " % of a core, lateness p99 " + " / ".join(

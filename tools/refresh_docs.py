@@ -11,6 +11,8 @@
         --sweep   tools/sweep.py: the 105-run sweep, its CSV, figure and summary
         --bench   bench/run_bench.sh: the benchmark goals table (about 5 minutes; run it on an idle machine)
         --relay   tools/relay_figures.py: the relay's delay against its spec, stations through it
+        --console tests/integration/test_console.py in headless Chromium: the console's screenshot
+                  and its snapshot-to-screen latency
         --all     all of the above
 
 A block sits between `<!-- begin generated: NAME -->` and `<!-- end generated: NAME -->`; NAME
@@ -56,6 +58,14 @@ def rendered_with_stamp(name, render):
     return render(d) + "\n\n" + docs_meta.stamp(d["meta"])
 
 
+def render_console(d):
+    return (f"Snapshot-to-screen latency, measured end to end in the browser test (the station's stamp against the "
+            f"page's `performance.timeOrigin + performance.now()` when it drew the frame): p50 {d['latency_p50_ms']:.1f} ms, "
+            f"p95 {d['latency_p95_ms']:.1f} ms over {d['frames']} frames at {d['rate_hz']} frames/s, with "
+            f"{d['clients']} clients connected (goal: p95 ≤ 50 ms: **{'met' if d['latency_p95_ms'] <= 50 else 'not met'}**); "
+            f"the values on the page matched the CSV rows of the same instants at {d['samples_matched']} sampled instants.")
+
+
 BLOCKS = {
     "demo_summary": render_demo_summary,
     "reach_table": lambda: rendered_with_stamp("reach_table", reach_table.render),
@@ -63,6 +73,7 @@ BLOCKS = {
     "sweep_summary": lambda: rendered_with_stamp("sweep_summary", sweep.render),
     "bench_table": lambda: rendered_with_stamp("bench", bench_figures.render),
     "relay_figures": lambda: rendered_with_stamp("relay_figures", relay_figures.render),
+    "console_figures": lambda: rendered_with_stamp("console", render_console),
 }
 PATTERN = re.compile(r"(<!-- begin generated: (\w+) -->\n)(.*?)(\n<!-- end generated: \2 -->)", re.S)
 
@@ -94,6 +105,16 @@ def measure_sweep():
         shutil.copy(os.path.join(out, name), FIGURES)
 
 
+def measure_console():
+    env = dict(os.environ, TELEMANIP_CONSOLE_SCREENSHOT=os.path.join(FIGURES, "console.png"),
+               TELEMANIP_CONSOLE_FIGURES=os.path.join(FIGURES, "console.json"))
+    print("refresh_docs: running tests/integration/test_console.py", flush=True)
+    subprocess.run([PY, "tests/integration/test_console.py", "ConsoleInBrowser"], cwd=ROOT, env=env, check=True)
+    d = figures_json("console")
+    d["meta"] = docs_meta.collect("tools/refresh_docs.py --console")
+    docs_meta.write_json(os.path.join(FIGURES, "console.json"), d)
+
+
 MEASURES = {
     "--demo": measure_demo,
     "--reach": lambda: run(PY, "tools/reach_table.py", "--json", os.path.join(FIGURES, "reach_table.json")),
@@ -101,6 +122,7 @@ MEASURES = {
     "--sweep": measure_sweep,
     "--bench": lambda: run("bench/run_bench.sh", "--json", os.path.join(FIGURES, "bench.json")),
     "--relay": lambda: run(PY, "tools/relay_figures.py", "--json", os.path.join(FIGURES, "relay_figures.json")),
+    "--console": measure_console,
 }
 
 

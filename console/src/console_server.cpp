@@ -326,7 +326,9 @@ ConsoleServer::ConsoleServer(ConsoleOptions options, std::string hello, FrameBui
   I.accept();
   I.schedule_frame(Clock::now());
   I.thread = std::thread([&I] {
-    run_as_normal_thread();  // never the loop's real-time priority
+    // Never the loop's real-time priority, and below the loops when they are SCHED_OTHER: the
+    // console is a view, it waits for the control.
+    run_as_background_thread(10);
     I.io.run();
   });
 }

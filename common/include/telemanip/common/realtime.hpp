@@ -17,5 +17,8 @@ RealtimeResult request_realtime(int priority);
 // writer) call it first: a thread inherits its creator's policy, and only the loop itself may
 // run at real-time priority.
 void run_as_normal_thread();
+// Like run_as_normal_thread, and below the loops even when they are SCHED_OTHER too: this
+// thread gets nice `niceness` (Linux nice is per thread), so its work waits for theirs.
+void run_as_background_thread(int niceness);
 
 }  // namespace telemanip

@@ -1,0 +1,111 @@
+#!/usr/bin/python3
+"""The console's cost to the real programs: both stations at 1 kHz for SECONDS without a
+console, then with --console and CLIENTS WebSocket clients on each, side by side in one run.
+Prints loop lateness and CPU per station for both. Usage: bench/console_bench.py BUILD SECONDS [CLIENTS]"""
+import json
+import os
+import re
+import selectors
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+
+
+def wait_for(path, pattern, timeout_s=30):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        with open(path) as f:
+            m = re.search(pattern, f.read())
+        if m:
+            return m
+        time.sleep(0.05)
+    raise RuntimeError(f"{path}: no {pattern!r}")
+
+
+def readers(urls, stop, totals):
+    """All the clients in one thread: raw sockets after the WebSocket handshake, drained with
+    selectors, bytes counted (frames are not parsed). The clients stand in for browsers on other
+    machines; on this 2-core VM they run at nice 19 in one light thread, so what is measured is
+    the console's cost, not the load generator's."""
+    os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
+    sel = selectors.DefaultSelector()
+    for url in urls:
+        host, port, query = re.match(r"ws://([^:/]+):(\d+)/ws(\?.*)?", url).groups()
+        s = socket.create_connection((host, int(port)), timeout=10)
+        s.sendall((f"GET /ws{query or ''} HTTP/1.1\r\nHost: {host}:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                   "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
+        reply = b""
+        while b"\r\n\r\n" not in reply:
+            reply += s.recv(4096)
+        if not reply.startswith(b"HTTP/1.1 101"):
+            raise RuntimeError(f"console refused a client: {reply[:40]!r}")
+        s.setblocking(False)
+        sel.register(s, selectors.EVENT_READ)
+    while not stop.is_set():
+        for key, _ in sel.select(timeout=0.1):
+            try:
+                totals[0] += len(key.fileobj.recv(1 << 16))
+            except BlockingIOError:
+                pass
+    for key in list(sel.get_map().values()):
+        key.fileobj.close()
+
+
+def cpu_pct(time_file):
+    u, s, e = map(float, open(time_file).read().split()[-3:])
+    return 100 * (u + s) / e
+
+
+def run(build, seconds, clients, console, work):
+    key = os.path.join(work, "k.key")
+    if not os.path.exists(key):
+        subprocess.run([f"{build}/local_station/local_station", "--keygen", key], check=True, stdout=subprocess.DEVNULL)
+    d = os.path.join(work, "on" if console else "off")
+    os.makedirs(d)
+    extra = ["--console", "127.0.0.1:0"] if console else []
+    rlog, llog = os.path.join(d, "remote.log"), os.path.join(d, "local.log")
+    remote = subprocess.Popen(["/usr/bin/time", "-f", "%U %S %e", "-o", f"{d}/remote.time", f"{build}/remote_station/remote_station",
+                               "--key-file", key, "--bind", "127.0.0.1:0", "--object", "ellipsoid_25x18", "--duration", "0",
+                               "--log-dir", d, *extra], stdout=open(rlog, "w"), stderr=subprocess.STDOUT)
+    port = wait_for(rlog, r"listening on [^ ,]+:(\d+)").group(1)
+    local = subprocess.Popen(["/usr/bin/time", "-f", "%U %S %e", "-o", f"{d}/local.time", f"{build}/local_station/local_station",
+                              "--key-file", key, "--remote", f"127.0.0.1:{port}", "--operator", "sine", "--duration", str(seconds),
+                              "--log-dir", d, *extra], stdout=open(llog, "w"), stderr=subprocess.STDOUT)
+    stop, totals, thread = threading.Event(), [0], None
+    if console:
+        urls = [wait_for(log, r"console: (http://\S+)").group(1).replace("http://", "ws://").replace("/?", "/ws?")
+                for log in (llog, rlog)]
+        thread = threading.Thread(target=readers, args=(urls * clients, stop, totals), daemon=True)
+        thread.start()
+    local.wait()
+    stop.set()
+    if thread:
+        thread.join(timeout=5)
+    # The station is the child of /usr/bin/time, which ignores SIGINT.
+    subprocess.run(["pkill", "-INT", "-P", str(remote.pid)], check=False)
+    remote.wait()
+    lsum = json.load(open(f"{d}/local_summary.json"))
+    rsum = json.load(open(f"{d}/remote_summary.json"))
+    return {"local": (lsum["loop"]["lateness_p50_us"], lsum["loop"]["lateness_p99_us"], cpu_pct(f"{d}/local.time")),
+            "remote": (rsum["loop"]["lateness_p50_us"], rsum["loop"]["lateness_p99_us"], cpu_pct(f"{d}/remote.time")),
+            "kbytes_per_client_s": totals[0] / (2 * clients) / seconds / 1e3 if console else 0.0}
+
+
+def main():
+    build, seconds = sys.argv[1], float(sys.argv[2])
+    clients = int(sys.argv[3]) if len(sys.argv) > 3 else 20
+    with tempfile.TemporaryDirectory() as work:
+        off = run(build, seconds, clients, False, work)
+        on = run(build, seconds, clients, True, work)
+    for name, r, label in (("off", off, "no console"), ("on", on, f"console + {clients} clients on each")):
+        print(f"console {name}: local lateness p50 {r['local'][0]:.0f} / p99 {r['local'][1]:.0f} us, CPU {r['local'][2]:.1f} %; "
+              f"remote lateness p50 {r['remote'][0]:.0f} / p99 {r['remote'][1]:.0f} us, CPU {r['remote'][2]:.1f} % ({label}"
+              + (f", {r['kbytes_per_client_s']:.0f} kB/s to each client)" if name == "on" else ")"))
+
+
+if __name__ == "__main__":
+    main()
