@@ -30,8 +30,12 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 using namespace telemanip;
 
@@ -123,8 +127,9 @@ void BM_LibsodiumAeadSealOpen(benchmark::State& state) {
   measured(state, [&] {
     ++seq;
     std::memcpy(nonce.data() + 4, &seq, 8);
-    crypto_aead_chacha20poly1305_ietf_encrypt_detached(payload.data(), tag.data(), nullptr, payload.data(), payload.size(),
-                                                       header.data(), header.size(), nullptr, nonce.data(), k.data());
+    crypto_aead_chacha20poly1305_ietf_encrypt_detached(payload.data(), tag.data(), nullptr, payload.data(),
+                                                       payload.size(), header.data(), header.size(), nullptr,
+                                                       nonce.data(), k.data());
     benchmark::DoNotOptimize(crypto_aead_chacha20poly1305_ietf_decrypt_detached(
         back.data(), nullptr, payload.data(), payload.size(), tag.data(), header.data(), header.size(), nonce.data(),
         k.data()));
@@ -134,7 +139,9 @@ void BM_LibsodiumAeadSealOpen(benchmark::State& state) {
 BENCHMARK(BM_LibsodiumAeadSealOpen);
 
 std::int64_t g_fake_wall_ns = 1;
-std::int64_t fake_wall() { return ++g_fake_wall_ns; }
+std::int64_t fake_wall() {
+  return ++g_fake_wall_ns;
+}
 
 // A whole handshake's compute, both sides: HELLO built, checked and answered, WELCOME checked,
 // keys derived on both sides, the pending session confirmed. No network in it.
@@ -149,7 +156,8 @@ void BM_Handshake(benchmark::State& state) {
     protocol::establish_in_process(initiator, responder, 0);
     benchmark::DoNotOptimize(responder.live().id());
   });
-  if (responder.counters().sessions_confirmed < static_cast<std::uint64_t>(state.iterations())) state.SkipWithError("a handshake failed");
+  if (responder.counters().sessions_confirmed < static_cast<std::uint64_t>(state.iterations()))
+    state.SkipWithError("a handshake failed");
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_Handshake);

@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
   if (bare_only) {
     bare.join();
     std::printf("bare 1 kHz loop for %.0f s, %s: p50 %.1f us p99 %.1f us max %.1f us\n", seconds,
-                rt ? "SCHED_FIFO 80 + mlockall" : "SCHED_OTHER", bare_hist.percentile_us(0.5), bare_hist.percentile_us(0.99),
-                bare_hist.max_us());
+                rt ? "SCHED_FIFO 80 + mlockall" : "SCHED_OTHER", bare_hist.percentile_us(0.5),
+                bare_hist.percentile_us(0.99), bare_hist.max_us());
     return 0;
   }
   LatencyHistogram station_hist;
@@ -104,7 +104,8 @@ int main(int argc, char** argv) {
   std::printf("1 kHz loops side by side for %.0f s, %s\n", seconds, rt ? "SCHED_FIFO 80 + mlockall" : "SCHED_OTHER");
   print("bare loop", bare_hist);
   print("local station", station_hist);
-  std::printf("ratio p99 station/bare %.2f, p50 %.2f\n", station_hist.percentile_us(0.99) / bare_hist.percentile_us(0.99),
+  std::printf("ratio p99 station/bare %.2f, p50 %.2f\n",
+              station_hist.percentile_us(0.99) / bare_hist.percentile_us(0.99),
               station_hist.percentile_us(0.5) / bare_hist.percentile_us(0.5));
   return 0;
 }

@@ -32,7 +32,9 @@ int main(int argc, char** argv) {
     us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - a).count());
   }
   std::sort(us.begin(), us.end());
-  const auto at = [&](double q) { return us[std::min(us.size() - 1, static_cast<std::size_t>(q * static_cast<double>(us.size())))]; };
+  const auto at = [&](double q) {
+    return us[std::min(us.size() - 1, static_cast<std::size_t>(q * static_cast<double>(us.size())))];
+  };
   std::printf("remote servo tick, %s held, %.0f s of sweeps: p50 %.1f us, p99 %.1f us, max %.1f us (%zu ticks)\n",
               object.c_str(), seconds, at(0.5), at(0.99), us.back(), us.size());
   return 0;

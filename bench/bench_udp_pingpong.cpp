@@ -49,8 +49,9 @@ int main(int argc, char** argv) {
     one_way.record((monotonic_now_ns() - t0) / 2);
   }
   echo.join();
-  std::printf("bare UDP ping-pong on loopback (60 B / 120 B), one-way = RTT/2 over %d: p50 %.1f us, p99 %.1f us, max %.1f us\n",
-              count, one_way.percentile_us(0.5), one_way.percentile_us(0.99), one_way.max_us());
+  std::printf(
+      "bare UDP ping-pong on loopback (60 B / 120 B), one-way = RTT/2 over %d: p50 %.1f us, p99 %.1f us, max %.1f us\n",
+      count, one_way.percentile_us(0.5), one_way.percentile_us(0.99), one_way.max_us());
   close(ping);
   close(pong);
   return 0;

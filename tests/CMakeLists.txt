@@ -62,6 +62,9 @@ set_tests_properties(wire_vectors_independent PROPERTIES SKIP_RETURN_CODE 77)
 
 # The README's generated blocks match the files they come from (tools/refresh_docs.py).
 add_test(NAME docs_in_sync COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/refresh_docs.py --check)
+# Every C++ file as .clang-format says (skipped, exit 77, where clang-format is missing; not in CI).
+add_test(NAME format_check COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/check_format.py)
+set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
 foreach(suite stations runner contact_truth relay netem_scripts netns bad_config attacks faults package console)

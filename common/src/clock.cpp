@@ -17,7 +17,9 @@ std::int64_t realtime_now_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
 }
 
-std::int64_t MonotonicClock::now_ns() const { return monotonic_now_ns(); }
+std::int64_t MonotonicClock::now_ns() const {
+  return monotonic_now_ns();
+}
 
 void MonotonicClock::sleep_until_ns(std::int64_t deadline_ns) {
   timespec ts{};

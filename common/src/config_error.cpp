@@ -13,9 +13,10 @@ void require_positive(const char* option, double v) {
 
 void require_delay_within(const char* delay_option, double worst_delay_s, const char* bound_option, double bound_s) {
   if (worst_delay_s <= bound_s) return;
-  throw ConfigError(fmt::format("--{} reaches {} s, beyond the bound --{} = {} s that condition (3) assumes "
-                                "(--allow-unsafe-gains to start anyway)",
-                                delay_option, worst_delay_s, bound_option, bound_s));
+  throw ConfigError(
+      fmt::format("--{} reaches {} s, beyond the bound --{} = {} s that condition (3) assumes "
+                  "(--allow-unsafe-gains to start anyway)",
+                  delay_option, worst_delay_s, bound_option, bound_s));
 }
 
 int run_guarded(const char* program, const std::function<int()>& body) {

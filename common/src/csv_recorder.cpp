@@ -27,7 +27,9 @@ CsvRecorder::CsvRecorder(const std::string& path, std::vector<std::string> colum
   }
 }
 
-CsvRecorder::~CsvRecorder() { close(); }
+CsvRecorder::~CsvRecorder() {
+  close();
+}
 
 void CsvRecorder::push(std::span<const double> values) {
   if (values.size() != columns_.size() || file_ == nullptr) {
@@ -43,8 +45,7 @@ void CsvRecorder::push(std::span<const double> values) {
     dropped_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  std::memcpy(&ring_[(head % capacity_rows_) * columns_.size()], values.data(),
-              values.size() * sizeof(double));
+  std::memcpy(&ring_[(head % capacity_rows_) * columns_.size()], values.data(), values.size() * sizeof(double));
   head_.store(head + 1, std::memory_order_release);
 }
 

@@ -28,6 +28,8 @@ std::int64_t LatencyHistogram::percentile_ns(double q) const {
   return max_ns_;
 }
 
-void LatencyHistogram::reset() { *this = LatencyHistogram{bin_ns_}; }
+void LatencyHistogram::reset() {
+  *this = LatencyHistogram{bin_ns_};
+}
 
 }  // namespace telemanip

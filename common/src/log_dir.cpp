@@ -34,7 +34,9 @@ RunFiles claim_run_files(const std::string& dir, const std::string& stem) {
   throw ConfigError("log dir '" + dir + "' already holds 1000 runs of " + stem);
 }
 
-int RunOutcome::exit_code() const { return failures.empty() ? kExitOk : kExitRunFailed; }
+int RunOutcome::exit_code() const {
+  return failures.empty() ? kExitOk : kExitRunFailed;
+}
 
 std::string RunOutcome::failures_text() const {
   std::string t;
@@ -59,7 +61,8 @@ JsonObject telemetry_json(const CsvRecorder& recorder) {
 
 int finish_run(const char* program, const RunFiles& files, CsvRecorder& recorder, JsonObject summary,
                RunOutcome outcome, double ran_s, double lateness_p99_us) {
-  if (!recorder.close()) outcome.failures.push_back(std::to_string(recorder.write_errors()) + " telemetry write errors");
+  if (!recorder.close())
+    outcome.failures.push_back(std::to_string(recorder.write_errors()) + " telemetry write errors");
   summary.add("telemetry", telemetry_json(recorder)).add("outcome", outcome.json());
   write_text_file_atomically(files.summary, summary.str() + "\n");
   spdlog::info("{}: done after {:.1f} s; lateness p99 {:.0f} us; {} rows ({} dropped); summary in {}", program, ran_s,

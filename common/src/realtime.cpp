@@ -1,6 +1,5 @@
 #include "telemanip/common/realtime.hpp"
 
-
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -18,8 +17,8 @@ RealtimeResult request_realtime(int priority) {
   param.sched_priority = priority;
   const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
   r.fifo = rc == 0;
-  r.detail = r.fifo ? "SCHED_FIFO prio " + std::to_string(priority)
-                    : std::string("no SCHED_FIFO (") + std::strerror(rc) + ")";
+  r.detail =
+      r.fifo ? "SCHED_FIFO prio " + std::to_string(priority) : std::string("no SCHED_FIFO (") + std::strerror(rc) + ")";
   r.mlocked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
   r.detail += r.mlocked ? ", memory locked" : std::string(", no mlockall (") + std::strerror(errno) + ")";
   return r;

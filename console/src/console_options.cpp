@@ -23,7 +23,8 @@ std::optional<ConsoleOptions> finish_console_options(const ConsoleCli& cli, cons
   if (key != nullptr) {
     o.token = console_token(key, key_size);
   } else if (!is_loopback_address(o.bind.address)) {
-    throw ConfigError("--console " + cli.bind + " is not a loopback address: that needs --key-file (the page is then "
+    throw ConfigError("--console " + cli.bind +
+                      " is not a loopback address: that needs --key-file (the page is then "
                       "opened with a token derived from the key); use 127.0.0.1 and an SSH tunnel otherwise");
   }
   if (cli.max_clients < 1 || cli.max_clients > 1000) throw ConfigError("--console-max-clients must be in [1, 1000]");

@@ -64,7 +64,8 @@ bool equal_in_constant_time(const std::string& a, const std::string& b) {
 }
 
 bool is_protocol_error(const beast::error_code& ec) {
-  return ec.category() == websocket::make_error_code(websocket::error::closed).category() && ec != websocket::error::closed;
+  return ec.category() == websocket::make_error_code(websocket::error::closed).category() &&
+         ec != websocket::error::closed;
 }
 
 }  // namespace
@@ -184,9 +185,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_->header_limit(kHeaderLimit);
     parser_->body_limit(0);  // GET only: any body is too large
     stream_.expires_after(kHttpTimeout);
-    http::async_read(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      self->on_read(ec);
-    });
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
   }
 
  private:
@@ -221,7 +221,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return reply(http::status::method_not_allowed, "read-only console: GET only\n", "text/plain", false);
     }
     if (path == "/ws") {
-      if (!websocket::is_upgrade(request)) return reply(http::status::bad_request, "WebSocket only\n", "text/plain", false);
+      if (!websocket::is_upgrade(request))
+        return reply(http::status::bad_request, "WebSocket only\n", "text/plain", false);
       if (server_.live_clients.load() >= server_.options.max_clients) {
         ++server_.counters.ws_refused_full;
         return reply(http::status::service_unavailable, "too many console clients\n", "text/plain", false);
@@ -281,7 +282,8 @@ void ConsoleServer::Impl::schedule_frame(Clock::time_point due) {
   frame_timer.async_wait([this, due](beast::error_code ec) {
     if (ec) return;
     broadcast();
-    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options.frame_rate_hz));
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options.frame_rate_hz));
     auto next = due + period;
     if (next < Clock::now()) next = Clock::now() + period;  // after a stall: no burst
     schedule_frame(next);
@@ -304,7 +306,8 @@ ConsoleServer::ConsoleServer(ConsoleOptions options, std::string hello, FrameBui
   I.options = std::move(options);
   I.hello = std::move(hello);
   I.frame = std::move(frame);
-  if (!(I.options.frame_rate_hz > 0 && I.options.frame_rate_hz <= 240)) throw ConfigError("--console-rate-hz must be in (0, 240]");
+  if (!(I.options.frame_rate_hz > 0 && I.options.frame_rate_hz <= 240))
+    throw ConfigError("--console-rate-hz must be in (0, 240]");
   if (I.options.max_clients < 1) throw ConfigError("--console-max-clients must be >= 1");
   for (const char* name : {"index.html", "console.js", "console.css"}) {
     std::ifstream f(std::filesystem::path(I.options.web_root) / name, std::ios::binary);
@@ -314,7 +317,8 @@ ConsoleServer::ConsoleServer(ConsoleOptions options, std::string hello, FrameBui
     I.files[std::string("/") + name] = content.str();
   }
   beast::error_code ec;
-  const auto address = asio::ip::make_address(I.options.bind.address == "localhost" ? "127.0.0.1" : I.options.bind.address, ec);
+  const auto address =
+      asio::ip::make_address(I.options.bind.address == "localhost" ? "127.0.0.1" : I.options.bind.address, ec);
   if (ec) throw ConfigError("--console " + I.options.bind.to_string() + ": not an IP address");
   const tcp::endpoint ep(address, I.options.bind.port);
   I.acceptor.open(ep.protocol(), ec);
@@ -338,7 +342,9 @@ ConsoleServer::~ConsoleServer() {
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
-std::uint16_t ConsoleServer::port() const { return impl_->port; }
+std::uint16_t ConsoleServer::port() const {
+  return impl_->port;
+}
 
 std::string ConsoleServer::url() const {
   const auto& a = impl_->options.bind.address;
@@ -348,8 +354,12 @@ std::string ConsoleServer::url() const {
   return url;
 }
 
-const ConsoleCounters& ConsoleServer::counters() const { return impl_->counters; }
-int ConsoleServer::clients() const { return impl_->live_clients.load(); }
+const ConsoleCounters& ConsoleServer::counters() const {
+  return impl_->counters;
+}
+int ConsoleServer::clients() const {
+  return impl_->live_clients.load();
+}
 
 JsonObject ConsoleServer::summary() const {
   const auto& c = impl_->counters;
@@ -379,7 +389,9 @@ std::string console_token(const unsigned char* key, std::size_t key_size) {
   return hex;
 }
 
-std::string console_web_dir() { return shipped_data_dir("TELEMANIP_CONSOLE_DIR", "console", TELEMANIP_CONSOLE_DIR); }
+std::string console_web_dir() {
+  return shipped_data_dir("TELEMANIP_CONSOLE_DIR", "console", TELEMANIP_CONSOLE_DIR);
+}
 
 bool is_loopback_address(const std::string& address) {
   if (address == "localhost") return true;

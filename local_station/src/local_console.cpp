@@ -7,18 +7,23 @@
 
 namespace telemanip::local {
 
-double condition3_round_trip_limit_s(const ControllerParams& c) { return 2.0 * c.d / c.p; }
+double condition3_round_trip_limit_s(const ControllerParams& c) {
+  return 2.0 * c.d / c.p;
+}
 
 std::string local_console_hello(const LocalConsoleConfig& config) {
   const auto& c = config.controller;
   nlohmann::json j = {
       {"type", "hello"},
       {"side", "local"},
-      {"k", c.k}, {"d", c.d}, {"p", c.p},
+      {"k", c.k},
+      {"d", c.d},
+      {"p", c.p},
       {"fk_scale", c.fk_scale},
       {"max_torque_nm", c.max_device_torque_nm},
       {"wall_stiffness", c.wall_stiffness},
-      {"tbar_l_s", config.tbar_l_s}, {"tbar_r_s", config.tbar_r_s},
+      {"tbar_l_s", config.tbar_l_s},
+      {"tbar_r_s", config.tbar_r_s},
       {"round_trip_bound_s", config.tbar_l_s + config.tbar_r_s},
       {"condition3_round_trip_limit_s", condition3_round_trip_limit_s(c)},
       {"rate_hz", config.rate_hz},
@@ -26,7 +31,8 @@ std::string local_console_hello(const LocalConsoleConfig& config) {
   return j.dump();
 }
 
-std::string local_console_frame(const LocalConsoleView& v, const LocalConsoleConfig& config, std::int64_t unix_offset_ns) {
+std::string local_console_frame(const LocalConsoleView& v, const LocalConsoleConfig& config,
+                                std::int64_t unix_offset_ns) {
   const auto& s = v.status;
   const auto& fb = v.feedback;
   nlohmann::json rejected = nlohmann::json::object();

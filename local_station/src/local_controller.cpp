@@ -1,5 +1,5 @@
-#include "telemanip/common/units.hpp"
 #include "telemanip/local/local_controller.hpp"
+#include "telemanip/common/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,8 +37,7 @@ ControllerOutput LocalController::step(const ControllerInput& in, double dt_s) {
   out.saturated = std::abs(tau_device) > P.max_device_torque_nm;
   tau_device = std::clamp(tau_device, -P.max_device_torque_nm, P.max_device_torque_nm);
 
-  if (!std::isfinite(tau_device) || !std::isfinite(theta_) || !std::isfinite(theta_dot_) ||
-      !std::isfinite(gamma_l)) {
+  if (!std::isfinite(tau_device) || !std::isfinite(theta_) || !std::isfinite(theta_dot_) || !std::isfinite(gamma_l)) {
     // Safe state: no torque, and the integrator restarts from the device position when the
     // inputs are finite again.
     faulted_ = true;

@@ -49,10 +49,10 @@ void validate_local_control_options(const LocalControlOptions& o, double outgoin
   if (o.allow_unsafe_gains) return;
   const auto s = check_delay_stability(c.d, c.p, o.station.tbar_l_s, o.station.tbar_r_s);
   if (!s.ok) {
-    throw ConfigError(fmt::format(
-        "condition (3) fails: d = {} must exceed (Tbar_l + Tbar_r) p / 2 = ({} + {}) * {} / 2 = {} "
-        "(--allow-unsafe-gains to start anyway)",
-        c.d, o.station.tbar_l_s, o.station.tbar_r_s, c.p, s.required_d));
+    throw ConfigError(
+        fmt::format("condition (3) fails: d = {} must exceed (Tbar_l + Tbar_r) p / 2 = ({} + {}) * {} / 2 = {} "
+                    "(--allow-unsafe-gains to start anyway)",
+                    c.d, o.station.tbar_l_s, o.station.tbar_r_s, c.p, s.required_d));
   }
   require_delay_within("delay", outgoing_max_delay_s, "tbar-l", o.station.tbar_l_s);
 }

@@ -9,14 +9,18 @@ namespace telemanip::local {
 
 const char* to_string(LinkState s) {
   switch (s) {
-    case LinkState::kWaiting: return "WAITING";
-    case LinkState::kOk: return "OK";
-    case LinkState::kLost: return "LINK_LOST";
+    case LinkState::kWaiting:
+      return "WAITING";
+    case LinkState::kOk:
+      return "OK";
+    case LinkState::kLost:
+      return "LINK_LOST";
   }
   return "?";
 }
 
-std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t echo_send_ns, std::int64_t echo_hold_ns) {
+std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t echo_send_ns,
+                                          std::int64_t echo_hold_ns) {
   std::int64_t since_send = 0, rtt = 0;
   if (echo_hold_ns < 0 || !checked_sub_ns(receive_ns, echo_send_ns, since_send) ||
       !checked_sub_ns(since_send, echo_hold_ns, rtt) || rtt < 0) {
@@ -26,9 +30,21 @@ std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t 
 }
 
 std::vector<std::string> local_csv_columns() {
-  return {"t_s",          "q_l_rad",        "gamma_l_rad",    "theta_rad",   "tau_l",
-          "tau_device_nm", "gamma_r_rx_rad", "b_rx",           "link_ok",     "gamma_target_rad",
-          "operator_torque_nm", "rtt_s",     "grasp_state_rx", "remote_flags", "controller_fault",
+  return {"t_s",
+          "q_l_rad",
+          "gamma_l_rad",
+          "theta_rad",
+          "tau_l",
+          "tau_device_nm",
+          "gamma_r_rx_rad",
+          "b_rx",
+          "link_ok",
+          "gamma_target_rad",
+          "operator_torque_nm",
+          "rtt_s",
+          "grasp_state_rx",
+          "remote_flags",
+          "controller_fault",
           "tau_wall"};
 }
 
@@ -131,11 +147,21 @@ void LocalStation::record(std::int64_t now_ns, double q, const ControllerOutput&
     gamma_target = sim_telemetry_->gamma_target_rad();
     op_torque = sim_telemetry_->operator_torque_nm();
   }
-  const std::array<double, 16> row{ns_to_s(now_ns), q, out.gamma_l_rad, out.theta_rad, out.tau_l,
-                                   out.tau_device_nm, status_.gamma_r_rad, status_.b ? 1.0 : 0.0,
-                                   status_.link == LinkState::kOk ? 1.0 : 0.0, gamma_target, op_torque,
-                                   status_.rtt_s, static_cast<double>(status_.grasp_state),
-                                   static_cast<double>(status_.remote_flags), out.fault ? 1.0 : 0.0,
+  const std::array<double, 16> row{ns_to_s(now_ns),
+                                   q,
+                                   out.gamma_l_rad,
+                                   out.theta_rad,
+                                   out.tau_l,
+                                   out.tau_device_nm,
+                                   status_.gamma_r_rad,
+                                   status_.b ? 1.0 : 0.0,
+                                   status_.link == LinkState::kOk ? 1.0 : 0.0,
+                                   gamma_target,
+                                   op_torque,
+                                   status_.rtt_s,
+                                   static_cast<double>(status_.grasp_state),
+                                   static_cast<double>(status_.remote_flags),
+                                   out.fault ? 1.0 : 0.0,
                                    out.tau_wall};
   recorder_->push(row);
 }
@@ -155,10 +181,7 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("remote_hold_p50_us", hold_hist_.percentile_us(0.5))
       .add("remote_hold_p99_us", hold_hist_.percentile_us(0.99));
   JsonObject cond;
-  cond.add("d", cfg_.controller.d)
-      .add("required_d", stab.required_d)
-      .add("margin", stab.margin)
-      .add("holds", stab.ok);
+  cond.add("d", cfg_.controller.d).add("required_d", stab.required_d).add("margin", stab.margin).add("holds", stab.ok);
   JsonObject o;
   o.add("station", "local")
       .add("duration_s", duration_s)

@@ -23,17 +23,42 @@ std::vector<std::pair<double, double>> deg_keyframes(std::initializer_list<std::
 // Like Fig. 6 of the paper: back and forth inside the reachable range, with three pushes
 // well beyond it (+25, -25, +25 deg), each held for 6 s, then back to a valid angle.
 std::vector<std::pair<double, double>> paper_profile() {
-  return deg_keyframes({{0, 0},    {4, 0},    {8, 8},     {12, 8},  {14, 25}, {20, 25},
-                        {23, 0},   {26, 0},   {29, -25},  {35, -25}, {38, -5}, {41, -5},
-                        {44, 25},  {50, 25},  {53, 0},    {60, 0}});
+  return deg_keyframes({{0, 0},
+                        {4, 0},
+                        {8, 8},
+                        {12, 8},
+                        {14, 25},
+                        {20, 25},
+                        {23, 0},
+                        {26, 0},
+                        {29, -25},
+                        {35, -25},
+                        {38, -5},
+                        {41, -5},
+                        {44, 25},
+                        {50, 25},
+                        {53, 0},
+                        {60, 0}});
 }
 
 // Pushes far beyond any object's reach and comes back, in both directions: holds inside the
 // reachable range (+5, +5, -5, 0 deg, ending at 16, 39, 62, 70 s) between pushes to +70 and
 // -70 deg, each held 6 s. What the Checker must survive without jamming.
 std::vector<std::pair<double, double>> reach_profile() {
-  return deg_keyframes({{0, 0},   {8, 0},   {10, 5},   {16, 5},   {22, 70}, {28, 70}, {31, 5},
-                        {39, 5},  {45, -70}, {51, -70}, {54, -5}, {62, -5}, {64, 0},  {70, 0}});
+  return deg_keyframes({{0, 0},
+                        {8, 0},
+                        {10, 5},
+                        {16, 5},
+                        {22, 70},
+                        {28, 70},
+                        {31, 5},
+                        {39, 5},
+                        {45, -70},
+                        {51, -70},
+                        {54, -5},
+                        {62, -5},
+                        {64, 0},
+                        {70, 0}});
 }
 
 std::vector<std::pair<double, double>> sine_profile() {
@@ -61,7 +86,8 @@ std::vector<std::pair<double, double>> steps_profile() {
 
 std::vector<std::pair<double, double>> load_csv(const std::string& path) {
   std::ifstream f(path);
-  if (!f) throw ConfigError("operator profile '" + path + "': cannot read (not a built-in: paper, reach, sine, steps, hold)");
+  if (!f)
+    throw ConfigError("operator profile '" + path + "': cannot read (not a built-in: paper, reach, sine, steps, hold)");
   std::vector<std::pair<double, double>> out;
   std::string line;
   int line_no = 0;
@@ -90,8 +116,7 @@ std::vector<std::pair<double, double>> load_csv(const std::string& path) {
                         ": expected 't_s,gamma_target_rad', got '" + line + "'");
     }
     if (!out.empty() && t <= out.back().first) {
-      throw ConfigError("operator profile '" + path + "' line " + std::to_string(line_no) +
-                        ": t_s must increase");
+      throw ConfigError("operator profile '" + path + "' line " + std::to_string(line_no) + ": t_s must increase");
     }
     out.emplace_back(t, g);
   }

@@ -7,10 +7,14 @@ namespace telemanip::local {
 
 const char* to_string(DeviceStatus s) {
   switch (s) {
-    case DeviceStatus::kOk: return "ok";
-    case DeviceStatus::kNotActive: return "not_active";
-    case DeviceStatus::kFault: return "fault";
-    case DeviceStatus::kInvalidInput: return "invalid_input";
+    case DeviceStatus::kOk:
+      return "ok";
+    case DeviceStatus::kNotActive:
+      return "not_active";
+    case DeviceStatus::kFault:
+      return "fault";
+    case DeviceStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -39,7 +43,9 @@ DeviceStatus SimulatedHapticDevice::deactivate() {
   return DeviceStatus::kOk;
 }
 
-double SimulatedHapticDevice::q_target_rad() const { return profile_.gamma_target_rad(t_s_) / fk_scale_; }
+double SimulatedHapticDevice::q_target_rad() const {
+  return profile_.gamma_target_rad(t_s_) / fk_scale_;
+}
 
 DeviceStatus SimulatedHapticDevice::read(double& q_rad) {
   if (!active_) return DeviceStatus::kNotActive;

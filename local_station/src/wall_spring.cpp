@@ -10,8 +10,8 @@ double WallSpring::torque(double gamma_l_rad, bool b, double gamma_r_rad, double
     return 0.0;
   }
   if (state_ == State::kIdle) {
-    direction_ = refused_direction != 0.0 ? (refused_direction > 0.0 ? 1.0 : -1.0)
-                                          : (gamma_l_rad >= gamma_r_rad ? 1.0 : -1.0);
+    direction_ =
+        refused_direction != 0.0 ? (refused_direction > 0.0 ? 1.0 : -1.0) : (gamma_l_rad >= gamma_r_rad ? 1.0 : -1.0);
     anchor_rad_ = gamma_r_rad;
     state_ = State::kEngaged;
   }

@@ -41,8 +41,8 @@ struct Direction {
   const char* name;
   protocol::DelayShim shim;
   std::uint64_t received = 0, sent = 0, send_errors = 0;
-  std::uint64_t oversized = 0;  // longer than kMaxDatagramSize: dropped, not truncated
-  std::uint64_t foreign = 0;    // from a sender other than the client (listen side) or the target
+  std::uint64_t oversized = 0;      // longer than kMaxDatagramSize: dropped, not truncated
+  std::uint64_t foreign = 0;        // from a sender other than the client (listen side) or the target
   LatencyHistogram added{250'000};  // actual hold time [ns], 0.25 ms bins
   LatencyHistogram error{10'000};   // actual minus intended [ns], 10 us bins
 };
@@ -59,7 +59,8 @@ class Relay {
         rear_(io),
         forward_(to_asio(forward)),
         timer_(io),
-        dirs_{Direction{"fwd", protocol::DelayShim(std::move(fwd))}, Direction{"back", protocol::DelayShim(std::move(back))}} {
+        dirs_{Direction{"fwd", protocol::DelayShim(std::move(fwd))},
+              Direction{"back", protocol::DelayShim(std::move(back))}} {
     const auto l = to_asio(listen);
     boost::system::error_code ec;
     front_.open(l.protocol(), ec);
@@ -76,13 +77,13 @@ class Relay {
   void report() const {
     for (const auto& d : dirs_) {
       const auto& c = d.shim.counters();
-      spdlog::info("delay_relay {}: received {} sent {} lost {} duplicated {} overflow {} send_errors {} oversized {} "
-                   "foreign {} in_flight {} | "
-                   "held p50 {:.2f} ms p99 {:.2f} ms max {:.2f} ms | actual-intended p50 {:.3f} ms p99 {:.3f} ms max {:.3f} ms",
-                   d.name, d.received, d.sent, c.lost, c.duplicated, c.overflow, d.send_errors, d.oversized, d.foreign,
-                   d.shim.in_flight(),
-                   d.added.percentile_s(0.5) * 1e3, d.added.percentile_s(0.99) * 1e3, d.added.max_s() * 1e3,
-                   d.error.percentile_s(0.5) * 1e3, d.error.percentile_s(0.99) * 1e3, d.error.max_s() * 1e3);
+      spdlog::info(
+          "delay_relay {}: received {} sent {} lost {} duplicated {} overflow {} send_errors {} oversized {} "
+          "foreign {} in_flight {} | "
+          "held p50 {:.2f} ms p99 {:.2f} ms max {:.2f} ms | actual-intended p50 {:.3f} ms p99 {:.3f} ms max {:.3f} ms",
+          d.name, d.received, d.sent, c.lost, c.duplicated, c.overflow, d.send_errors, d.oversized, d.foreign,
+          d.shim.in_flight(), d.added.percentile_s(0.5) * 1e3, d.added.percentile_s(0.99) * 1e3, d.added.max_s() * 1e3,
+          d.error.percentile_s(0.5) * 1e3, d.error.percentile_s(0.99) * 1e3, d.error.max_s() * 1e3);
     }
   }
 
@@ -175,7 +176,8 @@ int run(int argc, char** argv) {
   app.add_option("--listen", listen, "ADDR:PORT the local station sends to");
   app.add_option("--forward", forward, "ADDR:PORT of the remote station");
   app.add_option("--client", client, "ADDR:PORT of the local station (default: the first sender, kept)");
-  app.add_option("--delay-fwd", delay_fwd, "channel listen -> forward: SPEC (as the stations' --delay)")->capture_default_str();
+  app.add_option("--delay-fwd", delay_fwd, "channel listen -> forward: SPEC (as the stations' --delay)")
+      ->capture_default_str();
   app.add_option("--delay-back", delay_back, "channel forward -> listen: SPEC")->capture_default_str();
   app.add_option("--duration", duration_s, "stop after this long [s]; 0 = until SIGINT/SIGTERM")->capture_default_str();
   app.add_option("--print-schedule", schedule,
@@ -185,7 +187,8 @@ int run(int argc, char** argv) {
 
   if (!schedule.empty()) {
     protocol::ChannelModel m(protocol::parse_channel_spec(schedule));
-    if (!(step_s > 0.0) || !(duration_s > 0.0)) throw ConfigError("--print-schedule needs --step > 0 and --duration > 0");
+    if (!(step_s > 0.0) || !(duration_s > 0.0))
+      throw ConfigError("--print-schedule needs --step > 0 and --duration > 0");
     for (double t = 0.0; t <= duration_s + 1e-9; t += step_s) std::printf("%.3f %.3f\n", t, m.delay_at(t) * 1e3);
     return 0;
   }
@@ -193,7 +196,8 @@ int run(int argc, char** argv) {
   const auto l = parse_endpoint(listen), f = parse_endpoint(forward);
   std::optional<Endpoint> c;
   if (!client.empty()) c = parse_endpoint(client);
-  protocol::ChannelModel fwd(protocol::parse_channel_spec(delay_fwd), 11), back(protocol::parse_channel_spec(delay_back), 12);
+  protocol::ChannelModel fwd(protocol::parse_channel_spec(delay_fwd), 11),
+      back(protocol::parse_channel_spec(delay_back), 12);
   asio::io_context io;
   Relay relay(io, l, f, std::move(fwd), std::move(back), c);
   asio::signal_set signals(io, SIGINT, SIGTERM);

@@ -5,9 +5,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
 #include <cerrno>
 #include <cstring>
-#include <fmt/format.h>
 
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/protocol/codec.hpp"
@@ -53,7 +53,8 @@ Key load_key_file(const std::string& path) {
   sodium_memzero(text.data(), text.size());
   if (!ok) {
     sodium_memzero(key.data(), key.size());
-    throw ConfigError("key file '" + path + "' must hold exactly 64 hex characters and a newline (make one with --keygen)");
+    throw ConfigError("key file '" + path +
+                      "' must hold exactly 64 hex characters and a newline (make one with --keygen)");
   }
   return key;
 }
@@ -81,8 +82,8 @@ void write_new_key_file(const std::string& path) {
     throw ConfigError("cannot create key file '" + path + "': " + std::strerror(errno));
   }
   const std::size_t size = 2 * kKeySize + 1;
-  const bool written = ::fchmod(fd, 0600) == 0 && ::write(fd, hex.data(), size) == static_cast<ssize_t>(size) &&
-                       ::fsync(fd) == 0;
+  const bool written =
+      ::fchmod(fd, 0600) == 0 && ::write(fd, hex.data(), size) == static_cast<ssize_t>(size) && ::fsync(fd) == 0;
   ::close(fd);
   sodium_memzero(hex.data(), hex.size());
   const int link_rc = written ? ::link(tmp.c_str(), path.c_str()) : -1;
@@ -110,7 +111,8 @@ constexpr std::uint64_t kSubkeySessionId = 3;
 Authenticator::Authenticator(std::optional<Key> key) : psk_(key) {
   ensure_sodium();
   wipe_key(key);
-  if (psk_) crypto_kdf_derive_from_key(handshake_key_.data(), handshake_key_.size(), 1, kHandshakeContext, psk_->data());
+  if (psk_)
+    crypto_kdf_derive_from_key(handshake_key_.data(), handshake_key_.size(), 1, kHandshakeContext, psk_->data());
 }
 
 Authenticator::~Authenticator() {
@@ -120,7 +122,8 @@ Authenticator::~Authenticator() {
 
 void Authenticator::handshake_mac(std::span<const std::uint8_t> message,
                                   std::span<std::uint8_t, kHandshakeMacSize> mac) const {
-  crypto_generichash(mac.data(), mac.size(), message.data(), message.size(), handshake_key_.data(), handshake_key_.size());
+  crypto_generichash(mac.data(), mac.size(), message.data(), message.size(), handshake_key_.data(),
+                     handshake_key_.size());
 }
 
 bool Authenticator::verify_handshake_mac(std::span<const std::uint8_t> d) const {

@@ -61,13 +61,19 @@ ChannelSpec parse_channel_spec(const std::string& text_in) {
   s.text = text_in;
   const auto colon = text.find(':');
   const std::string model = text.substr(0, colon);
-  if (model == "none") s.model = ChannelSpec::Model::kNone;
-  else if (model == "constant") s.model = ChannelSpec::Model::kConstant;
-  else if (model == "bounded") s.model = ChannelSpec::Model::kBounded;
-  else if (model == "trace") s.model = ChannelSpec::Model::kTrace;
-  else if (model == "jitter") s.model = ChannelSpec::Model::kJitter;
-  else throw ConfigError("delay spec '" + text_in + "': unknown model '" + model +
-                         "' (none, constant, bounded, paper, trace, jitter)");
+  if (model == "none")
+    s.model = ChannelSpec::Model::kNone;
+  else if (model == "constant")
+    s.model = ChannelSpec::Model::kConstant;
+  else if (model == "bounded")
+    s.model = ChannelSpec::Model::kBounded;
+  else if (model == "trace")
+    s.model = ChannelSpec::Model::kTrace;
+  else if (model == "jitter")
+    s.model = ChannelSpec::Model::kJitter;
+  else
+    throw ConfigError("delay spec '" + text_in + "': unknown model '" + model +
+                      "' (none, constant, bounded, paper, trace, jitter)");
   bool have_delay = false, have_min = false, have_max = false;
   if (colon != std::string::npos) {
     std::stringstream ss(text.substr(colon + 1));
@@ -76,33 +82,51 @@ ChannelSpec parse_channel_spec(const std::string& text_in) {
       const auto eq = item.find('=');
       if (eq == std::string::npos) throw ConfigError("delay spec '" + text_in + "': '" + item + "' is not key=value");
       const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
-      if (key == "file") s.trace_file = value;
+      if (key == "file")
+        s.trace_file = value;
       else if (key == "end") {
-        if (value != "loop" && value != "hold") throw ConfigError("delay spec '" + text_in + "': end must be loop or hold");
+        if (value != "loop" && value != "hold")
+          throw ConfigError("delay spec '" + text_in + "': end must be loop or hold");
         s.trace_loop = value == "loop";
       } else {
         const double v = parse_number(text_in, key, value);
-        if (key == "delay") { s.delay_s = v; have_delay = true; }
-        else if (key == "min") { s.min_s = v; have_min = true; }
-        else if (key == "max") { s.max_s = v; have_max = true; }
-        else if (key == "slew") s.slew = v;
-        else if (key == "period") s.period_s = v;
-        else if (key == "loss") s.loss = v;
-        else if (key == "burst") s.burst = v;
-        else if (key == "dup") s.dup = v;
-        else if (key == "outage_every") s.outage_every_s = v;
-        else if (key == "outage_for") s.outage_for_s = v;
+        if (key == "delay") {
+          s.delay_s = v;
+          have_delay = true;
+        } else if (key == "min") {
+          s.min_s = v;
+          have_min = true;
+        } else if (key == "max") {
+          s.max_s = v;
+          have_max = true;
+        } else if (key == "slew")
+          s.slew = v;
+        else if (key == "period")
+          s.period_s = v;
+        else if (key == "loss")
+          s.loss = v;
+        else if (key == "burst")
+          s.burst = v;
+        else if (key == "dup")
+          s.dup = v;
+        else if (key == "outage_every")
+          s.outage_every_s = v;
+        else if (key == "outage_for")
+          s.outage_for_s = v;
         else if (key == "seed") {
-          if (v < 0 || v != std::floor(v)) throw ConfigError("delay spec '" + text_in + "': seed must be a whole number >= 0");
+          if (v < 0 || v != std::floor(v))
+            throw ConfigError("delay spec '" + text_in + "': seed must be a whole number >= 0");
           s.seed = static_cast<std::uint64_t>(v);
           s.seed_given = true;
-        } else throw ConfigError("delay spec '" + text_in + "': unknown key '" + key + "'");
+        } else
+          throw ConfigError("delay spec '" + text_in + "': unknown key '" + key + "'");
       }
     }
   }
   auto fail = [&](const std::string& why) { throw ConfigError("delay spec '" + text_in + "': " + why); };
   switch (s.model) {
-    case ChannelSpec::Model::kNone: break;
+    case ChannelSpec::Model::kNone:
+      break;
     case ChannelSpec::Model::kConstant:
       if (!have_delay || s.delay_s < 0) fail("constant needs delay=S >= 0");
       break;
@@ -186,21 +210,29 @@ double ChannelModel::trace_delay(double t_s) const {
 
 double ChannelModel::delay_at(double t_s) {
   switch (spec_.model) {
-    case ChannelSpec::Model::kNone: return 0.0;
-    case ChannelSpec::Model::kConstant: return spec_.delay_s;
-    case ChannelSpec::Model::kBounded: return bounded_delay(t_s);
-    case ChannelSpec::Model::kTrace: return trace_delay(t_s);
-    case ChannelSpec::Model::kJitter: return spec_.min_s + (spec_.max_s - spec_.min_s) * uniform01();
+    case ChannelSpec::Model::kNone:
+      return 0.0;
+    case ChannelSpec::Model::kConstant:
+      return spec_.delay_s;
+    case ChannelSpec::Model::kBounded:
+      return bounded_delay(t_s);
+    case ChannelSpec::Model::kTrace:
+      return trace_delay(t_s);
+    case ChannelSpec::Model::kJitter:
+      return spec_.min_s + (spec_.max_s - spec_.min_s) * uniform01();
   }
   return 0.0;
 }
 
 double ChannelModel::max_delay_s() const {
   switch (spec_.model) {
-    case ChannelSpec::Model::kNone: return 0.0;
-    case ChannelSpec::Model::kConstant: return spec_.delay_s;
+    case ChannelSpec::Model::kNone:
+      return 0.0;
+    case ChannelSpec::Model::kConstant:
+      return spec_.delay_s;
     case ChannelSpec::Model::kBounded:
-    case ChannelSpec::Model::kJitter: return spec_.max_s;
+    case ChannelSpec::Model::kJitter:
+      return spec_.max_s;
     case ChannelSpec::Model::kTrace: {
       double m = 0.0;
       for (const auto& p : spec_.trace) m = std::max(m, p.second);
@@ -213,8 +245,7 @@ double ChannelModel::max_delay_s() const {
 ChannelDecision ChannelModel::decide(double t_s) {
   ChannelDecision d;
   bool lost = false;
-  if (spec_.outage_every_s > 0.0 &&
-      std::fmod(t_s, spec_.outage_every_s) >= spec_.outage_every_s - spec_.outage_for_s) {
+  if (spec_.outage_every_s > 0.0 && std::fmod(t_s, spec_.outage_every_s) >= spec_.outage_every_s - spec_.outage_for_s) {
     d.copies = 0;
     return d;
   }

@@ -40,24 +40,42 @@ std::size_t expected_size(std::uint8_t type) {
 
 const char* to_string(DecodeStatus s) {
   switch (s) {
-    case DecodeStatus::kOk: return "ok";
-    case DecodeStatus::kTruncated: return "truncated";
-    case DecodeStatus::kOversized: return "oversized";
-    case DecodeStatus::kBadMagic: return "bad_magic";
-    case DecodeStatus::kBadVersion: return "bad_version";
-    case DecodeStatus::kBadType: return "bad_type";
-    case DecodeStatus::kBadLength: return "bad_length";
-    case DecodeStatus::kBadMac: return "bad_mac";
-    case DecodeStatus::kNonFinite: return "non_finite";
-    case DecodeStatus::kOutOfRange: return "out_of_range";
-    case DecodeStatus::kReplay: return "replay";
-    case DecodeStatus::kRetiredSession: return "retired_session";
-    case DecodeStatus::kStaleSession: return "stale_session";
-    case DecodeStatus::kUnknownSession: return "unknown_session";
-    case DecodeStatus::kHandshakeReplay: return "handshake_replay";
-    case DecodeStatus::kRateLimited: return "rate_limited";
-    case DecodeStatus::kBadKey: return "bad_key";
-    case DecodeStatus::kCount: break;
+    case DecodeStatus::kOk:
+      return "ok";
+    case DecodeStatus::kTruncated:
+      return "truncated";
+    case DecodeStatus::kOversized:
+      return "oversized";
+    case DecodeStatus::kBadMagic:
+      return "bad_magic";
+    case DecodeStatus::kBadVersion:
+      return "bad_version";
+    case DecodeStatus::kBadType:
+      return "bad_type";
+    case DecodeStatus::kBadLength:
+      return "bad_length";
+    case DecodeStatus::kBadMac:
+      return "bad_mac";
+    case DecodeStatus::kNonFinite:
+      return "non_finite";
+    case DecodeStatus::kOutOfRange:
+      return "out_of_range";
+    case DecodeStatus::kReplay:
+      return "replay";
+    case DecodeStatus::kRetiredSession:
+      return "retired_session";
+    case DecodeStatus::kStaleSession:
+      return "stale_session";
+    case DecodeStatus::kUnknownSession:
+      return "unknown_session";
+    case DecodeStatus::kHandshakeReplay:
+      return "handshake_replay";
+    case DecodeStatus::kRateLimited:
+      return "rate_limited";
+    case DecodeStatus::kBadKey:
+      return "bad_key";
+    case DecodeStatus::kCount:
+      break;
   }
   return "unknown";
 }
@@ -95,8 +113,7 @@ DecodeStatus check_frame(std::span<const std::uint8_t> d, std::uint8_t expected_
   if (d[2] != kWireVersion) return DecodeStatus::kBadVersion;
   if (d[3] != expected_type) return DecodeStatus::kBadType;
   if (d.size() != expected_size(expected_type)) {
-    return d.size() < expected_size(expected_type) ? DecodeStatus::kTruncated
-                                                   : DecodeStatus::kBadLength;
+    return d.size() < expected_size(expected_type) ? DecodeStatus::kTruncated : DecodeStatus::kBadLength;
   }
   return DecodeStatus::kOk;
 }

@@ -84,9 +84,10 @@ std::size_t shim_capacity_for(double send_rate_hz, const ChannelModel& model) {
   const double in_flight = std::ceil(send_rate_hz * model.max_delay_s() * (1.0 + model.spec().dup));
   const double wanted = in_flight + 0.1 * in_flight + 256.0;
   if (!(wanted <= static_cast<double>(kMaxShimCapacity))) {
-    throw ConfigError(fmt::format("delay spec '{}' at {} datagrams/s holds up to {:.0f} datagrams in flight; the shim "
-                                  "holds at most {} (lower the rate or the delay)",
-                                  model.spec().text, send_rate_hz, in_flight, kMaxShimCapacity));
+    throw ConfigError(
+        fmt::format("delay spec '{}' at {} datagrams/s holds up to {:.0f} datagrams in flight; the shim "
+                    "holds at most {} (lower the rate or the delay)",
+                    model.spec().text, send_rate_hz, in_flight, kMaxShimCapacity));
   }
   return std::max(kDefaultShimCapacity, static_cast<std::size_t>(wanted));
 }

@@ -20,7 +20,8 @@ void write_prefix(ByteWriter& w, std::uint8_t type) {
 
 template <std::size_t N>
 void append_mac(const Authenticator& auth, std::array<std::uint8_t, N>& d) {
-  auth.handshake_mac(std::span<const std::uint8_t>(d.data(), N - kMac), std::span<std::uint8_t, kMac>(d.data() + N - kMac, kMac));
+  auth.handshake_mac(std::span<const std::uint8_t>(d.data(), N - kMac),
+                     std::span<std::uint8_t, kMac>(d.data() + N - kMac, kMac));
 }
 
 DecodeStatus check(const Authenticator& auth, std::span<const std::uint8_t> d, std::uint8_t type, std::size_t size) {

@@ -50,9 +50,12 @@ SecureChannel::Slot SecureChannel::find(std::uint64_t session_id) const {
 
 const SessionCipher& SecureChannel::cipher(Slot slot) const {
   switch (slot) {
-    case Slot::kPending0: return pending_[0];
-    case Slot::kPending1: return pending_[1];
-    default: return live_;
+    case Slot::kPending0:
+      return pending_[0];
+    case Slot::kPending1:
+      return pending_[1];
+    default:
+      return live_;
   }
 }
 

@@ -71,6 +71,8 @@ bool SessionCipher::open(std::span<const std::uint8_t> d, std::span<std::uint8_t
   return true;
 }
 
-void seal_insecure(std::span<std::uint8_t> d) { std::memset(d.data() + d.size() - kTagSize, 0, kTagSize); }
+void seal_insecure(std::span<std::uint8_t> d) {
+  std::memset(d.data() + d.size() - kTagSize, 0, kTagSize);
+}
 
 }  // namespace telemanip::protocol

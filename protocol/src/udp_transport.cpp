@@ -73,14 +73,18 @@ bool UdpTransport::send(std::span<const std::uint8_t> datagram) {
   return send_datagram(impl_->socket, *impl_->peer, datagram, counters_);
 }
 
-PeerAddress UdpTransport::last_sender() const { return address_of(impl_->last_sender); }
+PeerAddress UdpTransport::last_sender() const {
+  return address_of(impl_->last_sender);
+}
 
 bool UdpTransport::send_to(const PeerAddress& to, std::span<const std::uint8_t> datagram) {
   if (to.size == 0) return false;
   return send_datagram(impl_->socket, endpoint_of(to), datagram, counters_);
 }
 
-int UdpTransport::native_fd() { return impl_->socket.native_handle(); }
+int UdpTransport::native_fd() {
+  return impl_->socket.native_handle();
+}
 
 std::size_t UdpTransport::receive(std::span<std::uint8_t> buf) {
   // Errors queued on the socket (e.g. ICMP port unreachable after a send while the peer is
@@ -88,8 +92,7 @@ std::size_t UdpTransport::receive(std::span<std::uint8_t> buf) {
   // of them from holding the loop.
   for (int attempt = 0; attempt < 64; ++attempt) {
     boost::system::error_code ec;
-    const std::size_t n = impl_->socket.receive_from(asio::buffer(buf.data(), buf.size()),
-                                                     impl_->last_sender, 0, ec);
+    const std::size_t n = impl_->socket.receive_from(asio::buffer(buf.data(), buf.size()), impl_->last_sender, 0, ec);
     if (!ec) return n == 0 ? 1 : n;  // an empty datagram comes back as a 1-byte, truncated one
     if (ec == asio::error::would_block || ec == asio::error::try_again) return 0;
     if (ec == asio::error::message_size) return buf.size();  // longer than buf: oversized
@@ -98,8 +101,12 @@ std::size_t UdpTransport::receive(std::span<std::uint8_t> buf) {
   return 0;
 }
 
-void UdpTransport::reply_to_last_sender() { impl_->peer = impl_->last_sender; }
-bool UdpTransport::has_peer() const { return impl_->peer.has_value(); }
+void UdpTransport::reply_to_last_sender() {
+  impl_->peer = impl_->last_sender;
+}
+bool UdpTransport::has_peer() const {
+  return impl_->peer.has_value();
+}
 
 PeerAddress UdpTransport::peer_address() const {
   return impl_->peer ? address_of(*impl_->peer) : PeerAddress{};
@@ -116,6 +123,8 @@ std::string UdpTransport::peer_string() const {
   return impl_->peer->address().to_string() + ":" + std::to_string(impl_->peer->port());
 }
 
-std::uint16_t UdpTransport::local_port() const { return impl_->socket.local_endpoint().port(); }
+std::uint16_t UdpTransport::local_port() const {
+  return impl_->socket.local_endpoint().port();
+}
 
 }  // namespace telemanip::protocol

@@ -16,7 +16,9 @@ double angle_between(const Vector2d& a, const Vector2d& b) {
 constexpr FingerSide kSides[2] = {FingerSide::kLeft, FingerSide::kRight};
 
 // Distance of a joint angle to the nearer of its limits [rad] (negative outside).
-double limit_distance(double q_rad) { return std::min(q_rad - sdh2::kJointMin_rad, sdh2::kJointMax_rad - q_rad); }
+double limit_distance(double q_rad) {
+  return std::min(q_rad - sdh2::kJointMin_rad, sdh2::kJointMax_rad - q_rad);
+}
 
 // The joint closest to its limit: its distance [rad] and its finger.
 struct WorstJoint {
@@ -43,10 +45,14 @@ bool admissible(const WorstJoint& after, const WorstJoint& now, double required_
 
 const char* to_string(BCause c) {
   switch (c) {
-    case BCause::kNone: return "none";
-    case BCause::kReach: return "reach";
-    case BCause::kFrictionCone: return "friction_cone";
-    case BCause::kNoContact: return "no_contact";
+    case BCause::kNone:
+      return "none";
+    case BCause::kReach:
+      return "reach";
+    case BCause::kFrictionCone:
+      return "friction_cone";
+    case BCause::kNoContact:
+      return "no_contact";
   }
   return "?";
 }
@@ -65,7 +71,9 @@ GraspGeometry measure_grasp(const std::array<ContactEstimate, 2>& contact, const
   return g;
 }
 
-double Checker::alpha_rad() const { return std::atan(params_.mu); }
+double Checker::alpha_rad() const {
+  return std::atan(params_.mu);
+}
 
 double Checker::delta_d_mm(double e_n, double lambda) {
   if (e_n <= 0.0) return -2.0 * lambda * (std::abs(e_n) + e_n * e_n);
@@ -150,8 +158,8 @@ CheckerOutput Checker::step(const CheckerInput& in) {
   // from steps large enough that texel noise does not dominate; clamped).
   if (have_prev_beta_ && std::abs(prev_rotation_) >= 0.25 * params_.dgamma_rad) {
     for (int i = 0; i < 2; ++i) {
-      const double sample = std::clamp((beta[i] - prev_beta_[i]) / prev_rotation_, -params_.beta_trend_limit,
-                                       params_.beta_trend_limit);
+      const double sample =
+          std::clamp((beta[i] - prev_beta_[i]) / prev_rotation_, -params_.beta_trend_limit, params_.beta_trend_limit);
       beta_per_rad_[i] = trend_known_[i] ? (1.0 - params_.beta_trend_smoothing) * beta_per_rad_[i] +
                                                params_.beta_trend_smoothing * sample
                                          : sample;

@@ -11,8 +11,12 @@ using namespace sdh2;
 
 namespace {
 // The right finger is the mirror image (x -> -x) of the left one.
-double mirror(FingerSide side) { return side == FingerSide::kLeft ? 1.0 : -1.0; }
-Vector2d arc_centre() { return {kPadSurfaceOffset_m - kPadRadius_m, kPadStartB_m + kPadPlanarLength_m}; }
+double mirror(FingerSide side) {
+  return side == FingerSide::kLeft ? 1.0 : -1.0;
+}
+Vector2d arc_centre() {
+  return {kPadSurfaceOffset_m - kPadRadius_m, kPadStartB_m + kPadPlanarLength_m};
+}
 }  // namespace
 
 Vector2d pad_point_in_distal(double s_m) {
@@ -37,7 +41,8 @@ FingerPose finger_pose(FingerSide side, const JointPair& q) {
   const double m = mirror(side);
   FingerPose p;
   p.proximal_joint = {-m * kBaseHalfSpacing_m, kBaseToProximalJoint_m};
-  p.distal_joint = p.proximal_joint + kProximalLength_m * Vector2d(m * std::sin(q.proximal_rad), std::cos(q.proximal_rad));
+  p.distal_joint =
+      p.proximal_joint + kProximalLength_m * Vector2d(m * std::sin(q.proximal_rad), std::cos(q.proximal_rad));
   p.distal_angle_rad = q.proximal_rad + q.distal_rad;
   return p;
 }
@@ -66,9 +71,12 @@ Vector2d world_to_distal(FingerSide side, const JointPair& q, const Vector2d& p)
 
 const char* to_string(IkStatus s) {
   switch (s) {
-    case IkStatus::kOk: return "ok";
-    case IkStatus::kNoSolution: return "no_solution";
-    case IkStatus::kOutsideLimits: return "outside_limits";
+    case IkStatus::kOk:
+      return "ok";
+    case IkStatus::kNoSolution:
+      return "no_solution";
+    case IkStatus::kOutsideLimits:
+      return "outside_limits";
   }
   return "?";
 }

@@ -45,7 +45,8 @@ struct MujocoHand::Impl {
   double ref_yaw = 0.0;
   double start_pos[3] = {0, 0, 0};
 
-  Impl(const MujocoHandParams& p) : params(p), synth{TactileSynthesizer(p.patch, p.seed), TactileSynthesizer(p.patch, p.seed + 1)} {}
+  Impl(const MujocoHandParams& p)
+      : params(p), synth{TactileSynthesizer(p.patch, p.seed), TactileSynthesizer(p.patch, p.seed + 1)} {}
   ~Impl() {
     if (d) mj_deleteData(d);
     if (m) mj_deleteModel(m);
@@ -74,7 +75,10 @@ double contact_height_for(const ObjectSpec& o, const MujocoHandParams& p) {
   for (int i = 0; i < 60; ++i) {
     const double mid = 0.5 * (lo + hi);
     const JointPair q{mid, p.pregrasp_tilt_rad - mid};
-    if (distal_to_world(FingerSide::kLeft, q, ab).x() < -half) lo = mid; else hi = mid;
+    if (distal_to_world(FingerSide::kLeft, q, ab).x() < -half)
+      lo = mid;
+    else
+      hi = mid;
   }
   const JointPair q{lo, p.pregrasp_tilt_rad - lo};
   return distal_to_world(FingerSide::kLeft, q, ab).y();
@@ -121,7 +125,9 @@ MujocoHand::MujocoHand(const ObjectSpec& object, const MujocoHandParams& params)
 
 MujocoHand::~MujocoHand() = default;
 
-std::string MujocoHand::name() const { return "MuJoCo " + std::string(mj_versionString()) + " SDH2 tip pinch"; }
+std::string MujocoHand::name() const {
+  return "MuJoCo " + std::string(mj_versionString()) + " SDH2 tip pinch";
+}
 
 HandJoints MujocoHand::pregrasp_pose() const {
   const auto& p = impl_->params;
@@ -238,7 +244,9 @@ std::array<PadTruth, 2> MujocoHand::pads_now() const {
   return truth_of(contacts, n);
 }
 
-std::array<PadTruth, 2> MujocoHand::pads_at_last_frame() const { return impl_->truth_at_frame; }
+std::array<PadTruth, 2> MujocoHand::pads_at_last_frame() const {
+  return impl_->truth_at_frame;
+}
 
 HandStatus MujocoHand::cycle(std::int64_t now_ns) {
   auto& I = *impl_;
@@ -261,8 +269,9 @@ HandStatus MujocoHand::cycle(std::int64_t now_ns) {
     I.next_frame_ns = now_ns + static_cast<std::int64_t>(1e9 / I.params.tactile_rate_hz);
     gather_contacts();
     for (int pad = 0; pad < 2; ++pad) {
-      I.synth[pad].synthesize(std::span<const PadContact>(I.contacts[pad].data(), static_cast<std::size_t>(I.ncontacts[pad])),
-                              I.frame[pad]);
+      I.synth[pad].synthesize(
+          std::span<const PadContact>(I.contacts[pad].data(), static_cast<std::size_t>(I.ncontacts[pad])),
+          I.frame[pad]);
       I.frame[pad].stamp_ns = now_ns;
     }
   }
@@ -279,10 +288,16 @@ bool MujocoHand::object_dropped() const {
   return std::sqrt(dx * dx + dy * dy + dz * dz) > 0.025;
 }
 
-void MujocoHand::release_fixture() { impl_->m->opt.gravity[2] = -9.81; }
+void MujocoHand::release_fixture() {
+  impl_->m->opt.gravity[2] = -9.81;
+}
 
-void MujocoHand::mark_reference_orientation() { impl_->ref_yaw = impl_->yaw(); }
+void MujocoHand::mark_reference_orientation() {
+  impl_->ref_yaw = impl_->yaw();
+}
 
-double MujocoHand::sim_time_s() const { return impl_->d->time; }
+double MujocoHand::sim_time_s() const {
+  return impl_->d->time;
+}
 
 }  // namespace telemanip::remote

@@ -43,7 +43,9 @@ std::string pad_column_vertices(double mirror, double w_lo, double w_hi, double 
   const double w_mid = 0.5 * (w_lo + w_hi);
   for (double z : {w_lo, w_mid, w_hi}) {
     const double crown = z == w_mid ? kColumnCrown_m : 0.0;
-    auto surface = [&](double s_m) -> Eigen::Vector2d { return pad_point_in_distal(s_m) + crown * pad_normal_in_distal(s_m); };
+    auto surface = [&](double s_m) -> Eigen::Vector2d {
+      return pad_point_in_distal(s_m) + crown * pad_normal_in_distal(s_m);
+    };
     add(Eigen::Vector2d(0.0, kPadStartB_m), z);
     add(surface(0.0), z);
     for (int i = 0; i <= kArcSamples; ++i) add(surface(kPadPlanarLength_m + arc_len * i / kArcSamples), z);
@@ -70,12 +72,14 @@ std::vector<PadColumn> pad_columns() {
 
 std::string object_geom(const ObjectSpec& o) {
   const auto& s = o.size_mm;
-  const std::string common = fmt::format(R"(name="object" mass="{}" friction="{} 0.005 0.0001" condim="4" solref="0.005 1" rgba="0.85 0.6 0.3 1")",
-                                         o.mass_kg, o.friction);
+  const std::string common = fmt::format(
+      R"(name="object" mass="{}" friction="{} 0.005 0.0001" condim="4" solref="0.005 1" rgba="0.85 0.6 0.3 1")",
+      o.mass_kg, o.friction);
   if (o.shape == "box") {
     return fmt::format(R"(<geom type="box" size="{} {} {}" {}/>)", 0.5e-3 * s[0], 0.5e-3 * s[1], 0.5e-3 * s[2], common);
   }
-  if (o.shape == "cylinder") return fmt::format(R"(<geom type="cylinder" size="{} {}" {}/>)", 1e-3 * s[0], 0.5e-3 * s[1], common);
+  if (o.shape == "cylinder")
+    return fmt::format(R"(<geom type="cylinder" size="{} {}" {}/>)", 1e-3 * s[0], 0.5e-3 * s[1], common);
   if (o.shape == "sphere") return fmt::format(R"(<geom type="sphere" size="{}" {}/>)", 1e-3 * s[0], common);
   if (o.shape == "ellipsoid") {
     return fmt::format(R"(<geom type="ellipsoid" size="{} {} {}" {}/>)", 1e-3 * s[0], 1e-3 * s[1], 1e-3 * s[2], common);
@@ -109,9 +113,10 @@ std::string pad_geoms(const char* prefix) {
   std::string out;
   const auto n = pad_columns().size();
   for (std::size_t c = 0; c < n; ++c) {
-    out += fmt::format(R"(<geom name="{0}{1}{2}" type="mesh" mesh="{0}_pad{2}_mesh" mass="{3}" friction="0.1 0.005 0.0001" condim="4" solref="0.005 1" rgba="0.2 0.2 0.2 1"/>
+    out += fmt::format(
+        R"(<geom name="{0}{1}{2}" type="mesh" mesh="{0}_pad{2}_mesh" mass="{3}" friction="0.1 0.005 0.0001" condim="4" solref="0.005 1" rgba="0.2 0.2 0.2 1"/>
         )",
-                       prefix, kPadGeomInfix, c, 0.005 / static_cast<double>(n));
+        prefix, kPadGeomInfix, c, 0.005 / static_cast<double>(n));
   }
   return out;
 }
@@ -134,8 +139,9 @@ std::string finger(const char* prefix, double mirror, const MujocoHandParams& p)
 }
 
 std::string actuator(const char* joint, double kp, double kv) {
-  return fmt::format(R"(<general joint="{0}" gainprm="{1}" biastype="affine" biasprm="0 {2} {3}" ctrllimited="true" ctrlrange="-1.5708 1.5708" forcelimited="true" forcerange="-2.5 2.5"/>)",
-                     joint, kp, -kp, -kv);
+  return fmt::format(
+      R"(<general joint="{0}" gainprm="{1}" biastype="affine" biasprm="0 {2} {3}" ctrllimited="true" ctrlrange="-1.5708 1.5708" forcelimited="true" forcerange="-2.5 2.5"/>)",
+      joint, kp, -kp, -kv);
 }
 
 }  // namespace
@@ -166,9 +172,9 @@ std::string make_hand_xml(const ObjectSpec& o, const MujocoHandParams& p, double
 </mujoco>
 )",
                      fmt::arg("noslip", p.noslip_iterations), fmt::arg("pad_meshes", pad_mesh_assets()),
-                     fmt::arg("object_mesh", object_mesh_asset(o)),
-                     fmt::arg("left", finger("L", 1.0, p)), fmt::arg("right", finger("R", -1.0, p)),
-                     fmt::arg("object_y", object_y_m), fmt::arg("object_geom", object_geom(o)),
+                     fmt::arg("object_mesh", object_mesh_asset(o)), fmt::arg("left", finger("L", 1.0, p)),
+                     fmt::arg("right", finger("R", -1.0, p)), fmt::arg("object_y", object_y_m),
+                     fmt::arg("object_geom", object_geom(o)),
                      fmt::arg("a1", actuator("L_q1", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)),
                      fmt::arg("a2", actuator("L_q2", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)),
                      fmt::arg("a3", actuator("R_q1", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)),

@@ -54,7 +54,8 @@ ObjectSpec parse_object_toml(const std::string& text, const std::string& src) {
   };
   static const char* known[] = {"name", "shape", "size_mm", "vertices_mm", "mass_kg", "friction", "description"};
   for (const auto& [k, v] : t) {
-    if (std::find(std::begin(known), std::end(known), k.str()) == std::end(known)) fail(std::string(k.str()), "is unknown");
+    if (std::find(std::begin(known), std::end(known), k.str()) == std::end(known))
+      fail(std::string(k.str()), "is unknown");
   }
   ObjectSpec o;
   o.name = t["name"].value_or(std::filesystem::path(src).stem().string());
@@ -62,10 +63,14 @@ ObjectSpec parse_object_toml(const std::string& text, const std::string& src) {
   if (!shape) fail("shape", "is missing (box, cylinder, sphere, ellipsoid, prism)");
   o.shape = *shape;
   std::size_t want = 0;
-  if (o.shape == "box" || o.shape == "ellipsoid") want = 3;
-  else if (o.shape == "cylinder") want = 2;
-  else if (o.shape == "sphere" || o.shape == "prism") want = 1;
-  else fail("shape", "must be box, cylinder, sphere, ellipsoid or prism (got '" + o.shape + "')");
+  if (o.shape == "box" || o.shape == "ellipsoid")
+    want = 3;
+  else if (o.shape == "cylinder")
+    want = 2;
+  else if (o.shape == "sphere" || o.shape == "prism")
+    want = 1;
+  else
+    fail("shape", "must be box, cylinder, sphere, ellipsoid or prism (got '" + o.shape + "')");
   const auto* size = t["size_mm"].as_array();
   if (!size) fail("size_mm", "is missing or not an array");
   for (const auto& e : *size) {

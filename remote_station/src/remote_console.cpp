@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kMm = 1e3;  // m -> mm
 
-nlohmann::json point_mm(const Eigen::Vector2d& p) { return {p.x() * kMm, p.y() * kMm}; }
+nlohmann::json point_mm(const Eigen::Vector2d& p) {
+  return {p.x() * kMm, p.y() * kMm};
+}
 
 // The finger as a polyline [mm]: proximal joint, distal joint, then the pad surface from row 1
 // to the tip (the part that touches the object), in the pinch plane.
@@ -32,7 +34,9 @@ nlohmann::json finger_outline(FingerSide side, const JointPair& q) {
   return {{"links", chain}, {"pad", pad}};
 }
 
-nlohmann::json texels(const TactileFrame& f) { return nlohmann::json(f.raw); }
+nlohmann::json texels(const TactileFrame& f) {
+  return nlohmann::json(f.raw);
+}
 
 }  // namespace
 
@@ -54,15 +58,16 @@ std::string remote_console_hello(const RemoteConsoleConfig& config) {
   return j.dump();
 }
 
-std::string remote_console_frame(const RemoteConsoleView& v, const RemoteConsoleConfig& config, std::int64_t unix_offset_ns) {
+std::string remote_console_frame(const RemoteConsoleView& v, const RemoteConsoleConfig& config,
+                                 std::int64_t unix_offset_ns) {
   const auto& s = v.status;
   const auto& r = v.reading;
   const GraspGeometry g = measure_grasp(r.contact, r.q);
   nlohmann::json contacts = nlohmann::json::array();
   for (int i = 0; i < 2; ++i) {
     const auto& c = r.contact[static_cast<std::size_t>(i)];
-    nlohmann::json one = {{"valid", c.valid}, {"force_n", c.force_n},
-                          {"barycentre_mm", {c.at.s_m * kMm, c.at.w_m * kMm}}};
+    nlohmann::json one = {
+        {"valid", c.valid}, {"force_n", c.force_n}, {"barycentre_mm", {c.at.s_m * kMm, c.at.w_m * kMm}}};
     if (g.valid) {
       const Eigen::Vector2d p = i == 0 ? g.p1 : g.p2;
       const Eigen::Vector2d n = g.normal[i];

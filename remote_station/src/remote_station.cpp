@@ -14,24 +14,61 @@ constexpr double kForceBand_n = 1.5;  // "within f_d +- 1.5 N", the band the sum
 
 std::uint16_t cause_flag(BCause c) {
   switch (c) {
-    case BCause::kReach: return protocol::kFlagCauseReach;
-    case BCause::kFrictionCone: return protocol::kFlagCauseFrictionCone;
-    case BCause::kNoContact: return protocol::kFlagCauseNoContact;
-    case BCause::kNone: break;
+    case BCause::kReach:
+      return protocol::kFlagCauseReach;
+    case BCause::kFrictionCone:
+      return protocol::kFlagCauseFrictionCone;
+    case BCause::kNoContact:
+      return protocol::kFlagCauseNoContact;
+    case BCause::kNone:
+      break;
   }
   return 0;
 }
 }  // namespace
 
-double RemoteStation::force_band_n() const { return kForceBand_n; }
+double RemoteStation::force_band_n() const {
+  return kForceBand_n;
+}
 
 std::vector<std::string> remote_csv_columns() {
-  return {"t_s",       "gamma_l_rx_rad", "gamma_r_rad", "gamma_true_rad", "gamma_steps_rad", "gamma_eq15_rad",
-          "b",         "f1_n",           "f2_n",        "fk_n",           "beta1_rad",       "beta2_rad",
-          "alpha_rad", "dk_mm",          "grasp_state", "object_dropped", "s_r",             "beta1_pred_rad",
-          "beta2_pred_rad", "p1x_mm",    "p1y_mm",      "p2x_mm",         "p2y_mm",          "q_l1_rad",
-          "q_l2_rad",  "q_r1_rad",       "q_r2_rad",    "watchdog",       "command_age_s",   "ik_status", "b_cause",
-          "f1_true_n", "f2_true_n", "f1_error_n", "f2_error_n", "p1_error_mm", "p2_error_mm"};
+  return {"t_s",
+          "gamma_l_rx_rad",
+          "gamma_r_rad",
+          "gamma_true_rad",
+          "gamma_steps_rad",
+          "gamma_eq15_rad",
+          "b",
+          "f1_n",
+          "f2_n",
+          "fk_n",
+          "beta1_rad",
+          "beta2_rad",
+          "alpha_rad",
+          "dk_mm",
+          "grasp_state",
+          "object_dropped",
+          "s_r",
+          "beta1_pred_rad",
+          "beta2_pred_rad",
+          "p1x_mm",
+          "p1y_mm",
+          "p2x_mm",
+          "p2y_mm",
+          "q_l1_rad",
+          "q_l2_rad",
+          "q_r1_rad",
+          "q_r2_rad",
+          "watchdog",
+          "command_age_s",
+          "ik_status",
+          "b_cause",
+          "f1_true_n",
+          "f2_true_n",
+          "f1_error_n",
+          "f2_error_n",
+          "p1_error_mm",
+          "p2_error_mm"};
 }
 
 RemoteStation::RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, SimulationTruth* truth,
@@ -82,12 +119,12 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
   const bool timed_out = have_command_ && now_ns - last_command_rx_ns_ > s_to_ns(cfg_.watchdog_timeout_s);
   if (timed_out && !(status_.flags & protocol::kFlagCommandTimeout)) ++watchdog_events_;
   // The watchdog keeps the last gamma^l target and keeps regulating force: it only flags.
-  status_.flags = static_cast<std::uint16_t>((status_.flags & protocol::kFlagSafeStop) |
-                                             (timed_out ? protocol::kFlagCommandTimeout : 0) |
-                                             (have_command_ ? 0 : protocol::kFlagNoCommandYet) |
-                                             (status_.b && status_.b_direction > 0.0 ? protocol::kFlagRefusedPositive : 0) |
-                                             (status_.b && status_.b_direction < 0.0 ? protocol::kFlagRefusedNegative : 0) |
-                                             (status_.b ? cause_flag(status_.b_cause) : 0));
+  status_.flags = static_cast<std::uint16_t>(
+      (status_.flags & protocol::kFlagSafeStop) | (timed_out ? protocol::kFlagCommandTimeout : 0) |
+      (have_command_ ? 0 : protocol::kFlagNoCommandYet) |
+      (status_.b && status_.b_direction > 0.0 ? protocol::kFlagRefusedPositive : 0) |
+      (status_.b && status_.b_direction < 0.0 ? protocol::kFlagRefusedNegative : 0) |
+      (status_.b ? cause_flag(status_.b_cause) : 0));
   protocol::FeedbackMsg fb;
   fb.gamma_r_rad = status_.gamma_r_rad;
   fb.b = status_.b ? 1 : 0;
@@ -129,11 +166,19 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
 
   switch (status_.grasp) {
     case GraspState::kIdle:
-    case GraspState::kClosing: close_fingers(in); break;
-    case GraspState::kRaisingForce: out = raise_force(in, q, now_ns); break;
+    case GraspState::kClosing:
+      close_fingers(in);
+      break;
+    case GraspState::kRaisingForce:
+      out = raise_force(in, q, now_ns);
+      break;
     case GraspState::kHolding:
-    case GraspState::kLost: out = hold(in, q, now_ns); break;
-    case GraspState::kCount: out.b = true; break;
+    case GraspState::kLost:
+      out = hold(in, q, now_ns);
+      break;
+    case GraspState::kCount:
+      out.b = true;
+      break;
   }
   last_out_ = out;
   publish_status(out, now_ns);
@@ -273,20 +318,46 @@ void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const 
   const auto& d = out->diag;
   const auto& rx = link_.receiver();
   std::int64_t age_ns = 0;  // the send time comes off the network: no overflow
-  const double cmd_age = rx.has_message() && checked_sub_ns(now_ns, rx.newest().header.send_time_ns, age_ns)
-                             ? ns_to_s(age_ns)
-                             : NAN;
+  const double cmd_age =
+      rx.has_message() && checked_sub_ns(now_ns, rx.newest().header.send_time_ns, age_ns) ? ns_to_s(age_ns) : NAN;
   const double ik = static_cast<double>(std::max(static_cast<int>(d.ik_left), static_cast<int>(d.ik_right)));
-  const std::array<double, 37> row{ns_to_s(now_ns), status_.gamma_l_rad, status_.gamma_r_rad, status_.gamma_true_rad,
-                                   estimator_.steps_rad(), estimator_.eq15_rad(), out->b ? 1.0 : 0.0, d.f1_n, d.f2_n,
-                                   d.f_k_n, d.beta1_rad, d.beta2_rad, d.alpha_rad, d.d_k_mm,
-                                   static_cast<double>(status_.grasp), status_.dropped ? 1.0 : 0.0, d.s_r,
-                                   d.beta1_pred_rad, d.beta2_pred_rad, d.p1.x() * 1e3, d.p1.y() * 1e3, d.p2.x() * 1e3,
-                                   d.p2.y() * 1e3, q[0].proximal_rad, q[0].distal_rad, q[1].proximal_rad,
-                                   q[1].distal_rad, (status_.flags & protocol::kFlagCommandTimeout) ? 1.0 : 0.0,
-                                   cmd_age, ik, static_cast<double>(static_cast<int>(status_.b_cause)),
-                                   status_.f1_true_n, status_.f2_true_n, status_.f1_error_n, status_.f2_error_n,
-                                   status_.p1_error_mm, status_.p2_error_mm};
+  const std::array<double, 37> row{ns_to_s(now_ns),
+                                   status_.gamma_l_rad,
+                                   status_.gamma_r_rad,
+                                   status_.gamma_true_rad,
+                                   estimator_.steps_rad(),
+                                   estimator_.eq15_rad(),
+                                   out->b ? 1.0 : 0.0,
+                                   d.f1_n,
+                                   d.f2_n,
+                                   d.f_k_n,
+                                   d.beta1_rad,
+                                   d.beta2_rad,
+                                   d.alpha_rad,
+                                   d.d_k_mm,
+                                   static_cast<double>(status_.grasp),
+                                   status_.dropped ? 1.0 : 0.0,
+                                   d.s_r,
+                                   d.beta1_pred_rad,
+                                   d.beta2_pred_rad,
+                                   d.p1.x() * 1e3,
+                                   d.p1.y() * 1e3,
+                                   d.p2.x() * 1e3,
+                                   d.p2.y() * 1e3,
+                                   q[0].proximal_rad,
+                                   q[0].distal_rad,
+                                   q[1].proximal_rad,
+                                   q[1].distal_rad,
+                                   (status_.flags & protocol::kFlagCommandTimeout) ? 1.0 : 0.0,
+                                   cmd_age,
+                                   ik,
+                                   static_cast<double>(static_cast<int>(status_.b_cause)),
+                                   status_.f1_true_n,
+                                   status_.f2_true_n,
+                                   status_.f1_error_n,
+                                   status_.f2_error_n,
+                                   status_.p1_error_mm,
+                                   status_.p2_error_mm};
   recorder_->push(row);
 }
 
@@ -317,8 +388,9 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
   truth.add("grip_within_fd_1p5_fraction", truth_ ? static_cast<double>(true_in_band_iterations_) / n : NAN)
       .add("grip_min_n", truth_ && holding_iterations_ ? f_true_min_ : NAN)
       .add("grip_max_n", truth_ && holding_iterations_ ? f_true_max_ : NAN)
-      .add("pad_force_error_rms_n",
-           truth_ ? std::sqrt(force_err_sq_ / static_cast<double>(std::max<std::uint64_t>(force_err_samples_, 1))) : NAN)
+      .add(
+          "pad_force_error_rms_n",
+          truth_ ? std::sqrt(force_err_sq_ / static_cast<double>(std::max<std::uint64_t>(force_err_samples_, 1))) : NAN)
       .add("contact_point_error_p50_mm", truth_ ? contact_error_um_.percentile_us(0.5) : NAN)
       .add("contact_point_error_p90_mm", truth_ ? contact_error_um_.percentile_us(0.9) : NAN)
       .add("contact_point_error_max_mm", truth_ ? static_cast<double>(contact_error_um_.max_ns()) * 1e-3 : NAN);

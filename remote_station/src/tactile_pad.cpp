@@ -11,7 +11,9 @@ namespace telemanip::remote {
 using namespace sdh2;
 
 namespace {
-int row_width(int row) { return row < kPadWideRows ? kPadColumns : kPadColumns - 2; }
+int row_width(int row) {
+  return row < kPadWideRows ? kPadColumns : kPadColumns - 2;
+}
 
 std::array<Texel, kTexels> make_layout() {
   std::array<Texel, kTexels> t{};

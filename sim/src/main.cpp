@@ -16,13 +16,13 @@
 #include "telemanip/common/periodic_reporter.hpp"
 #include "telemanip/common/run_files.hpp"
 #include "telemanip/common/snapshot.hpp"
+#include "telemanip/console/console_options.hpp"
+#include "telemanip/local/local_console.hpp"
 #include "telemanip/local/local_options.hpp"
 #include "telemanip/local/simulated_haptic_device.hpp"
 #include "telemanip/protocol/memory_transport.hpp"
-#include "telemanip/remote/remote_options.hpp"
-#include "telemanip/local/local_console.hpp"
 #include "telemanip/remote/remote_console.hpp"
-#include "telemanip/console/console_options.hpp"
+#include "telemanip/remote/remote_options.hpp"
 
 using namespace telemanip;
 
@@ -53,7 +53,8 @@ int run(int argc, char** argv) {
   app.add_option("--rate-hz", rate_hz, "local control loop and command rate [Hz]")->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress line");
   bool realtime = false;
-  app.add_flag("--realtime", realtime, "pace the virtual clock at 1x real time (for --console: watch a run as it happens)");
+  app.add_flag("--realtime", realtime,
+               "pace the virtual clock at 1x real time (for --console: watch a run as it happens)");
   console::ConsoleCli console_cli;
   console::add_console_options(app, console_cli);
   local::add_local_control_options(app, lctl);
@@ -85,7 +86,8 @@ int run(int argc, char** argv) {
   key.fill(0x5a);
   // No key is configured for the runner: its console is loopback-only and needs no token.
   const auto console_options = console::finish_console_options(console_cli, nullptr, 0);
-  if (console_options && !realtime) throw ConfigError("--console needs --realtime (otherwise the run is over in seconds)");
+  if (console_options && !realtime)
+    throw ConfigError("--console needs --realtime (otherwise the run is over in seconds)");
   protocol::Authenticator auth(key);
   protocol::MemoryPipe pipe;
   protocol::LocalLink local_link(auth, 0x1111, std::move(l2r), pipe.a(), false, shim_slots);
@@ -122,7 +124,8 @@ int run(int argc, char** argv) {
   // the remote message. Virtual time maps to CLOCK_REALTIME from the start (--realtime paces it).
   Snapshot<local::LocalConsoleView> local_view;
   Snapshot<remote::RemoteConsoleView> remote_view;
-  const local::LocalConsoleConfig local_config{lctl.station.controller, lctl.station.tbar_l_s, lctl.station.tbar_r_s, rate_hz};
+  const local::LocalConsoleConfig local_config{lctl.station.controller, lctl.station.tbar_l_s, lctl.station.tbar_r_s,
+                                               rate_hz};
   const remote::RemoteConsoleConfig remote_config{object.name, remote_station.f_d_n(), remote_station.force_band_n(),
                                                   remote_station.alpha_rad(), lctl.station.tbar_r_s};
   const std::int64_t unix_offset_ns = realtime_now_ns() - start;
@@ -145,9 +148,9 @@ int run(int argc, char** argv) {
       local_station.step(now, dt_local);
       next_local += local_period;
       if (console_server) {
-        local_view.publish(local::LocalConsoleView{now, local_station.start_ns(), local_station.status(), local_link.receiver().newest(),
-                                                   local_link.receiver().counters(), local_station.link_lost_events(),
-                                                   local_station.controller_faults()});
+        local_view.publish(local::LocalConsoleView{
+            now, local_station.start_ns(), local_station.status(), local_link.receiver().newest(),
+            local_link.receiver().counters(), local_station.link_lost_events(), local_station.controller_faults()});
       }
     }
     if (now == next_servo) {
@@ -155,9 +158,9 @@ int run(int argc, char** argv) {
       next_servo += servo_period;
       progress_s.store(ns_to_s(now - start));
       if (console_server) {
-        remote_view.publish(remote::RemoteConsoleView{now, remote_station.start_ns(), remote_station.status(), remote_station.last_reading(),
-                                                      remote_link.receiver().counters(), remote_station.safe_stops(),
-                                                      remote_station.hand_errors()});
+        remote_view.publish(remote::RemoteConsoleView{now, remote_station.start_ns(), remote_station.status(),
+                                                      remote_station.last_reading(), remote_link.receiver().counters(),
+                                                      remote_station.safe_stops(), remote_station.hand_errors()});
       }
     }
   }

@@ -65,8 +65,9 @@ TEST(JsonObject, RendersNestedAndEscapes) {
   inner.add("p99_us", 12.5);
   JsonObject o;
   o.add("name", "a\"b").add("n", 3).add("ok", true).add("nan", std::nan("")).add("lat", inner);
-  EXPECT_EQ(o.str(), "{\n  \"name\": \"a\\\"b\",\n  \"n\": 3,\n  \"ok\": true,\n  \"nan\": null,\n"
-                     "  \"lat\": {\n    \"p99_us\": 12.5\n  }\n}");
+  EXPECT_EQ(o.str(),
+            "{\n  \"name\": \"a\\\"b\",\n  \"n\": 3,\n  \"ok\": true,\n  \"nan\": null,\n"
+            "  \"lat\": {\n    \"p99_us\": 12.5\n  }\n}");
 }
 
 TEST(Clock, SecondsToNanosecondsSaturatesInsteadOfOverflowing) {

@@ -101,8 +101,8 @@ TEST(RunOutcome, ExitCodeFollowsTheFailures) {
 }
 
 TEST(RunGuarded, ConfigErrorsExit2AndOtherErrors3) {
-  EXPECT_EQ(run_guarded("t", [] () -> int { throw ConfigError("bad option"); }), kExitConfigError);
-  EXPECT_EQ(run_guarded("t", [] () -> int { throw std::runtime_error("disk gone"); }), kExitRunFailed);
+  EXPECT_EQ(run_guarded("t", []() -> int { throw ConfigError("bad option"); }), kExitConfigError);
+  EXPECT_EQ(run_guarded("t", []() -> int { throw std::runtime_error("disk gone"); }), kExitRunFailed);
   EXPECT_EQ(run_guarded("t", [] { return 0; }), kExitOk);
 }
 

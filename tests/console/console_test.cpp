@@ -57,7 +57,8 @@ TEST(Console, BadLimitsStopTheStart) {
 
 TEST(Console, TheCauseOfBTravelsInTheFeedbackFlags) {
   EXPECT_STREQ(protocol::b_cause_name(0), "none");
-  EXPECT_STREQ(protocol::b_cause_name(protocol::kFlagCauseFrictionCone | protocol::kFlagRefusedPositive), "friction_cone");
+  EXPECT_STREQ(protocol::b_cause_name(protocol::kFlagCauseFrictionCone | protocol::kFlagRefusedPositive),
+               "friction_cone");
   EXPECT_STREQ(protocol::b_cause_name(protocol::kFlagCauseReach), "reach");
   EXPECT_STREQ(protocol::b_cause_name(protocol::kFlagCauseNoContact), "no_contact");
 }

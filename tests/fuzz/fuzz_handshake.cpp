@@ -28,7 +28,9 @@ void fake_random(void* out, std::size_t n) {
   }
 }
 std::int64_t g_wall = 0;
-std::int64_t fake_wall() { return ++g_wall; }
+std::int64_t fake_wall() {
+  return ++g_wall;
+}
 
 HandshakeConfig config() {
   HandshakeConfig c;
@@ -38,7 +40,9 @@ HandshakeConfig config() {
   return c;
 }
 using Bytes = std::vector<std::uint8_t>;
-Bytes copy(std::span<const std::uint8_t> s) { return {s.begin(), s.end()}; }
+Bytes copy(std::span<const std::uint8_t> s) {
+  return {s.begin(), s.end()};
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -15,8 +15,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <set>
@@ -58,7 +58,9 @@ void fake_random(void* out, std::size_t n) {
   }
 }
 std::int64_t g_wall = 0;
-std::int64_t fake_wall() { return g_wall; }
+std::int64_t fake_wall() {
+  return g_wall;
+}
 
 HandshakeConfig config() {
   HandshakeConfig c;
@@ -89,7 +91,9 @@ struct Reader {
 };
 
 using Bytes = std::vector<std::uint8_t>;
-Bytes copy(std::span<const std::uint8_t> s) { return {s.begin(), s.end()}; }
+Bytes copy(std::span<const std::uint8_t> s) {
+  return {s.begin(), s.end()};
+}
 
 // Datagrams are remembered by two 64-bit digests, never by their bytes: comparing stored
 // datagrams with memcmp would let libFuzzer's comparison tracing copy genuine datagrams (with
@@ -120,7 +124,8 @@ void trace(const char* what, const Bytes& d, int status = -1) {
     std::uint64_t id = 0, seq = 0;
     for (int i = 11; i >= 4; --i) id = (id << 8) | d[static_cast<std::size_t>(i)];
     for (int i = 19; i >= 12; --i) seq = (seq << 8) | d[static_cast<std::size_t>(i)];
-    std::fprintf(stderr, " session %016llx seq %llu", static_cast<unsigned long long>(id), static_cast<unsigned long long>(seq));
+    std::fprintf(stderr, " session %016llx seq %llu", static_cast<unsigned long long>(id),
+                 static_cast<unsigned long long>(seq));
   }
   if (status >= 0) std::fprintf(stderr, " -> %s", to_string(static_cast<DecodeStatus>(status)));
   std::fprintf(stderr, "\n");
@@ -145,7 +150,8 @@ struct End {
 
   // Delivers d; returns what the end answers (WELCOME, RETRY) or nothing; aborts on a broken invariant.
   Bytes deliver(const Bytes& d, std::int64_t now_ns, bool must_reject) {
-    if (d.size() >= 4 && d[0] == kMagic0 && d[1] == kMagic1 && (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry)) {
+    if (d.size() >= 4 && d[0] == kMagic0 && d[1] == kMagic1 &&
+        (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry)) {
       std::span<const std::uint8_t> reply;
       const auto s = channel.on_handshake(d, now_ns, reply);
       trace("  handshake delivered", d, static_cast<int>(s));
@@ -159,7 +165,8 @@ struct End {
     trace("  data delivered", d, static_cast<int>(s));
     if (s != DecodeStatus::kOk) {
       if (rx.counters().accepted != before) fail("a rejected datagram was counted as accepted");
-      if (s == DecodeStatus::kUnknownSession) return copy(channel.on_unknown_session(rx.last_unknown_session(), now_ns));
+      if (s == DecodeStatus::kUnknownSession)
+        return copy(channel.on_unknown_session(rx.last_unknown_session(), now_ns));
       return {};
     }
     if (must_reject) fail("a forged or flipped data datagram was accepted");
@@ -221,8 +228,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     g_wall += static_cast<std::int64_t>(in.u8()) * 1000;
     const int op = in.u8() % 10;
     if (g_trace) {
-      static const char* const kNames[] = {"command", "feedback", "initiator tick", "deliver held", "replay",
-                                           "bit-flip", "second initiator", "forgeries", "junk", "clock jump"};
+      static const char* const kNames[] = {"command", "feedback",  "initiator tick",   "deliver held",
+                                           "replay",  "bit-flip",  "second initiator", "forgeries",
+                                           "junk",    "clock jump"};
       std::fprintf(stderr, "op %s (t = %lld ms)\n", kNames[op], static_cast<long long>(now_ns / 1'000'000));
     }
     switch (op) {

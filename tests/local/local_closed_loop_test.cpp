@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "telemanip/common/units.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/config_error.hpp"
+#include "telemanip/common/units.hpp"
 #include "telemanip/local/local_controller.hpp"
 #include "telemanip/local/local_options.hpp"
 #include "telemanip/local/simulated_haptic_device.hpp"
@@ -46,12 +46,22 @@ LoopResult run_against_ideal_remote(const std::string& spec_l2r, const std::stri
       std::memcpy(&v, b.data() + 8, 8);
     };
     l2r.release_due(now, [&](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) {
-      double v; std::uint64_t s; unpack(b, v, s);
-      if (s > seq_at_remote) { seq_at_remote = s; gamma_at_remote = v; }
+      double v;
+      std::uint64_t s;
+      unpack(b, v, s);
+      if (s > seq_at_remote) {
+        seq_at_remote = s;
+        gamma_at_remote = v;
+      }
     });
     r2l.release_due(now, [&](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) {
-      double v; std::uint64_t s; unpack(b, v, s);
-      if (s > seq_held) { seq_held = s; gamma_r_held = v; }
+      double v;
+      std::uint64_t s;
+      unpack(b, v, s);
+      if (s > seq_held) {
+        seq_held = s;
+        gamma_r_held = v;
+      }
     });
     double q = 0.0;
     device.read(q);

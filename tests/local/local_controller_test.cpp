@@ -44,7 +44,7 @@ TEST(LocalController, ThetaFollowsEq2Dynamics) {
   LocalController c(p);
   ControllerInput in;
   in.q_l_rad = 0.0;
-  c.step(in, kDt);  // initialises theta = 0
+  c.step(in, kDt);   // initialises theta = 0
   in.q_l_rad = 1.0;  // gamma^l jumps to 0.4
   in.gamma_r_rad = 0.1;
   const auto out = c.step(in, kDt);

@@ -1,5 +1,5 @@
-#include "telemanip/common/units.hpp"
 #include "telemanip/local/operator_profile.hpp"
+#include "telemanip/common/units.hpp"
 
 #include <filesystem>
 #include <fstream>

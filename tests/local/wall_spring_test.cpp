@@ -62,7 +62,7 @@ TEST(WallPassivity, BoundIsTwoDampingOverScaledPeriod) {
   EXPECT_TRUE(p.ok);
   EXPECT_FALSE(check_wall_passivity(30.0, 0.4, 2e-3, 1e-3).ok);
   EXPECT_FALSE(check_wall_passivity(12.5, 0.4, 2e-3, 1e-2).ok);  // the same wall at 100 Hz is not
-  EXPECT_TRUE(check_wall_passivity(1e6, 0.4, 0.0, 1e-3).ok);    // unknown damping: not checked
+  EXPECT_TRUE(check_wall_passivity(1e6, 0.4, 0.0, 1e-3).ok);     // unknown damping: not checked
 }
 
 namespace {

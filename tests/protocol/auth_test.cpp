@@ -7,16 +7,16 @@
 
 #include <gtest/gtest.h>
 
+#include "keyed_pair.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/protocol/authenticator.hpp"
 #include "telemanip/protocol/message_receiver.hpp"
 #include "telemanip/protocol/message_sender.hpp"
-#include "keyed_pair.hpp"
 
 using namespace telemanip;
 using namespace telemanip::protocol;
-using telemanip::protocol::testing::KeyedPair;
 using telemanip::protocol::testing::key_of;
+using telemanip::protocol::testing::KeyedPair;
 
 namespace {
 std::string temp_path(const std::string& name) {
@@ -78,10 +78,9 @@ TEST(KeyFile, AKeyReadableByGroupOrOthersIsRefused) {
 }
 
 TEST(KeyFile, TrailingContentIsRefused) {
-  for (const std::string& extra : {std::string("\nsecond line\n"), std::string("00\n"), std::string(" \n"),
-                                   std::string("\n\n")}) {
-    EXPECT_NE(config_error_of(write_private("trailing.key", kHexKey + extra)).find("exactly 64 hex"),
-              std::string::npos)
+  for (const std::string& extra :
+       {std::string("\nsecond line\n"), std::string("00\n"), std::string(" \n"), std::string("\n\n")}) {
+    EXPECT_NE(config_error_of(write_private("trailing.key", kHexKey + extra)).find("exactly 64 hex"), std::string::npos)
         << extra;
   }
 }

@@ -35,10 +35,10 @@ TEST(ChannelSpec, ParsesEveryModelAndCommonKeys) {
 }
 
 TEST(ChannelSpec, BadSpecsAreConfigErrors) {
-  for (const char* bad : {"warp", "constant", "constant:delay=abc", "bounded:min=0.5,max=0.1",
-                          "bounded:min=0,max=1,slew=1.5", "jitter:min=0", "none:loss=1.2",
-                          "constant:delay=0.1,colour=red", "constant:delay", "trace",
-                          "trace:file=/nonexistent.csv", "none:burst=0.5"}) {
+  for (const char* bad :
+       {"warp", "constant", "constant:delay=abc", "bounded:min=0.5,max=0.1", "bounded:min=0,max=1,slew=1.5",
+        "jitter:min=0", "none:loss=1.2", "constant:delay=0.1,colour=red", "constant:delay", "trace",
+        "trace:file=/nonexistent.csv", "none:burst=0.5"}) {
     EXPECT_THROW(parse_channel_spec(bad), ConfigError) << bad;
   }
 }

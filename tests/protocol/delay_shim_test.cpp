@@ -26,7 +26,8 @@ TEST(DelayShim, ConstantDelayReleasesOnTimeInOrder) {
   DelayShim shim(ChannelModel(parse_channel_spec("constant:delay=0.05")));
   std::vector<std::pair<std::uint64_t, std::int64_t>> out;  // id, release time
   for (std::int64_t t = 0; t < 2 * kNsPerSecond; t += kNsPerMs) {
-    shim.release_due(t, [&](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) { out.emplace_back(unstamp(b), t); });
+    shim.release_due(
+        t, [&](std::span<const std::uint8_t> b, std::int64_t, std::int64_t) { out.emplace_back(unstamp(b), t); });
     if (t < kNsPerSecond) shim.enqueue(stamp(static_cast<std::uint64_t>(t / kNsPerMs)), t);
   }
   ASSERT_EQ(out.size(), 1000u);

@@ -16,10 +16,14 @@ using telemanip::protocol::testing::KeyedPair;
 namespace {
 constexpr std::int64_t kMs = 1'000'000;
 using Bytes = std::vector<std::uint8_t>;
-Bytes copy(std::span<const std::uint8_t> s) { return {s.begin(), s.end()}; }
+Bytes copy(std::span<const std::uint8_t> s) {
+  return {s.begin(), s.end()};
+}
 
 std::int64_t fake_wall_ns = 1'700'000'000'000'000'000;
-std::int64_t fake_wall() { return fake_wall_ns; }
+std::int64_t fake_wall() {
+  return fake_wall_ns;
+}
 HandshakeConfig fake_wall_config() {
   HandshakeConfig c;
   c.wall_clock_ns = &fake_wall;
@@ -163,7 +167,7 @@ TEST(Handshake, ARestartedResponderAsksForANewHandshakeWithARetry) {
   const Bytes retry = copy(restarted.on_unknown_session(rx.last_unknown_session(), 10 * kMs));
   ASSERT_EQ(retry.size(), kRetrySize);
   EXPECT_TRUE(restarted.on_unknown_session(rx.last_unknown_session(), 11 * kMs).empty());  // rate-limited
-  EXPECT_TRUE(initiator.poll(20 * kMs).empty());  // nothing to do yet
+  EXPECT_TRUE(initiator.poll(20 * kMs).empty());                                           // nothing to do yet
   std::span<const std::uint8_t> reply;
   ASSERT_EQ(initiator.on_handshake(retry, 20 * kMs, reply), DecodeStatus::kOk);
   EXPECT_TRUE(initiator.poll(249 * kMs).empty());  // at most one RETRY-triggered HELLO per 250 ms

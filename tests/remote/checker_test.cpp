@@ -28,7 +28,7 @@ TEST(Checker, Eq4And5DistanceAndMidpoint) {
 TEST(Checker, Eq10SignAndDegreeScale) {
   const auto p = symmetric_pinch();
   Checker c(CheckerParams{});
-  EXPECT_NEAR(c.step(input_for(p, 1.0, 0.0)).diag.s_r, std::tanh(1.0), 1e-9);   // 1 deg short: +0.76
+  EXPECT_NEAR(c.step(input_for(p, 1.0, 0.0)).diag.s_r, std::tanh(1.0), 1e-9);  // 1 deg short: +0.76
   EXPECT_NEAR(c.step(input_for(p, -2.0, 0.0)).diag.s_r, -std::tanh(2.0), 1e-9);
   EXPECT_NEAR(c.step(input_for(p, 0.0, 0.0)).diag.s_r, 0.0, 1e-12);
 }

@@ -45,8 +45,8 @@ TEST(FeedbackMode, PeriodicSendsEveryDeltaR3WhateverTheCommandRate) {
 TEST(FeedbackMode, OnCommandAnswersEveryFreshCommandAtTheNextTick) {
   const auto m = run_with(true, 1, false);
   EXPECT_NEAR(static_cast<double>(m.feedback_sent), 1000.0, 10.0);  // one per 1 kHz command
-  EXPECT_LE(m.max_age_ms, 2.0 + 1e-6);  // a tick for the answer, a tick for the loop
-  const auto slow = run_with(true, 10, false);  // commands at 100 Hz: one answer each, no more
+  EXPECT_LE(m.max_age_ms, 2.0 + 1e-6);                              // a tick for the answer, a tick for the loop
+  const auto slow = run_with(true, 10, false);                      // commands at 100 Hz: one answer each, no more
   EXPECT_NEAR(static_cast<double>(slow.feedback_sent), 100.0, 3.0);
 }
 

@@ -29,7 +29,10 @@ inline Pinch symmetric_pinch(double half_width_m = 0.020, double force_n = 5.0) 
   double lo = -60 * kDeg, hi = 60 * kDeg;
   for (int i = 0; i < 80; ++i) {
     const double mid = 0.5 * (lo + hi);
-    if (remote::distal_to_world(FingerSide::kLeft, {mid, tilt - mid}, ab).x() < -half_width_m) lo = mid; else hi = mid;
+    if (remote::distal_to_world(FingerSide::kLeft, {mid, tilt - mid}, ab).x() < -half_width_m)
+      lo = mid;
+    else
+      hi = mid;
   }
   Pinch p;
   p.q = {JointPair{lo, tilt - lo}, JointPair{lo, tilt - lo}};

@@ -10,7 +10,9 @@ constexpr std::int64_t kNsPerSecond = 1'000'000'000;
 constexpr std::int64_t kNsPerMs = 1'000'000;
 constexpr std::int64_t kNsPerUs = 1'000;
 
-inline double ns_to_s(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+inline double ns_to_s(std::int64_t ns) {
+  return static_cast<double>(ns) * 1e-9;
+}
 // Saturates at the int64 range (a huge or infinite duration must not overflow); NaN -> 0.
 inline std::int64_t s_to_ns(double s) {
   const double ns = s * 1e9;
@@ -20,7 +22,9 @@ inline std::int64_t s_to_ns(double s) {
   return static_cast<std::int64_t>(ns);
 }
 // out = a - b; false where that would overflow (for times that come off the network).
-inline bool checked_sub_ns(std::int64_t a, std::int64_t b, std::int64_t& out) { return !__builtin_sub_overflow(a, b, &out); }
+inline bool checked_sub_ns(std::int64_t a, std::int64_t b, std::int64_t& out) {
+  return !__builtin_sub_overflow(a, b, &out);
+}
 
 class Clock {
  public:

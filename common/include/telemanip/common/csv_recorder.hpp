@@ -22,8 +22,8 @@ class CsvRecorder {
   enum class Mode { kBackgroundThread, kSynchronous };
 
   // Opens path and writes the header line; throws ConfigError if the file cannot be created.
-  CsvRecorder(const std::string& path, std::vector<std::string> columns,
-              Mode mode = Mode::kBackgroundThread, std::size_t capacity_rows = 1 << 15);
+  CsvRecorder(const std::string& path, std::vector<std::string> columns, Mode mode = Mode::kBackgroundThread,
+              std::size_t capacity_rows = 1 << 15);
   ~CsvRecorder();
   CsvRecorder(const CsvRecorder&) = delete;
   CsvRecorder& operator=(const CsvRecorder&) = delete;

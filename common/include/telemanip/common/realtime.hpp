@@ -4,9 +4,9 @@
 namespace telemanip {
 
 struct RealtimeResult {
-  bool fifo = false;      // SCHED_FIFO granted
-  bool mlocked = false;   // mlockall(MCL_CURRENT | MCL_FUTURE) granted
-  std::string detail;     // human-readable, e.g. "SCHED_FIFO prio 80, memory locked"
+  bool fifo = false;     // SCHED_FIFO granted
+  bool mlocked = false;  // mlockall(MCL_CURRENT | MCL_FUTURE) granted
+  std::string detail;    // human-readable, e.g. "SCHED_FIFO prio 80, memory locked"
 };
 
 // Asks for SCHED_FIFO at `priority` for the calling thread and locks all memory.

@@ -10,7 +10,7 @@
 namespace telemanip::console {
 
 struct ConsoleCli {
-  std::string bind;         // empty: no console
+  std::string bind;  // empty: no console
   int max_clients = 32;
   double rate_hz = 30.0;
 };

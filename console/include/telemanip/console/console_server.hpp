@@ -24,28 +24,28 @@
 namespace telemanip::console {
 
 struct ConsoleOptions {
-  Endpoint bind;                      // --console ADDR:PORT (port 0: any free port)
-  std::string token;                  // required as ?token= on every request; empty: none needed
-  std::string web_root;               // folder holding index.html, console.js, console.css
-  int max_clients = 32;               // WebSockets at once
-  double frame_rate_hz = 30.0;        // frames per second to every client
-  double slow_client_timeout_s = 1.0; // a frame unsent for longer drops the client
+  Endpoint bind;                       // --console ADDR:PORT (port 0: any free port)
+  std::string token;                   // required as ?token= on every request; empty: none needed
+  std::string web_root;                // folder holding index.html, console.js, console.css
+  int max_clients = 32;                // WebSockets at once
+  double frame_rate_hz = 30.0;         // frames per second to every client
+  double slow_client_timeout_s = 1.0;  // a frame unsent for longer drops the client
 };
 
 struct ConsoleCounters {
   std::atomic<std::uint64_t> http_requests{0};
   std::atomic<std::uint64_t> files_served{0};
   std::atomic<std::uint64_t> not_found{0};
-  std::atomic<std::uint64_t> unauthorized{0};       // missing or wrong token
-  std::atomic<std::uint64_t> bad_http{0};           // malformed request, closed
-  std::atomic<std::uint64_t> oversized_http{0};     // header or body over the limit, 431/413 then closed
+  std::atomic<std::uint64_t> unauthorized{0};    // missing or wrong token
+  std::atomic<std::uint64_t> bad_http{0};        // malformed request, closed
+  std::atomic<std::uint64_t> oversized_http{0};  // header or body over the limit, 431/413 then closed
   std::atomic<std::uint64_t> ws_accepted{0};
-  std::atomic<std::uint64_t> ws_refused_full{0};    // max_clients reached: 503
-  std::atomic<std::uint64_t> ws_bad_frames{0};      // malformed WebSocket frames, closed by Beast
-  std::atomic<std::uint64_t> ws_closed{0};          // every WebSocket that ended, for any reason
+  std::atomic<std::uint64_t> ws_refused_full{0};  // max_clients reached: 503
+  std::atomic<std::uint64_t> ws_bad_frames{0};    // malformed WebSocket frames, closed by Beast
+  std::atomic<std::uint64_t> ws_closed{0};        // every WebSocket that ended, for any reason
   std::atomic<std::uint64_t> slow_clients_dropped{0};
   std::atomic<std::uint64_t> frames_sent{0};
-  std::atomic<std::uint64_t> frames_skipped{0};     // a newer frame replaced an unsent one
+  std::atomic<std::uint64_t> frames_skipped{0};  // a newer frame replaced an unsent one
 };
 
 // Builds one frame (a JSON text) from the station's snapshot; called on the console thread.

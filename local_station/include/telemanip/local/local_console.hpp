@@ -14,11 +14,11 @@
 namespace telemanip::local {
 
 struct LocalConsoleView {
-  std::int64_t tick_ns = 0;          // the tick's time, on the loop's clock [ns]
-  std::int64_t start_ns = 0;         // the station's first step on that clock (status.t_s counts from it)
+  std::int64_t tick_ns = 0;   // the tick's time, on the loop's clock [ns]
+  std::int64_t start_ns = 0;  // the station's first step on that clock (status.t_s counts from it)
   LocalStatus status;
-  protocol::FeedbackMsg feedback;    // the newest accepted feedback (betas, alpha, f_k, flags)
-  protocol::ReceiveCounters rx;      // the feedback receiver's counters, rejections by reason
+  protocol::FeedbackMsg feedback;  // the newest accepted feedback (betas, alpha, f_k, flags)
+  protocol::ReceiveCounters rx;    // the feedback receiver's counters, rejections by reason
   std::uint64_t link_lost_events = 0;
   std::uint64_t controller_faults = 0;
 };

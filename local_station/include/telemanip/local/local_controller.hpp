@@ -28,22 +28,22 @@ struct ControllerParams {
 };
 
 struct ControllerInput {
-  double q_l_rad = 0.0;        // device joint angle
-  double gamma_r_rad = 0.0;    // newest remote orientation received (held when stale)
-  bool b = false;              // newest B received
-  double b_direction = 0.0;    // direction of the refused rotation (+1 / -1; 0 = not reported)
-  bool link_ok = true;         // false = LINK_LOST: add damping
+  double q_l_rad = 0.0;      // device joint angle
+  double gamma_r_rad = 0.0;  // newest remote orientation received (held when stale)
+  bool b = false;            // newest B received
+  double b_direction = 0.0;  // direction of the refused rotation (+1 / -1; 0 = not reported)
+  bool link_ok = true;       // false = LINK_LOST: add damping
 };
 
 struct ControllerOutput {
   double gamma_l_rad = 0.0;
   double theta_rad = 0.0;
   double theta_dot_rad_s = 0.0;
-  double tau_l = 0.0;            // eq. (1) plus the wall spring, in the gamma coordinate [Nm]
-  double tau_wall = 0.0;         // the wall spring's part of tau_l [Nm]
-  double tau_device_nm = 0.0;    // what is written to the device, after saturation
+  double tau_l = 0.0;          // eq. (1) plus the wall spring, in the gamma coordinate [Nm]
+  double tau_wall = 0.0;       // the wall spring's part of tau_l [Nm]
+  double tau_device_nm = 0.0;  // what is written to the device, after saturation
   bool saturated = false;
-  bool fault = false;            // a non-finite value appeared: torque forced to 0
+  bool fault = false;  // a non-finite value appeared: torque forced to 0
 };
 
 class LocalController {

@@ -3,13 +3,13 @@
 // virtual-time runner: service the link, read the device, run the controller, write the
 // torque, send gamma^l, record telemetry. No allocation, no lock, no log inside step().
 #include <cstdint>
-#include <optional>
 #include <memory>
+#include <optional>
 
-#include "telemanip/common/periodic_trigger.hpp"
 #include "telemanip/common/csv_recorder.hpp"
-#include "telemanip/common/latency_histogram.hpp"
 #include "telemanip/common/json_writer.hpp"
+#include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/common/periodic_trigger.hpp"
 #include "telemanip/local/haptic_device.hpp"
 #include "telemanip/local/local_controller.hpp"
 #include "telemanip/protocol/link.hpp"
@@ -21,9 +21,9 @@ const char* to_string(LinkState s);
 
 struct LocalStationConfig {
   ControllerParams controller;
-  double link_timeout_s = 1.0;   // no valid feedback for longer -> LINK_LOST
-  double log_rate_hz = 200.0;    // local.csv rows per second
-  double tbar_l_s = 0.65;        // configured delay bounds (for the summary)
+  double link_timeout_s = 1.0;  // no valid feedback for longer -> LINK_LOST
+  double log_rate_hz = 200.0;   // local.csv rows per second
+  double tbar_l_s = 0.65;       // configured delay bounds (for the summary)
   double tbar_r_s = 0.65;
 };
 
@@ -47,12 +47,12 @@ std::vector<std::string> local_csv_columns();
 // The round trip T^l + T^r from a feedback's echo fields (our own send time of the echoed
 // command and how long the remote held it), or nullopt where they make no sense (negative, or
 // an overflow: with --insecure anyone can send them).
-std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t echo_send_ns, std::int64_t echo_hold_ns);
+std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t echo_send_ns,
+                                          std::int64_t echo_hold_ns);
 
 class LocalStation {
  public:
-  LocalStation(const LocalStationConfig& cfg, HapticDevice& device, protocol::LocalLink& link,
-               CsvRecorder* recorder);
+  LocalStation(const LocalStationConfig& cfg, HapticDevice& device, protocol::LocalLink& link, CsvRecorder* recorder);
 
   // One loop tick at time now_ns [ns] (CLOCK_MONOTONIC in the binary, virtual in the runner).
   void step(std::int64_t now_ns, double dt_s);
@@ -90,7 +90,7 @@ class LocalStation {
   std::uint64_t bad_echoes_ = 0;  // feedback whose echo fields give no valid round trip
   std::uint64_t b_ticks_ = 0;
   std::uint64_t ticks_ = 0;
-  double tau_abs_sum_[2] = {0.0, 0.0};   // sum of |tau^l| over ticks with B = 0 / B = 1 [Nm]
+  double tau_abs_sum_[2] = {0.0, 0.0};  // sum of |tau^l| over ticks with B = 0 / B = 1 [Nm]
   std::uint64_t tau_ticks_[2] = {0, 0};
   LatencyHistogram rtt_hist_{250'000};  // 0.25 ms bins, up to 5 s
   LatencyHistogram rtt_fine_{1'000};    // the same at 1 us resolution up to 20 ms (a LAN, loopback)

@@ -30,8 +30,7 @@ struct OperatorParams {
 
 class SimulatedHapticDevice final : public HapticDevice, public SimulatedTelemetry {
  public:
-  SimulatedHapticDevice(OperatorProfile profile, double fk_scale, RotorParams rotor = {},
-                        OperatorParams op = {});
+  SimulatedHapticDevice(OperatorProfile profile, double fk_scale, RotorParams rotor = {}, OperatorParams op = {});
 
   DeviceStatus configure(double dt_s) override;
   DeviceStatus activate() override;

@@ -45,8 +45,8 @@ class Authenticator {
   // Constant-time check of the last kHandshakeMacSize bytes of a handshake datagram.
   bool verify_handshake_mac(std::span<const std::uint8_t> datagram) const;
   // The session's keys and id from the X25519 shared secret and the transcript hash.
-  void derive_session(std::span<const std::uint8_t, 32> shared_secret, std::span<const std::uint8_t, kHashSize> transcript,
-                      SessionKeys& out) const;
+  void derive_session(std::span<const std::uint8_t, 32> shared_secret,
+                      std::span<const std::uint8_t, kHashSize> transcript, SessionKeys& out) const;
 
  private:
   std::optional<Key> psk_;

@@ -29,8 +29,7 @@ class ByteWriter {
 
 class ByteReader {
  public:
-  explicit ByteReader(std::span<const std::uint8_t> in, std::size_t start = 0)
-      : in_(in), pos_(start) {}
+  explicit ByteReader(std::span<const std::uint8_t> in, std::size_t start = 0) : in_(in), pos_(start) {}
   std::uint8_t u8() { return in_[pos_++]; }
   std::uint16_t u16() { return static_cast<std::uint16_t>(uint_le(2)); }
   std::uint64_t u64() { return uint_le(8); }

@@ -48,16 +48,16 @@ using DatagramBuffer = std::array<std::uint8_t, kMaxDatagramSize>;
 
 enum class DecodeStatus : std::uint8_t {
   kOk = 0,
-  kTruncated,     // shorter than its type's size
-  kOversized,     // longer than kMaxDatagramSize
+  kTruncated,  // shorter than its type's size
+  kOversized,  // longer than kMaxDatagramSize
   kBadMagic,
   kBadVersion,
-  kBadType,       // unknown type, or a type this receiver does not accept
-  kBadLength,     // length does not match the type
-  kBadMac,        // authentication failed: AEAD tag of a data datagram, MAC of a handshake one
-  kNonFinite,     // a NaN or Inf field
-  kOutOfRange,    // e.g. B not 0/1, unknown grasp state
-  kReplay,        // sequence not newer than the newest accepted of this session
+  kBadType,         // unknown type, or a type this receiver does not accept
+  kBadLength,       // length does not match the type
+  kBadMac,          // authentication failed: AEAD tag of a data datagram, MAC of a handshake one
+  kNonFinite,       // a NaN or Inf field
+  kOutOfRange,      // e.g. B not 0/1, unknown grasp state
+  kReplay,          // sequence not newer than the newest accepted of this session
   kRetiredSession,  // a session that was already replaced by a newer one
   kStaleSession,    // another session, older than the live one by the peer's clock
   // Secure mode (the handshake):
@@ -85,8 +85,12 @@ DecodeStatus decode(std::span<const std::uint8_t> datagram, FeedbackMsg& out);
 template <typename Msg>
 constexpr std::uint8_t message_type();
 template <>
-constexpr std::uint8_t message_type<CommandMsg>() { return kTypeCommand; }
+constexpr std::uint8_t message_type<CommandMsg>() {
+  return kTypeCommand;
+}
 template <>
-constexpr std::uint8_t message_type<FeedbackMsg>() { return kTypeFeedback; }
+constexpr std::uint8_t message_type<FeedbackMsg>() {
+  return kTypeFeedback;
+}
 
 }  // namespace telemanip::protocol

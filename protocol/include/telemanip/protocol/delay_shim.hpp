@@ -48,7 +48,8 @@ class DelayShim {
       const std::uint32_t idx = pop_min();
       Slot& s = slots_[idx];
       const std::span<const std::uint8_t> bytes(s.bytes.data(), s.length);
-      if constexpr (std::is_invocable_v<Send, std::span<const std::uint8_t>, std::int64_t, std::int64_t, const PeerAddress*>) {
+      if constexpr (std::is_invocable_v<Send, std::span<const std::uint8_t>, std::int64_t, std::int64_t,
+                                        const PeerAddress*>) {
         send(bytes, s.sent_ns, s.due_ns, s.to.size > 0 ? &s.to : nullptr);
       } else {
         send(bytes, s.sent_ns, s.due_ns);

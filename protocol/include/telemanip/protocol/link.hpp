@@ -10,16 +10,16 @@
 #include <string>
 #include <type_traits>
 
-#include "telemanip/protocol/delay_shim.hpp"
 #include "telemanip/protocol/datagram_transport.hpp"
+#include "telemanip/protocol/delay_shim.hpp"
 #include "telemanip/protocol/message_receiver.hpp"
 #include "telemanip/protocol/message_sender.hpp"
 
 namespace telemanip::protocol {
 
 struct LinkCounters {
-  std::uint64_t sent = 0;        // datagrams handed to the transport
-  std::uint64_t send_failed = 0; // transport refused (no peer yet, socket error)
+  std::uint64_t sent = 0;            // datagrams handed to the transport
+  std::uint64_t send_failed = 0;     // transport refused (no peer yet, socket error)
   std::uint64_t receive_capped = 0;  // service() calls that stopped at the per-tick budget
   std::uint64_t no_session = 0;      // messages not sent: secure and no session established yet
   std::uint64_t handshake_sent = 0;  // HELLO, WELCOME and RETRY messages handed to the shim or transport

@@ -3,8 +3,8 @@
 // checks, the session lookup and AEAD open (secure mode), decode (finite, in range) and the
 // sequence check, in that order; each rejection is counted by reason and dropped. In secure
 // mode a datagram of an earlier session cannot open (other keys): no clock or silence rule is
-// needed. In insecure mode the SessionGuard's adoption rule decides instead. The newest accepted message is held (sample-and-hold by
-// sequence number), which is what gamma(t - T(t)) means for a sampled channel.
+// needed. In insecure mode the SessionGuard's adoption rule decides instead. The newest accepted message is held
+// (sample-and-hold by sequence number), which is what gamma(t - T(t)) means for a sampled channel.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -21,8 +21,8 @@ namespace telemanip::protocol {
 struct ReceiveCounters {
   std::uint64_t datagrams = 0;  // every datagram seen, valid or not
   std::uint64_t accepted = 0;
-  std::uint64_t duplicate = 0;  // same sequence as the newest accepted (part of kReplay)
-  std::uint64_t stale = 0;      // older than the newest accepted: reordered or replayed
+  std::uint64_t duplicate = 0;         // same sequence as the newest accepted (part of kReplay)
+  std::uint64_t stale = 0;             // older than the newest accepted: reordered or replayed
   std::uint64_t sessions_adopted = 0;  // sessions whose data became the accepted stream
   std::array<std::uint64_t, static_cast<std::size_t>(DecodeStatus::kCount)> rejected{};
 
@@ -54,7 +54,8 @@ class MessageReceiver {
     ++counters_.datagrams;
     DecodeStatus s = check_frame(datagram, message_type<Msg>());
     Msg msg;
-    if (s == DecodeStatus::kOk) s = channel_.secure() ? open_secure(datagram, now_ns, msg) : open_insecure(datagram, now_ns, msg);
+    if (s == DecodeStatus::kOk)
+      s = channel_.secure() ? open_secure(datagram, now_ns, msg) : open_insecure(datagram, now_ns, msg);
     if (s != DecodeStatus::kOk) {
       count_rejected(s);
       return s;
@@ -132,13 +133,18 @@ class MessageReceiver {
     if (auto s = decode(d, msg); s != DecodeStatus::kOk) return s;
     const std::uint64_t newest_seq = guard_.newest_sequence();
     switch (guard_.check_and_accept(msg.header, now_ns)) {
-      case SessionGuard::Verdict::kAccepted: break;
-      case SessionGuard::Verdict::kAdoptedNewSession: ++counters_.sessions_adopted; break;
+      case SessionGuard::Verdict::kAccepted:
+        break;
+      case SessionGuard::Verdict::kAdoptedNewSession:
+        ++counters_.sessions_adopted;
+        break;
       case SessionGuard::Verdict::kReplay:
         ++(msg.header.sequence == newest_seq ? counters_.duplicate : counters_.stale);
         return DecodeStatus::kReplay;
-      case SessionGuard::Verdict::kRetiredSession: return DecodeStatus::kRetiredSession;
-      case SessionGuard::Verdict::kStaleSession: return DecodeStatus::kStaleSession;
+      case SessionGuard::Verdict::kRetiredSession:
+        return DecodeStatus::kRetiredSession;
+      case SessionGuard::Verdict::kStaleSession:
+        return DecodeStatus::kStaleSession;
     }
     stream_session_ = msg.header.session_id;
     return DecodeStatus::kOk;

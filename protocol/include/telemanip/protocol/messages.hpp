@@ -17,15 +17,15 @@ enum class GraspState : std::uint8_t {
 
 // Watchdog and fault bits of FeedbackMsg::flags.
 enum FeedbackFlags : std::uint16_t {
-  kFlagCommandTimeout = 1u << 0,  // no valid command for longer than the watchdog timeout
-  kFlagSafeStop = 1u << 1,        // a non-finite value was caught; station holds its safe state
-  kFlagNoCommandYet = 1u << 2,    // no command received since start
-  kFlagRefusedPositive = 1u << 3, // B = 1 refuses a rotation toward larger gamma
-  kFlagRefusedNegative = 1u << 4, // B = 1 refuses a rotation toward smaller gamma
+  kFlagCommandTimeout = 1u << 0,   // no valid command for longer than the watchdog timeout
+  kFlagSafeStop = 1u << 1,         // a non-finite value was caught; station holds its safe state
+  kFlagNoCommandYet = 1u << 2,     // no command received since start
+  kFlagRefusedPositive = 1u << 3,  // B = 1 refuses a rotation toward larger gamma
+  kFlagRefusedNegative = 1u << 4,  // B = 1 refuses a rotation toward smaller gamma
   // Why B = 1 (at most one set, only while B = 1), so the operator's side can name it:
-  kFlagCauseReach = 1u << 5,        // the step is outside the fingers' IK / joint limits
-  kFlagCauseFrictionCone = 1u << 6, // the step would leave the friction cone (beta >= alpha)
-  kFlagCauseNoContact = 1u << 7,    // a pad lost its contact
+  kFlagCauseReach = 1u << 5,         // the step is outside the fingers' IK / joint limits
+  kFlagCauseFrictionCone = 1u << 6,  // the step would leave the friction cone (beta >= alpha)
+  kFlagCauseNoContact = 1u << 7,     // a pad lost its contact
 };
 constexpr std::uint16_t kFlagCauseMask = kFlagCauseReach | kFlagCauseFrictionCone | kFlagCauseNoContact;
 
@@ -35,9 +35,9 @@ const char* b_cause_name(std::uint16_t flags);
 const char* to_string(GraspState s);
 
 struct Header {
-  std::uint64_t session_id = 0;  // random per process start
-  std::uint64_t sequence = 0;    // strictly increasing per session
-  std::int64_t send_time_ns = 0; // sender's CLOCK_MONOTONIC when encoded [ns]
+  std::uint64_t session_id = 0;   // random per process start
+  std::uint64_t sequence = 0;     // strictly increasing per session
+  std::int64_t send_time_ns = 0;  // sender's CLOCK_MONOTONIC when encoded [ns]
 };
 
 // Local -> remote.
@@ -50,18 +50,18 @@ struct CommandMsg {
 // Remote -> local.
 struct FeedbackMsg {
   Header header;
-  double gamma_r_rad = 0.0;   // estimated object orientation gamma^r [rad]
-  std::uint8_t b = 0;         // 1 = the commanded movement is not valid (unreachable or unsafe)
+  double gamma_r_rad = 0.0;  // estimated object orientation gamma^r [rad]
+  std::uint8_t b = 0;        // 1 = the commanded movement is not valid (unreachable or unsafe)
   GraspState grasp_state = GraspState::kIdle;
-  std::uint16_t flags = 0;    // FeedbackFlags
-  double f_k_n = 0.0;         // mean grasp force of both pads [N]
-  double beta1_rad = 0.0;     // angle between grasp line and pad normal, finger 1 [rad]
-  double beta2_rad = 0.0;     // same, finger 2 [rad]
-  double alpha_rad = 0.0;     // friction cone half-angle atan(mu) [rad]
-  double d_k_mm = 0.0;        // distance between contact points [mm]
-  std::uint64_t echo_sequence = 0;      // sequence of the newest command held (0: none yet)
-  std::int64_t echo_send_time_ns = 0;   // that command's send time, on the LOCAL clock [ns]
-  std::int64_t echo_hold_ns = 0;        // how long the remote had held it when sending [ns]
+  std::uint16_t flags = 0;             // FeedbackFlags
+  double f_k_n = 0.0;                  // mean grasp force of both pads [N]
+  double beta1_rad = 0.0;              // angle between grasp line and pad normal, finger 1 [rad]
+  double beta2_rad = 0.0;              // same, finger 2 [rad]
+  double alpha_rad = 0.0;              // friction cone half-angle atan(mu) [rad]
+  double d_k_mm = 0.0;                 // distance between contact points [mm]
+  std::uint64_t echo_sequence = 0;     // sequence of the newest command held (0: none yet)
+  std::int64_t echo_send_time_ns = 0;  // that command's send time, on the LOCAL clock [ns]
+  std::int64_t echo_hold_ns = 0;       // how long the remote had held it when sending [ns]
 };
 
 }  // namespace telemanip::protocol

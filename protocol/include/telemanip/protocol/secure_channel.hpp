@@ -27,12 +27,14 @@
 namespace telemanip::protocol {
 
 struct HandshakeConfig {
-  std::int64_t hello_retry_ns = 1'500'000'000;          // initiator: resend an unanswered HELLO after
-  std::int64_t rekey_after_silence_ns = 3'000'000'000;  // initiator: handshake again after this long without anything authentic
-  std::int64_t hello_interval_ns = 100'000'000;         // responder: sustained HELLO rate 1 per this ...
-  int hello_burst = 4;                                  // ... with bursts of this many
-  std::int64_t retry_interval_ns = 250'000'000;         // responder: at most one RETRY per this; initiator: at most one HELLO per this in answer to RETRYs
-  std::int64_t (*wall_clock_ns)() = nullptr;            // HELLO timestamps; nullptr = CLOCK_REALTIME
+  std::int64_t hello_retry_ns = 1'500'000'000;  // initiator: resend an unanswered HELLO after
+  std::int64_t rekey_after_silence_ns =
+      3'000'000'000;  // initiator: handshake again after this long without anything authentic
+  std::int64_t hello_interval_ns = 100'000'000;  // responder: sustained HELLO rate 1 per this ...
+  int hello_burst = 4;                           // ... with bursts of this many
+  std::int64_t retry_interval_ns =
+      250'000'000;  // responder: at most one RETRY per this; initiator: at most one HELLO per this in answer to RETRYs
+  std::int64_t (*wall_clock_ns)() = nullptr;                    // HELLO timestamps; nullptr = CLOCK_REALTIME
   void (*random_bytes)(void* out, std::size_t size) = nullptr;  // nullptr = libsodium randombytes_buf
 };
 

@@ -39,19 +39,19 @@ namespace telemanip::remote {
 using HandJoints = std::array<JointPair, 2>;  // [left, right]
 
 struct CheckerParams {
-  double f_d_n = 5.0;                 // desired grasp force f_d [N]
-  double lambda_mm_per_n = 0.1;       // eq. (13) gain [mm/N]
-  double dgamma_rad = 0.25 * kDegToRad;  // Delta_gamma per iteration
-  double mu = 0.4;                    // assumed minimum friction coefficient (alpha = atan mu)
-  double tanh_scale_per_rad = kRadToDeg;  // eq. (10) argument scale
-  double joint_margin_rad = 5.0 * kDegToRad;  // IK limit margin
-  double beta_trend_smoothing = 0.3;  // EMA weight of a new beta-per-step sample
-  double beta_trend_limit = 10.0;     // |d beta / d rotation| clamp (a noisy sample must not explode)
-  double cone_release_rad = 0.05;     // betas this far inside the cone forget the refused direction
+  double f_d_n = 5.0;                             // desired grasp force f_d [N]
+  double lambda_mm_per_n = 0.1;                   // eq. (13) gain [mm/N]
+  double dgamma_rad = 0.25 * kDegToRad;           // Delta_gamma per iteration
+  double mu = 0.4;                                // assumed minimum friction coefficient (alpha = atan mu)
+  double tanh_scale_per_rad = kRadToDeg;          // eq. (10) argument scale
+  double joint_margin_rad = 5.0 * kDegToRad;      // IK limit margin
+  double beta_trend_smoothing = 0.3;              // EMA weight of a new beta-per-step sample
+  double beta_trend_limit = 10.0;                 // |d beta / d rotation| clamp (a noisy sample must not explode)
+  double cone_release_rad = 0.05;                 // betas this far inside the cone forget the refused direction
   double rotation_reserve_rad = 3.0 * kDegToRad;  // extra margin for rotation steps
   double sr_deadband_rad = 0.1 * kDegToRad;       // |gamma^r - gamma^l| below: s_r = 0
   double release_deadband_rad = 0.5 * kDegToRad;  // a latched B ends when the
-                                                                       // command reverses this far
+                                                  // command reverses this far
 };
 
 // Why B = 1 (the paper's two reasons, and the state with no contact to plan from).
@@ -60,10 +60,10 @@ const char* to_string(BCause c);
 
 // The grasp as the tactile pads and the hand FK measure it (eqs. 4-5).
 struct GraspGeometry {
-  bool valid = false;  // both pads report a contact
+  bool valid = false;                                                          // both pads report a contact
   Eigen::Vector2d p1 = Eigen::Vector2d::Zero(), p2 = Eigen::Vector2d::Zero();  // contacts [m]
-  Eigen::Vector2d pad_ab[2];   // the contact points in each distal frame [m]
-  Eigen::Vector2d normal[2];   // inward pad normals at the contacts (world)
+  Eigen::Vector2d pad_ab[2];  // the contact points in each distal frame [m]
+  Eigen::Vector2d normal[2];  // inward pad normals at the contacts (world)
   double d_k_mm = 0.0;
 };
 GraspGeometry measure_grasp(const std::array<ContactEstimate, 2>& contact, const HandJoints& q);
@@ -93,11 +93,11 @@ struct CheckerDiagnostics {
 };
 
 struct CheckerOutput {
-  HandJoints q_d;                 // the setpoint to command
-  bool b = false;                 // 1 = the commanded movement is not valid
+  HandJoints q_d;  // the setpoint to command
+  bool b = false;  // 1 = the commanded movement is not valid
   BCause cause = BCause::kNone;
-  double refused_direction = 0.0;  // with B = 1: sign of the refused rotation (+1 / -1)
-  bool moved = false;             // a new setpoint was produced (rotation or force-only)
+  double refused_direction = 0.0;     // with B = 1: sign of the refused rotation (+1 / -1)
+  bool moved = false;                 // a new setpoint was produced (rotation or force-only)
   double applied_rotation_rad = 0.0;  // s_r Delta_gamma actually commanded (0 when refused)
   CheckerDiagnostics diag;
 };

@@ -24,7 +24,7 @@ struct MujocoHandParams {
   double servo_kv_nms_per_rad = 0.4;
   double proximal_max_velocity_rad_s = 200.0 * kDegToRad;
   double distal_max_velocity_rad_s = 158.0 * kDegToRad;
-  double tactile_rate_hz = 30.0;     // SDH2 DSA controller: at most 30 frames/s
+  double tactile_rate_hz = 30.0;                // SDH2 DSA controller: at most 30 frames/s
   double pregrasp_tilt_rad = 10.0 * kDegToRad;  // distal inward tilt (q1 + q2)
   double pregrasp_proximal_rad = -14.0 * kDegToRad;
   int noslip_iterations = 8;

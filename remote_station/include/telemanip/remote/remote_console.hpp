@@ -12,11 +12,11 @@
 namespace telemanip::remote {
 
 struct RemoteConsoleView {
-  std::int64_t tick_ns = 0;       // the tick's time, on the loop's clock [ns]
-  std::int64_t start_ns = 0;      // the station's first step on that clock (status.t_s counts from it)
+  std::int64_t tick_ns = 0;   // the tick's time, on the loop's clock [ns]
+  std::int64_t start_ns = 0;  // the station's first step on that clock (status.t_s counts from it)
   RemoteStatus status;
-  HandReading reading;            // tactile frames, joints, contacts of the newest Checker iteration
-  protocol::ReceiveCounters rx;   // the command receiver's counters, rejections by reason
+  HandReading reading;           // tactile frames, joints, contacts of the newest Checker iteration
+  protocol::ReceiveCounters rx;  // the command receiver's counters, rejections by reason
   std::uint64_t safe_stops = 0;
   std::uint64_t hand_errors = 0;
 };

@@ -11,11 +11,11 @@
 #include <cstdint>
 
 #include "telemanip/common/clock.hpp"
-#include "telemanip/common/periodic_trigger.hpp"
-#include "telemanip/common/units.hpp"
 #include "telemanip/common/csv_recorder.hpp"
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/common/periodic_trigger.hpp"
+#include "telemanip/common/units.hpp"
 #include "telemanip/protocol/link.hpp"
 #include "telemanip/remote/checker.hpp"
 #include "telemanip/remote/gamma_estimator.hpp"
@@ -26,8 +26,8 @@ namespace telemanip::remote {
 struct RemoteStationConfig {
   CheckerParams checker;
   EstimatorKind estimator = EstimatorKind::kEq15;
-  double checker_period_s = 0.05;   // Delta_r2 (SDH2 tactile delivers <= 30 frames/s)
-  double channel_period_s = 0.01;   // Delta_r3
+  double checker_period_s = 0.05;  // Delta_r2 (SDH2 tactile delivers <= 30 frames/s)
+  double channel_period_s = 0.01;  // Delta_r3
   // true: a fresh command is also answered at once (the next servo tick) with feedback; the
   // Delta_r3 schedule still runs, so feedback never stops when commands do (--feedback).
   bool feedback_on_command = false;
@@ -36,8 +36,8 @@ struct RemoteStationConfig {
   double contact_force_n = 0.3;     // a pad is "in contact" above this
   double settle_band_n = 0.5;       // force within f_d +- this for settle_iterations -> holding
   int settle_iterations = 5;
-  double contact_loss_s = 0.5;      // both pads needed; losing one for longer -> LOST
-  HandJoints pregrasp{};            // open pose to close from
+  double contact_loss_s = 0.5;  // both pads needed; losing one for longer -> LOST
+  HandJoints pregrasp{};        // open pose to close from
   double pregrasp_tilt_rad = 10.0 * kDegToRad;
 };
 
@@ -53,7 +53,8 @@ struct RemoteStatus {
   std::uint16_t flags = 0;
   bool dropped = false;
   BCause b_cause = BCause::kNone;
-  double b_direction = 0.0;  // sign of the refused rotation while B = 1  // logged as its number: 0 none, 1 reach, 2 friction cone, 3 no contact
+  double b_direction = 0.0;  // sign of the refused rotation while B = 1  // logged as its number: 0 none, 1 reach, 2
+                             // friction cone, 3 no contact
   double beta1_rad = 0.0, beta2_rad = 0.0;
   double s_r = 0.0;
   double gamma_steps_rad = 0.0;
@@ -61,8 +62,8 @@ struct RemoteStatus {
   // Simulator truth (NaN for a real hand): the normal force each pad applies now [N], and the
   // reading's errors against the truth at the instant its frame was taken.
   double f1_true_n = NAN, f2_true_n = NAN;
-  double f1_error_n = NAN, f2_error_n = NAN;     // measured - true [N]
-  double p1_error_mm = NAN, p2_error_mm = NAN;   // |sensed - true centre of pressure| on the pad [mm]
+  double f1_error_n = NAN, f2_error_n = NAN;    // measured - true [N]
+  double p1_error_mm = NAN, p2_error_mm = NAN;  // |sensed - true centre of pressure| on the pad [mm]
 };
 
 std::vector<std::string> remote_csv_columns();
@@ -78,8 +79,8 @@ struct HandReading {
 class RemoteStation {
  public:
   // truth may be null (a real hand); it is used for telemetry and the fixture only.
-  RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, SimulationTruth* truth,
-                protocol::RemoteLink& link, CsvRecorder* recorder);
+  RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, SimulationTruth* truth, protocol::RemoteLink& link,
+                CsvRecorder* recorder);
 
   // One servo period at now_ns.
   void step(std::int64_t now_ns);

@@ -13,7 +13,7 @@ namespace telemanip::remote::sdh2 {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-constexpr double kBaseHalfSpacing_m = 0.033;    // bases 66 mm apart in the pinch
+constexpr double kBaseHalfSpacing_m = 0.033;  // bases 66 mm apart in the pinch
 constexpr double kBaseToProximalJoint_m = 0.017;
 constexpr double kProximalLength_m = 0.0865;
 constexpr double kDistalLength_m = 0.0685;
@@ -29,14 +29,14 @@ constexpr double kDistalMaxVelocity_rad_s = 158.0 * kDeg;
 constexpr double kTexelPitch_m = 0.0034;
 constexpr int kPadRows = 13;
 constexpr int kPadPlanarRows = 5;
-constexpr int kPadWideRows = 8;                 // rows 1-8 are 6 texels wide, rows 9-13 only 4
+constexpr int kPadWideRows = 8;  // rows 1-8 are 6 texels wide, rows 9-13 only 4
 constexpr int kPadColumns = 6;
 constexpr int kPadTexels = 68;
 constexpr double kPadRadius_m = 0.060;
-constexpr double kPadSurfaceOffset_m = 0.010;   // pad surface a on the planar part
-constexpr double kPadStartB_m = 0.020;          // where row 1 begins
-constexpr double kPadPlanarLength_m = kPadPlanarRows * kTexelPitch_m;         // 17 mm
-constexpr double kPadLength_m = kPadRows * kTexelPitch_m;                      // 44.2 mm of arc length
-constexpr double kPadHalfWidth_m = 3.0 * kTexelPitch_m;                        // 6 texels wide
+constexpr double kPadSurfaceOffset_m = 0.010;                          // pad surface a on the planar part
+constexpr double kPadStartB_m = 0.020;                                 // where row 1 begins
+constexpr double kPadPlanarLength_m = kPadPlanarRows * kTexelPitch_m;  // 17 mm
+constexpr double kPadLength_m = kPadRows * kTexelPitch_m;              // 44.2 mm of arc length
+constexpr double kPadHalfWidth_m = 3.0 * kTexelPitch_m;                // 6 texels wide
 
 }  // namespace telemanip::remote::sdh2

@@ -22,9 +22,9 @@ constexpr std::uint16_t kTexelMaxRaw = 4095;
 constexpr double kTexelFullScale_N = 3.0;
 
 struct Texel {
-  int row = 0;     // 0..12 (row 1 of the paper = 0)
-  int column = 0;  // 0..5 or 0..3
-  PadPoint centre; // s, w of the texel centre [m]
+  int row = 0;      // 0..12 (row 1 of the paper = 0)
+  int column = 0;   // 0..5 or 0..3
+  PadPoint centre;  // s, w of the texel centre [m]
 };
 
 // The 68 texels in row-major order.
@@ -35,7 +35,7 @@ int texel_at(double s_m, double w_m);
 int texel_nearest(double s_m, double w_m);
 
 struct TactileFrame {
-  std::int64_t stamp_ns = 0;           // when the frame was taken [ns]
+  std::int64_t stamp_ns = 0;                 // when the frame was taken [ns]
   std::array<std::uint16_t, kTexels> raw{};  // 0..4095
 };
 
@@ -68,9 +68,9 @@ class TactileSynthesizer {
 };
 
 struct ContactEstimate {
-  bool valid = false;   // enough force above threshold
-  PadPoint at;          // pressure-weighted barycentre of the texels above threshold
-  double force_n = 0.0; // sum of the texel forces [N]
+  bool valid = false;    // enough force above threshold
+  PadPoint at;           // pressure-weighted barycentre of the texels above threshold
+  double force_n = 0.0;  // sum of the texel forces [N]
   int active_texels = 0;
 };
 
