@@ -6,174 +6,204 @@
 #include <chrono>
 #include <memory>
 
-#include "telemanip/common/units.hpp"
 #include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/periodic_reporter.hpp"
-#include "telemanip/common/run_files.hpp"
 #include "telemanip/common/realtime.hpp"
+#include "telemanip/common/run_files.hpp"
 #include "telemanip/common/snapshot.hpp"
+#include "telemanip/common/station_loop.hpp"
 #include "telemanip/common/stop_signal.hpp"
+#include "telemanip/common/units.hpp"
+#include "telemanip/console/console_options.hpp"
 #include "telemanip/protocol/security_options.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
-#include "telemanip/remote/remote_options.hpp"
 #include "telemanip/remote/remote_console.hpp"
-#include "telemanip/console/console_options.hpp"
+#include "telemanip/remote/remote_options.hpp"
 
 using namespace telemanip;
 
 namespace {
 
-
-
-int run(int argc, char** argv) {
-  CLI::App app{"remote_station: Checker + simulated SDH2 hand (robot side)", "remote_station"};
-  enable_config_file(app);
+struct Options {
   std::string bind = "0.0.0.0:47001", peer, delay = "none", log_dir = ".";
-  double duration_s = 60.0;
-  bool rt = false;
+  double duration_s = 60.0, tbar_r_s = 0.65;
+  bool rt = false, tick_receive = false, allow_unsafe_gains = false;
   protocol::SecurityOptions sec;
   remote::RemoteControlOptions ctl;
-  app.add_option("--bind", bind, "ADDR:PORT to listen on (port 0: any free port; the log says which)")->capture_default_str();
-  app.add_option("--peer", peer, "send feedback to ADDR:PORT (default: the sender of the newest valid command)");
-  protocol::add_security_options(app, sec);
-  app.add_option("--delay", delay, "delay shim on the outgoing (remote->local) direction: SPEC, see README")
+  console::ConsoleCli console;
+};
+
+void add_options(CLI::App& app, Options& o) {
+  app.add_option("--bind", o.bind, "ADDR:PORT to listen on (port 0: any free port; the log says which)")
       ->capture_default_str();
-  app.add_option("--duration", duration_s, "run time [s]; 0 = until SIGINT/SIGTERM")->capture_default_str();
-  app.add_option("--log-dir", log_dir, "where remote.csv and remote_summary.json go")->capture_default_str();
-  app.add_flag("--rt", rt, "ask for SCHED_FIFO + mlockall (says whether it got them)");
-  bool tick_receive = false;
-  app.add_flag("--tick-receive", tick_receive,
+  app.add_option("--peer", o.peer, "send feedback to ADDR:PORT (default: the sender of the newest valid command)");
+  protocol::add_security_options(app, o.sec);
+  app.add_option("--delay", o.delay, "delay shim on the outgoing (remote->local) direction: SPEC, see README")
+      ->capture_default_str();
+  app.add_option("--duration", o.duration_s, "run time [s]; 0 = until SIGINT/SIGTERM")->capture_default_str();
+  app.add_option("--log-dir", o.log_dir, "where remote.csv and remote_summary.json go")->capture_default_str();
+  app.add_flag("--rt", o.rt, "ask for SCHED_FIFO + mlockall (says whether it got them)");
+  app.add_flag("--tick-receive", o.tick_receive,
                "read the socket once per loop tick instead of waking on it (less CPU, up to one period more latency)");
-  double tbar_r_s = 0.65;
-  bool allow_unsafe_gains = false;
-  app.add_option("--tbar-r", tbar_r_s, "bound of this station's outgoing delay *T^r that the local station's condition (3) "
-                                       "assumes [s]")
+  app.add_option("--tbar-r", o.tbar_r_s,
+                 "bound of this station's outgoing delay *T^r that the local station's condition (3) "
+                 "assumes [s]")
       ->capture_default_str();
-  app.add_flag("--allow-unsafe-gains", allow_unsafe_gains, "start even if --delay can exceed --tbar-r");
-  remote::add_remote_control_options(app, ctl);
-  console::ConsoleCli console_cli;
-  console::add_console_options(app, console_cli);
-  if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
+  app.add_flag("--allow-unsafe-gains", o.allow_unsafe_gains, "start even if --delay can exceed --tbar-r");
+  remote::add_remote_control_options(app, o.ctl);
+  console::add_console_options(app, o.console);
+}
 
-  if (protocol::run_keygen_if_asked(sec)) return 0;
-  // Everything is checked before anything is created, so a bad start leaves nothing behind.
-  const Endpoint bind_ep = parse_endpoint(bind, true);  // port 0: any free port, printed below
-  std::optional<Endpoint> peer_ep;
-  if (!peer.empty()) peer_ep = parse_endpoint(peer);
-  if (!(duration_s >= 0.0)) throw ConfigError("--duration must be >= 0");
-  remote::finish_remote_control_options(ctl);
-  const auto delay_spec = protocol::parse_channel_spec(delay);
-  if (!(tbar_r_s >= 0.0)) throw ConfigError("--tbar-r must be >= 0");
-  if (!allow_unsafe_gains) require_delay_within("delay", protocol::ChannelModel(delay_spec, 2).max_delay_s(), "tbar-r", tbar_r_s);
-  const auto object = remote::load_object(ctl.object);
-  auto key = protocol::resolve_key(sec, "remote_station");
-  const auto console_options =
-      console::finish_console_options(console_cli, key ? key->data() : nullptr, key ? key->size() : 0);
-  protocol::UdpTransport transport(bind_ep, peer_ep);
-  remote::MujocoHand hand(object, ctl.hand);
-  constexpr double kServoDt = 0.001;  // Delta_r1
-  if (hand.configure(kServoDt) != remote::HandStatus::kOk || hand.activate() != remote::HandStatus::kOk) {
-    throw ConfigError("hand failed to configure/activate");
-  }
-  prepare_log_dir(log_dir);
+// The loop publishes this every tick and never logs; the helper threads read it.
+struct LoopView {
+  remote::RemoteStatus status;
+  std::uint64_t safe_stops = 0;
+  std::uint64_t sessions = 0;
+  std::uint64_t session_id = 0;
+  protocol::PeerAddress peer;
+};
 
-  ctl.station.pregrasp = hand.pregrasp_pose();
-  protocol::Authenticator auth(key);
-  protocol::wipe_key(key);  // the Authenticator holds the only copy now
-  protocol::RemoteLink link(auth, protocol::random_session_id(), protocol::ChannelModel(delay_spec, 2), transport,
-                            !peer_ep.has_value());
-  const RunFiles files = claim_run_files(log_dir, "remote");  // never over an earlier run
-  CsvRecorder recorder(files.csv, remote::remote_csv_columns());
-  remote::RemoteStation station(ctl.station, hand, &hand, link, &recorder);
+// The 1 Hz status line, and state changes logged within 20 ms of the tick that made them,
+// both off the loop thread.
+struct Reporters {
+  Reporters(const Snapshot<LoopView>& snapshot, double duration_s)
+      : status_line(std::chrono::milliseconds(1000),
+                    [&snapshot, duration_s] {
+                      const auto s = snapshot.read().status;
+                      spdlog::info(
+                          "[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  true {:+6.2f} deg  "
+                          "B {}  f_k {:4.2f} N  d_k {:4.1f} mm  grasp {}{}",
+                          s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg,
+                          s.gamma_true_rad * kRadToDeg, s.b ? 1 : 0, s.f_k_n, s.d_k_mm, protocol::to_string(s.grasp),
+                          (s.flags & protocol::kFlagCommandTimeout) ? "  WATCHDOG: no command" : "");
+                    }),
+        event_log(std::chrono::milliseconds(20), [this, &snapshot] { log_changes(snapshot.read()); }) {}
 
-  spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
-               hand.name(), object.name, object.shape, object.mass_kg * 1e3, object.friction, Endpoint{bind_ep.address, transport.local_port()}.to_string(),
-               delay, ctl.estimator, auth.secure() ? "sealed (PSK handshake, ChaCha20-Poly1305)" : "INSECURE");
-  // The console (off unless --console): its own thread reads this view, which the loop publishes.
-  Snapshot<remote::RemoteConsoleView> console_view;
-  const remote::RemoteConsoleConfig console_config{object.name, station.f_d_n(), station.force_band_n(),
-                                                   station.alpha_rad(), tbar_r_s};
-  std::unique_ptr<console::ConsoleServer> console_server;
-  if (console_options) {
-    console_server = std::make_unique<console::ConsoleServer>(
-        *console_options, remote::remote_console_hello(console_config), [&] {
-          return remote::remote_console_frame(console_view.read(), console_config, realtime_now_ns() - monotonic_now_ns());
-        });
-    spdlog::info("console: {}", console_server->url());
-  }
-  if (rt) spdlog::info("--rt: {}", request_realtime(80).detail);
-  install_stop_signal_handlers();
-
-  // The loop publishes this every tick and never logs; the helper threads read it.
-  struct LoopView {
-    remote::RemoteStatus status;
-    std::uint64_t safe_stops = 0;
-    std::uint64_t sessions = 0;
-    std::uint64_t session_id = 0;
-    protocol::PeerAddress peer;
-  };
-  Snapshot<LoopView> snapshot;
-  snapshot.publish(LoopView{});
-  PeriodicReporter status_line(std::chrono::milliseconds(1000), [&] {
-    const auto s = snapshot.read().status;
-    spdlog::info("[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  true {:+6.2f} deg  B {}  "
-                 "f_k {:4.2f} N  d_k {:4.1f} mm  grasp {}{}",
-                 s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.gamma_true_rad * kRadToDeg,
-                 s.b ? 1 : 0, s.f_k_n, s.d_k_mm, protocol::to_string(s.grasp),
-                 (s.flags & protocol::kFlagCommandTimeout) ? "  WATCHDOG: no command" : "");
-  });
-
-  MonotonicClock clock;
-  FixedRateLoop loop(clock, static_cast<std::int64_t>(kServoDt * 1e9));
-  const std::int64_t start_ns = clock.now_ns();
-  const std::int64_t end_ns = duration_s > 0 ? start_ns + s_to_ns(duration_s) : INT64_MAX;
-  // State changes, logged within 20 ms of the tick that made them (off the loop thread).
-  LoopView seen;
-  PeriodicReporter event_log(std::chrono::milliseconds(20), [&] {
-    const LoopView v = snapshot.read();
+  void log_changes(const LoopView& v) {
     if (v.status.grasp != seen.status.grasp) spdlog::info("grasp -> {}", protocol::to_string(v.status.grasp));
     if (v.safe_stops != seen.safe_stops) {
-      spdlog::error("SAFE STOP: the Checker produced a non-finite setpoint; the hand keeps the last finite one "
-                    "({} so far)", v.safe_stops);
+      spdlog::error(
+          "SAFE STOP: the Checker produced a non-finite setpoint; the hand keeps the last finite one "
+          "({} so far)",
+          v.safe_stops);
     }
     if (v.sessions != seen.sessions) {
       spdlog::info("operator session {:016x} from {} is live", v.session_id, protocol::UdpTransport::to_string(v.peer));
     }
     seen = v;
-  });
-  FdReadinessWaiter socket_waiter(transport.native_fd(), clock);
-  loop.start();
-  while (!stop_requested()) {
-    // Between ticks the loop wakes on the socket: a datagram is checked and stamped when it
-    // arrives, and its value is used at the next step.
-    const std::int64_t tick_ns =
-        tick_receive ? loop.wait_next()
-                     : loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_pending(now); });
-    if (tick_ns >= end_ns) break;
-    station.step(clock.now_ns());
-    snapshot.publish(LoopView{station.status(), station.safe_stops(), link.receiver().counters().sessions_adopted,
-                              link.receiver().session_id(), transport.peer_address()});
-    if (console_server) {
-      console_view.publish(remote::RemoteConsoleView{tick_ns, station.start_ns(), station.status(), station.last_reading(),
-                                                     link.receiver().counters(), station.safe_stops(),
-                                                     station.hand_errors()});
-    }
   }
-  event_log.stop();
-  status_line.stop();
-  hand.deactivate();
-  const double ran_s = ns_to_s(clock.now_ns() - start_ns);
-  // A remote that no operator reached has not failed: it waited, holding nothing.
+  void stop() {
+    event_log.stop();
+    status_line.stop();
+  }
+
+  LoopView seen;
+  PeriodicReporter status_line;
+  PeriodicReporter event_log;
+};
+
+// A remote that no operator reached has not failed: it waited, holding nothing.
+RunOutcome outcome_of(const remote::RemoteStation& station) {
   RunOutcome outcome{stop_requested() ? "signal" : "duration", {}};
   if (station.hand_errors() > 0) outcome.failures.push_back(fmt::format("{} hand errors", station.hand_errors()));
-  if (station.safe_stops() > 0) outcome.failures.push_back(fmt::format("{} non-finite safe stops", station.safe_stops()));
+  if (station.safe_stops() > 0) {
+    outcome.failures.push_back(fmt::format("{} non-finite safe stops", station.safe_stops()));
+  }
+  return outcome;
+}
+
+// Assembly: everything is checked before anything is created, so a bad start leaves nothing
+// behind; then the loop until --duration or a signal; then the summary.
+int run(int argc, char** argv) {
+  CLI::App app{"remote_station: Checker + simulated SDH2 hand (robot side)", "remote_station"};
+  enable_config_file(app);
+  Options o;
+  add_options(app, o);
+  if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
+  if (protocol::run_keygen_if_asked(o.sec)) return 0;
+
+  const Endpoint bind_ep = parse_endpoint(o.bind, true);  // port 0: any free port, printed below
+  std::optional<Endpoint> peer_ep;
+  if (!o.peer.empty()) peer_ep = parse_endpoint(o.peer);
+  if (!(o.duration_s >= 0.0)) throw ConfigError("--duration must be >= 0");
+  remote::finish_remote_control_options(o.ctl);
+  const auto delay_spec = protocol::parse_channel_spec(o.delay);
+  if (!(o.tbar_r_s >= 0.0)) throw ConfigError("--tbar-r must be >= 0");
+  if (!o.allow_unsafe_gains) {
+    require_delay_within("delay", protocol::ChannelModel(delay_spec, 2).max_delay_s(), "tbar-r", o.tbar_r_s);
+  }
+  const auto object = remote::load_object(o.ctl.object);
+  auto key = protocol::resolve_key(o.sec, "remote_station");
+  const auto console_options =
+      console::finish_console_options(o.console, key ? key->data() : nullptr, key ? key->size() : 0);
+  protocol::UdpTransport transport(bind_ep, peer_ep);
+  remote::MujocoHand hand(object, o.ctl.hand);
+  constexpr double kServoDt = 0.001;  // Delta_r1
+  if (hand.configure(kServoDt) != remote::HandStatus::kOk || hand.activate() != remote::HandStatus::kOk) {
+    throw ConfigError("hand failed to configure/activate");
+  }
+  prepare_log_dir(o.log_dir);
+
+  o.ctl.station.pregrasp = hand.pregrasp_pose();
+  protocol::Authenticator auth(key);
+  protocol::wipe_key(key);  // the Authenticator holds the only copy now
+  protocol::RemoteLink link(auth, protocol::random_session_id(), protocol::ChannelModel(delay_spec, 2), transport,
+                            !peer_ep.has_value());
+  const RunFiles files = claim_run_files(o.log_dir, "remote");  // never over an earlier run
+  CsvRecorder recorder(files.csv, remote::remote_csv_columns());
+  remote::RemoteStation station(o.ctl.station, hand, &hand, link, &recorder);
+  spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
+               hand.name(), object.name, object.shape, object.mass_kg * 1e3, object.friction,
+               Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.delay, o.ctl.estimator,
+               auth.secure() ? "sealed (PSK handshake, ChaCha20-Poly1305)" : "INSECURE");
+
+  // The console (off unless --console): its own thread reads this view, which the loop publishes.
+  Snapshot<remote::RemoteConsoleView> console_view;
+  const remote::RemoteConsoleConfig console_config{object.name, station.f_d_n(), station.force_band_n(),
+                                                   station.alpha_rad(), o.tbar_r_s};
+  std::unique_ptr<console::ConsoleServer> console_server;
+  if (console_options) {
+    console_server =
+        std::make_unique<console::ConsoleServer>(*console_options, remote::remote_console_hello(console_config), [&] {
+          return remote::remote_console_frame(console_view.read(), console_config,
+                                              realtime_now_ns() - monotonic_now_ns());
+        });
+    spdlog::info("console: {}", console_server->url());
+  }
+  if (o.rt) spdlog::info("--rt: {}", request_realtime(80).detail);
+  install_stop_signal_handlers();
+
+  Snapshot<LoopView> snapshot;
+  snapshot.publish(LoopView{});
+  Reporters reporters(snapshot, o.duration_s);
+  MonotonicClock clock;
+  FixedRateLoop loop(clock, static_cast<std::int64_t>(kServoDt * 1e9));
+  const std::int64_t start_ns = clock.now_ns();
+  const std::int64_t end_ns = o.duration_s > 0 ? start_ns + s_to_ns(o.duration_s) : INT64_MAX;
+  FdReadinessWaiter socket_waiter(transport.native_fd(), clock);
+  run_station_loop(
+      loop, socket_waiter, o.tick_receive, end_ns, [&](std::int64_t now) { return link.receive_pending(now); },
+      [&](std::int64_t tick_ns) {
+        station.step(clock.now_ns());
+        snapshot.publish(LoopView{station.status(), station.safe_stops(), link.receiver().counters().sessions_adopted,
+                                  link.receiver().session_id(), transport.peer_address()});
+        if (console_server) {
+          console_view.publish(remote::RemoteConsoleView{tick_ns, station.start_ns(), station.status(),
+                                                         station.last_reading(), link.receiver().counters(),
+                                                         station.safe_stops(), station.hand_errors()});
+        }
+      });
+  reporters.stop();
+  hand.deactivate();
+  const double ran_s = ns_to_s(clock.now_ns() - start_ns);
   JsonObject summary = station.summary(loop.lateness(), loop.overruns(), ran_s);
   if (console_server) summary.add("console", console_server->summary());
   console_server.reset();
-  return finish_run("remote_station", files, recorder, summary, outcome, ran_s, loop.lateness().percentile_us(0.99));
+  return finish_run("remote_station", files, recorder, summary, outcome_of(station), ran_s,
+                    loop.lateness().percentile_us(0.99));
 }
 
 }  // namespace
