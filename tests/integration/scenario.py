@@ -10,8 +10,6 @@ GRASP_HOLDING = 3
 # Operator target: rest while the grasp is acquired, a reachable hold at +6 deg, a push to
 # +40 deg (beyond the reach of every object used here), back to 0.
 PROFILE = [(0, 0), (3, 0), (5, 6), (10, 6), (12, 40), (17, 40), (19, 0), (22, 0)]
-REACHABLE_HOLD_END_S = 10.0
-PUSH = (12.0, 17.0)
 DURATION_S = 22.0
 
 
@@ -46,20 +44,23 @@ def load(run_dir):
     return local, remote, lsum, rsum
 
 
-def check_run(test, run_dir, t_offset_s=None):
-    """The end-to-end assertions of the issue, on a run folder. t=0 is the first local row."""
+def check_run(test, run_dir):
+    """The end-to-end assertions of the issue, on a run folder."""
     local, remote, lsum, rsum = load(run_dir)
-    t0 = local[0]["t_s"] if t_offset_s is None else t_offset_s
+    # The windows come from what the simulated operator did (local.csv's gamma_target_rad), not
+    # from the wall clock: a loaded machine skips late ticks, and the profile's time then lags.
+    t_hold_end = max(r["t_s"] for r in local if abs(r["gamma_target_rad"] - 6 * DEG) < 1e-6)
+    push_rows = [r["t_s"] for r in local if r["gamma_target_rad"] > 39.999 * DEG]
+    push = (min(push_rows), max(push_rows))
     # gamma^r follows gamma^l to within 1 deg at the end of a reachable hold (local side view).
-    end_hold = [r for r in local if REACHABLE_HOLD_END_S - 0.5 <= r["t_s"] - t0 <= REACHABLE_HOLD_END_S]
+    end_hold = [r for r in local if t_hold_end - 0.5 <= r["t_s"] <= t_hold_end]
     test.assertTrue(end_hold, "no local rows at the end of the reachable hold")
     # Median over the last 0.5 s: eq. 15 closes the loop with a small limit cycle.
     errs = sorted(abs(r["gamma_l_rad"] - r["gamma_r_rx_rad"]) / DEG for r in end_hold)
     err = errs[len(errs) // 2]
     test.assertLess(err, 1.0, f"gamma^r did not follow gamma^l: {err:.2f} deg")
     # B rises on the push beyond reach, and gamma^r holds while it is up.
-    push = [r for r in remote if PUSH[0] <= r["t_s"] - t0 <= PUSH[1] + 1.0]
-    b_up = [r for r in push if r["b"] == 1]
+    b_up = [r for r in remote if push[0] <= r["t_s"] <= push[1] + 1.0 and r["b"] == 1]
     test.assertTrue(b_up, "B never rose on the push beyond reach")
     # The true angle holds while B = 1 (the whole episode: B is latched for one push).
     spread = (max(r["gamma_true_rad"] for r in b_up) - min(r["gamma_true_rad"] for r in b_up)) / DEG

@@ -92,7 +92,11 @@ class Stations(unittest.TestCase):
         local, remote, lsum, rsum = scenario.check_run(self, run_dir)
         self.assertEqual(rsum["packets"]["command_rejected"], 0)
         self.assertEqual(lsum["packets"]["feedback_rejected"], 0)
-        self.assertGreater(rsum["packets"]["command_accepted"], 0.9 * scenario.DURATION_S * 1000)
+        # Loopback loses nothing: every command the local sent arrived (but the few in flight at
+        # the end). How many it sent depends on the machine (a loaded one skips late ticks).
+        sent = lsum["packets"]["commands_sent"]
+        self.assertGreater(sent, 0.5 * scenario.DURATION_S * 1000)
+        self.assertGreaterEqual(rsum["packets"]["command_accepted"], sent - 200)
         # Round trip measured from the echo fields: 2 x 50 ms plus the 10 ms channel period.
         self.assertGreater(lsum["round_trip_T_l_plus_T_r"]["p50_s"], 0.095)
         self.assertLess(lsum["round_trip_T_l_plus_T_r"]["p50_s"], 0.125)
