@@ -9,6 +9,7 @@
 #include <new>
 
 #include "telemanip/common/snapshot.hpp"
+#include "telemanip/common/units.hpp"
 #include "telemanip/local/local_console.hpp"
 #include "telemanip/local/local_controller.hpp"
 #include "telemanip/protocol/delay_shim.hpp"
@@ -204,10 +205,10 @@ BENCHMARK(BM_LocalControllerStep);
 
 remote::CheckerInput pinch_input() {
   using namespace remote;
-  const double tilt = 10 * sdh2::kDeg;
+  const double tilt = 10 * kDegToRad;
   const double s = sdh2::kPadPlanarLength_m + sdh2::kPadRadius_m * tilt;
   CheckerInput in;
-  const JointPair q{-3 * sdh2::kDeg, tilt + 3 * sdh2::kDeg};
+  const JointPair q{-3 * kDegToRad, tilt + 3 * kDegToRad};
   in.q = {q, q};
   in.q_d = in.q;
   for (auto& c : in.contact) {

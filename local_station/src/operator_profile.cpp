@@ -1,4 +1,5 @@
 #include "telemanip/local/operator_profile.hpp"
+#include "telemanip/common/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,12 +12,10 @@
 namespace telemanip::local {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-
 // Keyframes (t_s, gamma_deg) joined by straight lines.
 std::vector<std::pair<double, double>> deg_keyframes(std::initializer_list<std::pair<double, double>> k) {
   std::vector<std::pair<double, double>> out;
-  for (const auto& [t, g] : k) out.emplace_back(t, g * kDeg);
+  for (const auto& [t, g] : k) out.emplace_back(t, g * kDegToRad);
   return out;
 }
 
@@ -66,7 +65,7 @@ std::vector<std::pair<double, double>> sine_profile() {
   std::vector<std::pair<double, double>> out{{0.0, 0.0}, {4.0, 0.0}};
   for (int i = 1; i <= 560; ++i) {
     const double t = 4.0 + i * 0.1;
-    out.emplace_back(t, 8.0 * kDeg * std::sin(2.0 * std::numbers::pi * (t - 4.0) / 12.0));
+    out.emplace_back(t, 8.0 * kDegToRad * std::sin(2.0 * kPi * (t - 4.0) / 12.0));
   }
   return out;
 }
@@ -78,7 +77,7 @@ std::vector<std::pair<double, double>> steps_profile() {
   double t = 4.0;
   for (double g : levels) {
     out.emplace_back(t, out.back().second);
-    out.emplace_back(t + 0.5, g * kDeg);
+    out.emplace_back(t + 0.5, g * kDegToRad);
     t += 6.0;
   }
   return out;

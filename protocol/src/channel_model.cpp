@@ -1,4 +1,5 @@
 #include "telemanip/protocol/channel_model.hpp"
+#include "telemanip/common/units.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -168,8 +169,8 @@ ChannelModel::ChannelModel(const ChannelSpec& spec, std::uint64_t seed_salt)
     double amp_sum = 0.0, slope = 0.0;
     for (int i = 0; i < 3; ++i) {
       amp_[i] = 0.5 + uniform01();
-      omega_[i] = 2.0 * std::numbers::pi / (spec_.period_s / (1.0 + 3.0 * uniform01()));
-      phase_[i] = 2.0 * std::numbers::pi * uniform01();
+      omega_[i] = 2.0 * kPi / (spec_.period_s / (1.0 + 3.0 * uniform01()));
+      phase_[i] = 2.0 * kPi * uniform01();
       amp_sum += amp_[i];
     }
     for (int i = 0; i < 3; ++i) {

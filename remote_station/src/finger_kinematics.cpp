@@ -1,4 +1,5 @@
 #include "telemanip/remote/finger_kinematics.hpp"
+#include "telemanip/common/units.hpp"
 
 #include <cmath>
 
@@ -111,7 +112,7 @@ IkResult finger_ik(FingerSide side, const Vector2d& target, const Vector2d& ab, 
     const Vector2d d = t - j2;
     const double link2_angle = std::atan2(d.x(), d.y());
     double psi = link2_angle - offset;
-    double q2 = std::remainder(psi - q1, 2.0 * std::numbers::pi);
+    double q2 = std::remainder(psi - q1, 2.0 * kPi);
     const double cost = std::abs(q1 - q_near.proximal_rad) + std::abs(q2 - q_near.distal_rad);
     if (cost < best_cost) {
       best_cost = cost;

@@ -1,4 +1,5 @@
 #include "telemanip/remote/mujoco_hand.hpp"
+#include "telemanip/common/units.hpp"
 
 #include <mujoco/mujoco.h>
 
@@ -71,7 +72,7 @@ double contact_height_for(const ObjectSpec& o, const MujocoHandParams& p) {
   const double half = o.half_width_x_m();
   const double s_contact = kPadPlanarLength_m + kPadRadius_m * p.pregrasp_tilt_rad;
   const auto ab = pad_point_in_distal(s_contact);
-  double lo = -60 * kDeg, hi = 60 * kDeg;
+  double lo = -60 * kDegToRad, hi = 60 * kDegToRad;
   for (int i = 0; i < 60; ++i) {
     const double mid = 0.5 * (lo + hi);
     const JointPair q{mid, p.pregrasp_tilt_rad - mid};
@@ -279,7 +280,7 @@ HandStatus MujocoHand::cycle(std::int64_t now_ns) {
 }
 
 double MujocoHand::object_angle_rad() const {
-  return std::remainder(impl_->yaw() - impl_->ref_yaw, 2.0 * std::numbers::pi);
+  return std::remainder(impl_->yaw() - impl_->ref_yaw, 2.0 * kPi);
 }
 
 bool MujocoHand::object_dropped() const {

@@ -1,4 +1,5 @@
 #include "telemanip/remote/remote_options.hpp"
+#include "telemanip/common/units.hpp"
 
 #include <cmath>
 
@@ -64,7 +65,7 @@ void finish_remote_control_options(RemoteControlOptions& o) {
   if (o.hand.patch.noise_raw < 0.0) throw ConfigError("--tactile-noise must be >= 0");
   if (!(o.joint_margin_deg >= 0.0 && o.joint_margin_deg <= 30.0))
     throw ConfigError("--joint-margin-deg must be in [0, 30]");
-  c.joint_margin_rad = o.joint_margin_deg * sdh2::kDeg;
+  c.joint_margin_rad = o.joint_margin_deg * kDegToRad;
   if (o.estimator == "eq15")
     o.station.estimator = EstimatorKind::kEq15;
   else if (o.estimator == "steps")
@@ -77,7 +78,7 @@ void finish_remote_control_options(RemoteControlOptions& o) {
     o.station.feedback_on_command = true;
   else
     throw ConfigError("--feedback must be periodic or on-command (got '" + o.feedback + "')");
-  c.dgamma_rad = o.dgamma_deg * sdh2::kDeg;
+  c.dgamma_rad = o.dgamma_deg * kDegToRad;
   o.station.pregrasp_tilt_rad = o.hand.pregrasp_tilt_rad;
 }
 

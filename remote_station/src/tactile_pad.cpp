@@ -1,4 +1,5 @@
 #include "telemanip/remote/tactile_pad.hpp"
+#include "telemanip/common/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -72,10 +73,10 @@ TactileSynthesizer::TactileSynthesizer(PatchModel model, std::uint64_t seed) : m
   for (int i = 0; i < kRings; ++i) {
     const double r0 = static_cast<double>(i) / kRings, r1 = static_cast<double>(i + 1) / kRings;
     const double r = 0.5 * (r0 + r1);
-    const double area = std::numbers::pi * (r1 * r1 - r0 * r0) / kAngles;
+    const double area = kPi * (r1 * r1 - r0 * r0) / kAngles;
     const double pressure = std::sqrt(std::max(0.0, 1.0 - r * r));
     for (int j = 0; j < kAngles; ++j) {
-      const double a = 2.0 * std::numbers::pi * (j + 0.5 * (i % 2)) / kAngles;
+      const double a = 2.0 * kPi * (j + 0.5 * (i % 2)) / kAngles;
       samples_[static_cast<std::size_t>(i * kAngles + j)] = {r * std::cos(a), r * std::sin(a), pressure * area};
       total += pressure * area;
     }

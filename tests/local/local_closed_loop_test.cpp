@@ -13,12 +13,13 @@
 #include "telemanip/local/simulated_haptic_device.hpp"
 #include "telemanip/protocol/delay_shim.hpp"
 
+using telemanip::kDegToRad;
+
 using namespace telemanip;
 using namespace telemanip::local;
 using namespace telemanip::protocol;
 
 namespace {
-constexpr double kDeg = kDegToRad;
 
 struct LoopResult {
   double final_error_rad;
@@ -28,7 +29,7 @@ struct LoopResult {
 LoopResult run_against_ideal_remote(const std::string& spec_l2r, const std::string& spec_r2l, double seconds) {
   const double dt = 0.001;
   // The operator moves to 10 deg at 1-2 s, then lets the joint rest there.
-  auto profile = OperatorProfile::from_points("step", {{0, 0}, {1, 0}, {2, 10 * kDeg}});
+  auto profile = OperatorProfile::from_points("step", {{0, 0}, {1, 0}, {2, 10 * kDegToRad}});
   SimulatedHapticDevice device(profile, 0.4);
   EXPECT_EQ(device.configure(dt), DeviceStatus::kOk);
   EXPECT_EQ(device.activate(), DeviceStatus::kOk);
@@ -89,8 +90,8 @@ class IdealRemote : public ::testing::TestWithParam<std::pair<const char*, const
 TEST_P(IdealRemote, TrackingErrorVanishesWithPaperGains) {
   const auto [l2r, r2l] = GetParam();
   const auto r = run_against_ideal_remote(l2r, r2l, 40.0);
-  EXPECT_LT(std::abs(r.final_error_rad), 0.05 * kDeg) << l2r << " / " << r2l;
-  EXPECT_LT(r.max_abs_gamma_rad, 20 * kDeg);  // no runaway on the way
+  EXPECT_LT(std::abs(r.final_error_rad), 0.05 * kDegToRad) << l2r << " / " << r2l;
+  EXPECT_LT(r.max_abs_gamma_rad, 20 * kDegToRad);  // no runaway on the way
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -116,7 +117,7 @@ TEST(LocalOptions, RefusesGainsThatViolateCondition3) {
 TEST(SimulatedDevice, OperatorLagsAndTorqueGrowsAgainstAWall) {
   // A constant opposing torque (a wall) holds the joint short of the operator's target, and the
   // operator's torque grows with the lag, up to its limit.
-  auto profile = OperatorProfile::from_points("push", {{0, 0}, {1, 20 * kDeg}});
+  auto profile = OperatorProfile::from_points("push", {{0, 0}, {1, 20 * kDegToRad}});
   SimulatedHapticDevice device(profile, 0.4);
   device.configure(0.001);
   device.activate();
@@ -125,7 +126,7 @@ TEST(SimulatedDevice, OperatorLagsAndTorqueGrowsAgainstAWall) {
     device.read(q);
     device.write(-0.3 - 4.0 * q);  // a spring wall pushing back
   }
-  const double q_target = 20 * kDeg / 0.4;
+  const double q_target = 20 * kDegToRad / 0.4;
   EXPECT_LT(q, 0.5 * q_target);
   EXPECT_NEAR(device.operator_torque_nm(), 0.3 + 4.0 * q, 0.02);  // at rest: torques balance
   EXPECT_EQ(device.write(NAN), DeviceStatus::kInvalidInput);

@@ -8,11 +8,12 @@
 
 #include "telemanip/common/config_error.hpp"
 
+using telemanip::kDegToRad;
+
 using namespace telemanip;
 using namespace telemanip::local;
 
 namespace {
-constexpr double kDeg = kDegToRad;
 std::string write_temp(const std::string& name, const std::string& text) {
   const auto p = std::filesystem::temp_directory_path() / name;
   std::ofstream(p) << text;
@@ -26,7 +27,7 @@ TEST(OperatorProfile, PaperProfileHasThreePushesBeyondReachHeldSeveralSeconds) {
   double held_s = 0;
   bool in_push = false;
   for (double t = 0; t <= 60.0; t += 0.01) {
-    const bool beyond = std::abs(p.gamma_target_rad(t)) >= 20 * kDeg;
+    const bool beyond = std::abs(p.gamma_target_rad(t)) >= 20 * kDegToRad;
     if (beyond) held_s += 0.01;
     if (beyond && !in_push) ++pushes;
     if (!beyond && in_push) {
@@ -36,7 +37,7 @@ TEST(OperatorProfile, PaperProfileHasThreePushesBeyondReachHeldSeveralSeconds) {
     in_push = beyond;
   }
   EXPECT_EQ(pushes, 3);
-  EXPECT_NEAR(p.gamma_target_rad(10.0), 8 * kDeg, 1e-12);
+  EXPECT_NEAR(p.gamma_target_rad(10.0), 8 * kDegToRad, 1e-12);
 }
 
 TEST(OperatorProfile, BuiltInsExist) {

@@ -1,4 +1,5 @@
 #include "telemanip/remote/checker.hpp"
+#include "telemanip/common/units.hpp"
 
 #include <cmath>
 
@@ -8,13 +9,14 @@
 #include "telemanip/remote/gamma_estimator.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
 
+using telemanip::kDegToRad;
+
 using namespace telemanip::remote;
 using Eigen::Vector2d;
 
 using telemanip::test::contacts_after;
 using telemanip::test::input_for;
 using telemanip::test::symmetric_pinch;
-constexpr double kDeg = sdh2::kDeg;
 
 TEST(Checker, Eq4And5DistanceAndMidpoint) {
   const auto p = symmetric_pinch(0.020);
@@ -40,7 +42,7 @@ TEST(Checker, Eq6To9And14RotateTheGraspLineByDeltaGamma) {
   ASSERT_FALSE(out.b);
   const auto after = contacts_after(p, out);
   const Vector2d line = after[1] - after[0];
-  EXPECT_NEAR(std::atan2(line.y(), line.x()), out.diag.s_r * 0.25 * kDeg, 1e-6);
+  EXPECT_NEAR(std::atan2(line.y(), line.x()), out.diag.s_r * 0.25 * kDegToRad, 1e-6);
   // Counter-clockwise: the right contact moves away from the palm, the left one toward it.
   EXPECT_GT(after[1].y(), out.diag.p2.y());
   EXPECT_LT(after[0].y(), out.diag.p1.y());
@@ -66,7 +68,7 @@ TEST(Checker, Eq11To13TooLittleForceClosesTheGrasp) {
 TEST(Checker, IncrementalIkKeepsTheServoOffset) {
   const auto p = symmetric_pinch();
   CheckerInput in = input_for(p, 0, 0);
-  for (auto& f : in.q_d) f.proximal_rad += 2 * kDeg;  // servo squeezing 2 deg past the measured joints
+  for (auto& f : in.q_d) f.proximal_rad += 2 * kDegToRad;  // servo squeezing 2 deg past the measured joints
   Checker c(CheckerParams{});
   const auto out = c.step(in);
   EXPECT_NEAR(out.q_d[0].proximal_rad - in.q_d[0].proximal_rad, 0.0, 1e-6);  // no force error, no rotation
@@ -75,7 +77,7 @@ TEST(Checker, IncrementalIkKeepsTheServoOffset) {
 TEST(Checker, IkOutsideLimitsGivesB) {
   auto p = symmetric_pinch();
   CheckerParams params;
-  params.joint_margin_rad = 85 * kDeg;  // everything is "outside the limits with margin"
+  params.joint_margin_rad = 85 * kDegToRad;  // everything is "outside the limits with margin"
   Checker c(params);
   const auto out = c.step(input_for(p, 10, 0));
   EXPECT_TRUE(out.b);
@@ -108,7 +110,7 @@ TEST(Checker, GraspLineOutsideFrictionConeGivesBAndStepBackIsAccepted) {
   EXPECT_EQ(o3.cause, BCause::kFrictionCone);
   EXPECT_EQ(o3.applied_rotation_rad, 0.0);
   // Commanding back toward a valid angle is accepted although beta is still above alpha.
-  in.gamma_l_rad = -10 * kDeg;
+  in.gamma_l_rad = -10 * kDegToRad;
   auto o4 = c.step(in);
   EXPECT_FALSE(o4.b);
   EXPECT_LT(o4.applied_rotation_rad, 0.0);
@@ -141,10 +143,10 @@ TEST(GammaEstimator, CounterClockwiseCheckerStepRaisesEq15) {
   EXPECT_NEAR(est.steps_rad(), out.applied_rotation_rad, 1e-12);
   // A symmetric squeeze (both fingers close equally) leaves the estimate at zero.
   HandJoints squeezed = p.q;
-  for (auto& f : squeezed) f.proximal_rad += 1 * kDeg;
+  for (auto& f : squeezed) f.proximal_rad += 1 * kDegToRad;
   EXPECT_NEAR(GammaEstimator::eq15(p.q, squeezed, 40, 0.06), 0.0, 1e-12);
   // eq. 15 by hand: right finger extends 1 deg -> (60 / 40) * 1 deg.
   HandJoints turned = p.q;
-  turned[1].proximal_rad -= 1 * kDeg;
-  EXPECT_NEAR(GammaEstimator::eq15(p.q, turned, 40, 0.06), 1.5 * kDeg, 1e-12);
+  turned[1].proximal_rad -= 1 * kDegToRad;
+  EXPECT_NEAR(GammaEstimator::eq15(p.q, turned, 40, 0.06), 1.5 * kDegToRad, 1e-12);
 }

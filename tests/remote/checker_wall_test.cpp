@@ -6,15 +6,17 @@
 #include <gtest/gtest.h>
 
 #include "pinch_fixture.hpp"
+#include "telemanip/common/units.hpp"
 #include "telemanip/remote/checker.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
+
+using telemanip::kDegToRad;
 
 using namespace telemanip::remote;
 using telemanip::test::input_for;
 using telemanip::test::symmetric_pinch;
 
 namespace {
-constexpr double kDeg = sdh2::kDeg;
 
 double min_limit_distance(const HandJoints& q) {
   double d = 1e9;
@@ -44,19 +46,19 @@ TEST(CheckerWall, ErrorsInsideTheSrDeadbandMakeNoStepAndNoB) {
   CheckerParams params;
   Checker c(params);
   const auto p = symmetric_pinch();
-  const double inside_deg = 0.5 * params.sr_deadband_rad / kDeg;
+  const double inside_deg = 0.5 * params.sr_deadband_rad / kDegToRad;
   const auto out = c.step(input_for(p, inside_deg, 0.0));
   EXPECT_EQ(out.diag.s_r, 0.0);
   EXPECT_EQ(out.applied_rotation_rad, 0.0);
   EXPECT_FALSE(out.b);
   EXPECT_TRUE(out.moved);  // the force-only step still runs
-  const double outside_deg = 2.0 * params.sr_deadband_rad / kDeg;
+  const double outside_deg = 2.0 * params.sr_deadband_rad / kDegToRad;
   EXPECT_GT(c.step(input_for(p, outside_deg, 0.0)).applied_rotation_rad, 0.0);
 }
 
 TEST(CheckerWall, ARefusedPushLatchesBUntilTheCommandReversesPastTheDeadband) {
   CheckerParams params;
-  params.rotation_reserve_rad = 80 * kDeg;  // every rotation is beyond reach, force-only steps are not
+  params.rotation_reserve_rad = 80 * kDegToRad;  // every rotation is beyond reach, force-only steps are not
   Checker c(params);
   auto weak = symmetric_pinch(0.020, 3.0);
   auto in = input_for(weak, 10, 0);
@@ -93,7 +95,7 @@ TEST(CheckerWall, AtAJointLimitTheWayBackAndTheForceOnlyStepRemain) {
   ASSERT_LT(reached, min_limit_distance(start.q)) << "the step must approach a limit for this test";
 
   CheckerParams params;
-  params.joint_margin_rad = reached + 0.5 * kDeg;
+  params.joint_margin_rad = reached + 0.5 * kDegToRad;
   params.rotation_reserve_rad = 0.0;
   Checker c(params);
   auto in = input_for(start, 10, 0);
@@ -103,7 +105,7 @@ TEST(CheckerWall, AtAJointLimitTheWayBackAndTheForceOnlyStepRemain) {
   EXPECT_TRUE(further.b) << "a step deeper into the margin is beyond reach";
   EXPECT_EQ(further.cause, BCause::kReach);
   EXPECT_TRUE(further.moved) << "the force-only step must remain possible";
-  in.gamma_l_rad = -10 * kDeg;  // the operator comes back
+  in.gamma_l_rad = -10 * kDegToRad;  // the operator comes back
   const auto back = c.step(in);
   EXPECT_FALSE(back.b) << "the way back must remain possible";
   EXPECT_LT(back.applied_rotation_rad, 0.0);
@@ -114,14 +116,14 @@ TEST(CheckerWall, NoStepPassesTheConeTestOnTheSignOfTheEstimate) {
   auto in = push_out_of_the_cone(c);
   ASSERT_GT(c.step(in).diag.beta1_rad, c.alpha_rad());
   // The operator comes back: the step retraces the refused direction and passes.
-  in.gamma_l_rad = -10 * kDeg;
+  in.gamma_l_rad = -10 * kDegToRad;
   const auto back = c.step(in);
   ASSERT_FALSE(back.b);
   ASSERT_LT(back.applied_rotation_rad, 0.0);
   // After a slip the estimate reads -5 deg while the object still sits at the wall; a
   // command to 0 asks for the refused direction again. "Toward gamma^r = 0" is no reason to
   // skip the cone test: it must be refused.
-  in.gamma_r_rad = -5 * kDeg;
+  in.gamma_r_rad = -5 * kDegToRad;
   in.gamma_l_rad = 0.0;
   const auto toward_zero = c.step(in);
   EXPECT_TRUE(toward_zero.diag.cone_violation);

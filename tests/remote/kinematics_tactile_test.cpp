@@ -3,16 +3,17 @@
 
 #include <gtest/gtest.h>
 
+#include "telemanip/common/units.hpp"
 #include "telemanip/remote/finger_kinematics.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
 #include "telemanip/remote/tactile_pad.hpp"
 
+using telemanip::kDegToRad;
+
 using namespace telemanip::remote;
 using Eigen::Vector2d;
 
-namespace {
-constexpr double kDeg = sdh2::kDeg;
-}
+namespace {}
 
 TEST(FingerKinematics, StraightFingerTipPosition) {
   // q = 0: the pad surface point of row 1 is 10 mm inward of the link axis.
@@ -26,15 +27,15 @@ TEST(FingerKinematics, StraightFingerTipPosition) {
 
 TEST(FingerKinematics, PositiveFlexionBendsTowardTheOtherFinger) {
   const Vector2d ab = pad_point_in_distal(0.03);
-  EXPECT_GT(distal_to_world(FingerSide::kLeft, {10 * kDeg, 0}, ab).x(),
+  EXPECT_GT(distal_to_world(FingerSide::kLeft, {10 * kDegToRad, 0}, ab).x(),
             distal_to_world(FingerSide::kLeft, {0, 0}, ab).x());
-  EXPECT_LT(distal_to_world(FingerSide::kRight, {10 * kDeg, 0}, ab).x(),
+  EXPECT_LT(distal_to_world(FingerSide::kRight, {10 * kDegToRad, 0}, ab).x(),
             distal_to_world(FingerSide::kRight, {0, 0}, ab).x());
 }
 
 TEST(FingerKinematics, IkInvertsFkOnBothSidesAndPicksTheNearBranch) {
   std::mt19937 rng(3);
-  std::uniform_real_distribution<double> q(-60 * kDeg, 60 * kDeg), s(0.0, sdh2::kPadLength_m);
+  std::uniform_real_distribution<double> q(-60 * kDegToRad, 60 * kDegToRad), s(0.0, sdh2::kPadLength_m);
   for (int i = 0; i < 500; ++i) {
     for (auto side : {FingerSide::kLeft, FingerSide::kRight}) {
       const JointPair q0{q(rng), q(rng)};
@@ -53,14 +54,14 @@ TEST(FingerKinematics, IkDistinguishesNoSolutionFromOutsideLimits) {
   const auto far = finger_ik(FingerSide::kLeft, {0.5, 0.5}, ab, {0, 0}, 0.0);
   EXPECT_EQ(far.status, IkStatus::kNoSolution);
   // Reachable geometrically only with the distal joint at 85 deg: outside a 10 deg margin.
-  const JointPair bent{0.0, 85 * kDeg};
+  const JointPair bent{0.0, 85 * kDegToRad};
   const Vector2d target = distal_to_world(FingerSide::kLeft, bent, ab);
   EXPECT_EQ(finger_ik(FingerSide::kLeft, target, ab, bent, 0.0).status, IkStatus::kOk);
-  EXPECT_EQ(finger_ik(FingerSide::kLeft, target, ab, bent, 10 * kDeg).status, IkStatus::kOutsideLimits);
+  EXPECT_EQ(finger_ik(FingerSide::kLeft, target, ab, bent, 10 * kDegToRad).status, IkStatus::kOutsideLimits);
 }
 
 TEST(FingerKinematics, WorldDistalRoundTrip) {
-  const JointPair q{12 * kDeg, -7 * kDeg};
+  const JointPair q{12 * kDegToRad, -7 * kDegToRad};
   const Vector2d ab(0.004, 0.05);
   for (auto side : {FingerSide::kLeft, FingerSide::kRight}) {
     const Vector2d back = world_to_distal(side, q, distal_to_world(side, q, ab));

@@ -4,8 +4,11 @@
 // sequencer leaves it; and an ideal servo (q = q_d) to see where a setpoint puts the pads.
 #include <array>
 
+#include "telemanip/common/units.hpp"
 #include "telemanip/remote/checker.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
+
+using telemanip::kDegToRad;
 
 namespace telemanip::test {
 
@@ -22,11 +25,10 @@ struct Pinch {
 };
 
 inline Pinch symmetric_pinch(double half_width_m = 0.020, double force_n = 5.0) {
-  constexpr double kDeg = remote::sdh2::kDeg;
-  const double tilt = 10 * kDeg;
+  const double tilt = 10 * kDegToRad;
   const double s = remote::sdh2::kPadPlanarLength_m + remote::sdh2::kPadRadius_m * tilt;
   const Eigen::Vector2d ab = remote::pad_point_in_distal(s);
-  double lo = -60 * kDeg, hi = 60 * kDeg;
+  double lo = -60 * kDegToRad, hi = 60 * kDegToRad;
   for (int i = 0; i < 80; ++i) {
     const double mid = 0.5 * (lo + hi);
     if (remote::distal_to_world(FingerSide::kLeft, {mid, tilt - mid}, ab).x() < -half_width_m)
@@ -45,13 +47,12 @@ inline Pinch symmetric_pinch(double half_width_m = 0.020, double force_n = 5.0) 
 }
 
 inline CheckerInput input_for(const Pinch& p, double gamma_l_deg, double gamma_r_deg) {
-  constexpr double kDeg = remote::sdh2::kDeg;
   CheckerInput in;
   in.contact = p.contact;
   in.q = p.q;
   in.q_d = p.q;
-  in.gamma_l_rad = gamma_l_deg * kDeg;
-  in.gamma_r_rad = gamma_r_deg * kDeg;
+  in.gamma_l_rad = gamma_l_deg * kDegToRad;
+  in.gamma_r_rad = gamma_r_deg * kDegToRad;
   return in;
 }
 

@@ -8,10 +8,11 @@
 
 #include "remote_harness.hpp"
 
+using telemanip::kDegToRad;
+
 using namespace telemanip;
 
 namespace {
-constexpr double kDeg = kDegToRad;
 
 struct LegResult {
   // Mean over the leg's last second: eq. 15 closes the loop with a small limit cycle (its
@@ -25,23 +26,24 @@ struct LegResult {
 
 LegResult leg(test::RemoteHarness& h, double duration_s, double gamma_l_deg) {
   const std::size_t first = h.samples.size();
-  h.run_until(h.now_s() + duration_s, [&](double) { return gamma_l_deg * kDeg; });
+  h.run_until(h.now_s() + duration_s, [&](double) { return gamma_l_deg * kDegToRad; });
   LegResult r{0.0, 0.0, NAN, 0.0, h.status().b};
   double true_at_b = NAN;
   int settled = 0;
   for (std::size_t i = first; i < h.samples.size(); ++i) {
     const auto& s = h.samples[i].status;
     if (h.samples[i].t_s > h.now_s() - 1.0) {
-      r.gamma_r_end_deg += s.gamma_r_rad / kDeg;
-      r.true_end_deg += s.gamma_true_rad / kDeg;
+      r.gamma_r_end_deg += s.gamma_r_rad / kDegToRad;
+      r.true_end_deg += s.gamma_true_rad / kDegToRad;
       ++settled;
     }
     if (s.b && std::isnan(true_at_b)) {
-      true_at_b = s.gamma_true_rad / kDeg;
+      true_at_b = s.gamma_true_rad / kDegToRad;
       r.b_first_t_s = h.samples[i].t_s;
     }
     if (!std::isnan(true_at_b)) {
-      r.true_change_while_b_deg = std::max(r.true_change_while_b_deg, std::abs(s.gamma_true_rad / kDeg - true_at_b));
+      r.true_change_while_b_deg =
+          std::max(r.true_change_while_b_deg, std::abs(s.gamma_true_rad / kDegToRad - true_at_b));
     }
   }
   r.gamma_r_end_deg /= settled;

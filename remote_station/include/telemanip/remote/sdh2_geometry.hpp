@@ -9,18 +9,18 @@
 // object is rotated about. Flexion q > 0 bends a finger toward the other one.
 #include <numbers>
 
-namespace telemanip::remote::sdh2 {
+#include "telemanip/common/units.hpp"
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+namespace telemanip::remote::sdh2 {
 
 constexpr double kBaseHalfSpacing_m = 0.033;  // bases 66 mm apart in the pinch
 constexpr double kBaseToProximalJoint_m = 0.017;
 constexpr double kProximalLength_m = 0.0865;
 constexpr double kDistalLength_m = 0.0685;
-constexpr double kJointMin_rad = -90.0 * kDeg;  // axes 1, 2, 5, 6
-constexpr double kJointMax_rad = 90.0 * kDeg;
-constexpr double kProximalMaxVelocity_rad_s = 200.0 * kDeg;  // firmware limits
-constexpr double kDistalMaxVelocity_rad_s = 158.0 * kDeg;
+constexpr double kJointMin_rad = -90.0 * kDegToRad;  // axes 1, 2, 5, 6
+constexpr double kJointMax_rad = 90.0 * kDegToRad;
+constexpr double kProximalMaxVelocity_rad_s = 200.0 * kDegToRad;  // firmware limits
+constexpr double kDistalMaxVelocity_rad_s = 158.0 * kDegToRad;
 
 // Distal tactile pad (DSA 9205), in the distal link frame: a = inward (toward the other
 // finger) from the link axis, b = along the link from the distal joint. Rows 1-5 are planar
