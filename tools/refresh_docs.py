@@ -49,7 +49,9 @@ def figures_json(name):
 
 def render_demo_summary():
     s = figures_json("demo_summary")
-    stamp = f"(run {os.path.basename(s['run_dir'].rstrip('/'))}, commit {s.get('commit', 'unknown')[:10]}, `tools/refresh_docs.py --demo`)"
+    commit = s.get("commit", "unknown")
+    short = commit[:10] + ("+uncommitted" if commit.endswith("+uncommitted") else "")
+    stamp = f"(run {os.path.basename(s['run_dir'].rstrip('/'))}, commit {short}, `tools/refresh_docs.py --demo`)"
     return "\n".join(["    " + line for line in plot_run.summary_lines(s)] + ["", stamp])
 
 
