@@ -90,13 +90,14 @@ def run(*cmd):
 
 
 def measure_demo():
+    commit = docs_meta.collect("")["commit"]  # before the figures below change the checkout
     run(os.path.join(ROOT, "scripts", "run_demo.sh"), "--object", "box40")
     latest = max(glob.glob(os.path.join(ROOT, "runs", "*/")), key=os.path.getmtime)
     for png in glob.glob(os.path.join(latest, "fig*.png")):
         shutil.copy(png, FIGURES)
     with open(os.path.join(latest, "summary.json")) as f:
         s = json.load(f)
-    s["commit"] = docs_meta.collect("")["commit"]
+    s["commit"] = commit
     docs_meta.write_json(os.path.join(FIGURES, "demo_summary.json"), s)
 
 
