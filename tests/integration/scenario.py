@@ -49,9 +49,11 @@ def check_run(test, run_dir):
     local, remote, lsum, rsum = load(run_dir)
     # The windows come from what the simulated operator did (local.csv's gamma_target_rad), not
     # from the wall clock: a loaded machine skips late ticks, and the profile's time then lags.
-    t_hold_end = max(r["t_s"] for r in local if abs(r["gamma_target_rad"] - 6 * DEG) < 1e-6)
     push_rows = [r["t_s"] for r in local if r["gamma_target_rad"] > 39.999 * DEG]
     push = (min(push_rows), max(push_rows))
+    # The hold at 6 deg ends where the push begins (the ramp back from 40 deg passes 6 deg too,
+    # and a row can land on it exactly).
+    t_hold_end = max(r["t_s"] for r in local if abs(r["gamma_target_rad"] - 6 * DEG) < 1e-6 and r["t_s"] < push[0])
     # gamma^r follows gamma^l to within 1 deg at the end of a reachable hold (local side view).
     end_hold = [r for r in local if t_hold_end - 0.5 <= r["t_s"] <= t_hold_end]
     test.assertTrue(end_hold, "no local rows at the end of the reachable hold")
