@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """The console's cost to the real programs: both stations at 1 kHz for SECONDS without a
 console, then with --console and CLIENTS WebSocket clients on each, side by side in one run.
-Prints loop lateness and CPU per station for both. Usage: bench/console_bench.py BUILD SECONDS [CLIENTS]"""
+Prints loop lateness and CPU per station for both. The two alternate REPEATS times (off, on, off,
+on, ...), and the medians over the repeats are reported: on a shared 2-core VM one 10-20 s run's
+p99 moves by tens of percent from run to run, more than the console costs.
+Usage: bench/console_bench.py BUILD SECONDS [CLIENTS] [REPEATS]"""
 import json
 import os
 import re
@@ -95,17 +98,31 @@ def run(build, seconds, clients, console, work):
             "kbytes_per_client_s": totals[0] / (2 * clients) / seconds / 1e3 if console else 0.0}
 
 
+def median(values):
+    v = sorted(values)
+    return v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2])
+
+
 def main():
     build, seconds = sys.argv[1], float(sys.argv[2])
     clients = int(sys.argv[3]) if len(sys.argv) > 3 else 20
+    repeats = int(sys.argv[4]) if len(sys.argv) > 4 else 3
+    runs = {"off": [], "on": []}
     with tempfile.TemporaryDirectory() as work:
-        off = run(build, seconds, clients, False, work)
-        on = run(build, seconds, clients, True, work)
-    for name, r, label in (("off", off, "no console"), ("on", on, f"console + {clients} clients on each")):
-        print(f"console {name}: local lateness p50 {r['local'][0]:.0f} / p99 {r['local'][1]:.0f} us, CPU {r['local'][2]:.1f} %; "
-              f"remote lateness p50 {r['remote'][0]:.0f} / p99 {r['remote'][1]:.0f} us, CPU {r['remote'][2]:.1f} % ({label}"
-              + (f", {r['kbytes_per_client_s']:.0f} kB/s to each client)" if name == "on" else ")"))
-
+        for i in range(repeats):
+            for name in ("off", "on"):
+                d = os.path.join(work, str(i))
+                os.makedirs(d, exist_ok=True)
+                runs[name].append(run(build, seconds, clients, name == "on", d))
+    for name, label in (("off", "no console"), ("on", f"console + {clients} clients on each")):
+        rs = runs[name]
+        med = {side: tuple(median([r[side][k] for r in rs]) for k in range(3)) for side in ("local", "remote")}
+        each = ", ".join(f"{r['local'][1]:.0f}/{r['remote'][1]:.0f}" for r in rs)
+        extra = f", {median([r['kbytes_per_client_s'] for r in rs]):.0f} kB/s to each client" if name == "on" else ""
+        print(f"console {name}: local lateness p50 {med['local'][0]:.0f} / p99 {med['local'][1]:.0f} us, CPU "
+              f"{med['local'][2]:.1f} %; remote lateness p50 {med['remote'][0]:.0f} / p99 {med['remote'][1]:.0f} us, CPU "
+              f"{med['remote'][2]:.1f} % (medians of {repeats} alternating runs, {label}{extra}; p99 local/remote of each "
+              f"run: {each} us)")
 
 if __name__ == "__main__":
     main()

@@ -104,8 +104,8 @@ print(f"{mode:>10}: {rate:6.0f} feedback/s = {rate * 148 * 8 / 1e6:.2f} Mbit/s, 
 PY
 done
 echo
-echo "== the console's cost: both stations without it, then with --console and 20 clients on each, $secs s each"
-/usr/bin/python3 bench/console_bench.py build "$secs" 20
+echo "== the console's cost: both stations without it, then with --console and 20 clients on each, 10 s each, alternating 3 times"
+/usr/bin/python3 bench/console_bench.py build 10 20 3
 echo
 echo "== one remote servo tick with the object held (6 pad pieces per finger), 20 s of sweeps each"
 for o in box40 cylinder_r20 sphere_r15; do ./build/bench/bench_remote_tick "$o" 20; done
