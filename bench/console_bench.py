@@ -14,19 +14,10 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+from program_logs import wait_for  # noqa: E402
 
-
-def wait_for(path, pattern, timeout_s=30):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        with open(path) as f:
-            m = re.search(pattern, f.read())
-        if m:
-            return m
-        time.sleep(0.05)
-    raise RuntimeError(f"{path}: no {pattern!r}")
 
 
 def readers(urls, stop, totals):

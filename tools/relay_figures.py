@@ -14,10 +14,10 @@ import socket
 import subprocess
 import sys
 import tempfile
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import docs_meta  # noqa: E402
+from program_logs import wait_for  # noqa: E402
 
 FWD_SPEC, BACK_SPEC = "constant:delay=0.05", "paper"
 REPORT = re.compile(r"delay_relay (fwd|back): received (\d+) sent (\d+) lost (\d+) duplicated (\d+) .*?"
@@ -25,19 +25,6 @@ REPORT = re.compile(r"delay_relay (fwd|back): received (\d+) sent (\d+) lost (\d
                     r"p99 (-?[\d.]+) ms max (-?[\d.]+) ms")
 KEYS = ("received", "sent", "lost", "duplicated", "held_p50_ms", "held_p99_ms", "held_max_ms",
         "error_p50_ms", "error_p99_ms", "error_max_ms")
-
-
-def wait_for(path, pattern, proc, timeout_s=30):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        with open(path) as f:
-            m = re.search(pattern, f.read())
-        if m:
-            return m
-        if proc.poll() is not None:
-            raise RuntimeError(f"{path}: the program exited before printing {pattern!r}")
-        time.sleep(0.05)
-    raise RuntimeError(f"{path}: no {pattern!r} within {timeout_s} s")
 
 
 def free_udp_port():
