@@ -16,6 +16,7 @@
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/common/realtime.hpp"
 #include "telemanip/local/local_assembly.hpp"
 #include "telemanip/local/local_telemetry.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
@@ -72,7 +73,7 @@ int main(int argc, char** argv) {
   }
   LatencyHistogram station_hist;
   std::thread station_thread([&] {
-    maybe_rt(rt);
+    prepare_loop_thread(rt);  // as the station programs' loop thread: also its slice and timer slack
     // A receiver socket in this process stands in for the remote (it is never read: the kernel
     // drops what overflows, which costs the sender nothing extra).
     protocol::UdpTransport sink(parse_endpoint("127.0.0.1:0", true), std::nullopt);
@@ -95,7 +96,7 @@ int main(int argc, char** argv) {
     loop.start();
     const std::int64_t n = static_cast<std::int64_t>(seconds * 1000);
     for (std::int64_t i = 0; i < n; ++i) {
-      loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_pending(now); });
+      loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_on_wakeup(now); });
       station.step(clock.now_ns(), 0.001);
     }
     station_hist = loop.lateness();

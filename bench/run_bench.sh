@@ -28,8 +28,7 @@ echo "== 1 kHz loop wake-up lateness, the local station beside a bare clock_nano
 ./build/bench/bench_loop --seconds "$secs"
 ./build/bench/bench_loop --seconds "$secs" --rt
 echo
-echo "== software latency, shim 'none', vs a bare UDP ping-pong of the same sizes"
-./build/bench/bench_udp_pingpong --count 20000
+echo "== software latency, shim 'none', vs a bare UDP ping-pong of the same sizes: 3 rounds of (floor, stations), medians"
 ./build/local_station/local_station --keygen "$out/k.key" >/dev/null
 run_pair() {  # rate_hz seconds dir [remote options...]
   mkdir -p "$3"
@@ -41,14 +40,28 @@ run_pair() {  # rate_hz seconds dir [remote options...]
     --remote 127.0.0.1:47061 --operator sine --rate-hz "$1" --duration "$2" --log-dir "$3" >"$3/local.log" 2>&1
   pkill -INT -P $rpid; wait $rpid || true  # the station is the child of /usr/bin/time, which ignores SIGINT
 }
-run_pair 1000 "$secs" "$out/r1000"
-/usr/bin/python3 - "$out/r1000" <<'PY'
-import json, sys
-d = sys.argv[1]
-l = json.load(open(f"{d}/local_summary.json")); r = json.load(open(f"{d}/remote_summary.json"))
-print(f"stations, one-way software latency p50 / p99: command local -> remote {r['one_way_command_delay_fine_p50_us']:.1f} / "
-      f"{r['one_way_command_delay_fine_p99_us']:.1f} us, feedback remote -> local {l['one_way_feedback_delay_fine_p50_us']:.1f} / "
-      f"{l['one_way_feedback_delay_fine_p99_us']:.1f} us (both loops wake on their sockets)")
+# One stations run's p50 depends on where the two loops' ticks fall against each other (a
+# run-long phase), so the figure is the median of three rounds, each beside its own floor.
+for round in 1 2 3; do
+  ./build/bench/bench_udp_pingpong --count 20000 >"$out/floor$round.txt"
+  run_pair 1000 "$secs" "$out/r1000-$round"
+done
+/usr/bin/python3 - "$out" <<'PY'
+import json, re, statistics, sys
+out = sys.argv[1]
+rounds = []
+for i in (1, 2, 3):
+    floor = re.search(r"p50 ([\d.]+) us, p99 ([\d.]+) us", open(f"{out}/floor{i}.txt").read()).groups()
+    l = json.load(open(f"{out}/r1000-{i}/local_summary.json")); r = json.load(open(f"{out}/r1000-{i}/remote_summary.json"))
+    rounds.append([float(floor[0]), float(floor[1]), r["one_way_command_delay_fine_p50_us"], r["one_way_command_delay_fine_p99_us"],
+                   l["one_way_feedback_delay_fine_p50_us"], l["one_way_feedback_delay_fine_p99_us"]])
+m = [statistics.median(col) for col in zip(*rounds)]
+print(f"bare UDP ping-pong on loopback (69 B / 128 B), one-way = RTT/2, median of 3 rounds: p50 {m[0]:.1f} us, p99 {m[1]:.1f} us")
+print(f"stations, one-way software latency p50 / p99, median of 3 rounds: command local -> remote {m[2]:.1f} / {m[3]:.1f} us, "
+      f"feedback remote -> local {m[4]:.1f} / {m[5]:.1f} us (both loops wake on their sockets)")
+for i, x in enumerate(rounds, 1):
+    print(f"  round {i}: floor {x[0]:.1f} / {x[1]:.1f}, command {x[2]:.0f} / {x[3]:.0f} ({x[2] / x[0]:.1f}x), "
+          f"feedback {x[4]:.0f} / {x[5]:.0f} ({x[4] / x[0]:.1f}x) us")
 PY
 echo
 echo "== CPU and lateness vs command rate (local station; remote at its defaults), $secs s each"

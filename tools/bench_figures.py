@@ -87,7 +87,7 @@ def render(d):
                    f"{lo[m]['bare']['p50_us']:.0f} us" for m in sorted(lo)),
          _status(all(r <= 1.5 for r in ratio.values()))),
         ("software one-way latency p50 within 2x of the bare UDP floor, p99 under 200 us",
-         f"floor (blocking ping-pong, 60/120 B) p50 {ow['floor_p50_us']:.1f} us; stations: command p50 "
+         f"floor (blocking ping-pong, 69/128 B; medians of 3 rounds) p50 {ow['floor_p50_us']:.1f} us; stations: command p50 "
          f"{ow['command_p50_us']:.0f} us ({ow['command_p50_us'] / ow['floor_p50_us']:.1f}x), p99 {ow['command_p99_us']:.0f} us; "
          f"feedback p50 {ow['feedback_p50_us']:.0f} us ({ow['feedback_p50_us'] / ow['floor_p50_us']:.1f}x), p99 "
          f"{ow['feedback_p99_us']:.0f} us",

@@ -22,6 +22,9 @@ std::int64_t MonotonicClock::now_ns() const {
 }
 
 void MonotonicClock::sleep_until_ns(std::int64_t deadline_ns) {
+  // A deadline already past (a loop that waited on its socket up to it) costs no syscall: on
+  // this VM a syscall is a trip through the hypervisor.
+  if (monotonic_now_ns() >= deadline_ns) return;
   timespec ts{};
   ts.tv_sec = static_cast<time_t>(deadline_ns / kNsPerSecond);
   ts.tv_nsec = static_cast<long>(deadline_ns % kNsPerSecond);

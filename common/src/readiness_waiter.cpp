@@ -7,7 +7,7 @@
 namespace telemanip {
 
 bool FdReadinessWaiter::wait_readable_until(std::int64_t deadline_ns) {
-  const std::int64_t wait_ns = deadline_ns - kPrecisionGuardNs - clock_.now_ns();
+  const std::int64_t wait_ns = deadline_ns - clock_.now_ns();
   if (wait_ns <= 0) return false;
   pollfd pfd{fd_, POLLIN, 0};
   const timespec timeout{static_cast<time_t>(wait_ns / kNsPerSecond), static_cast<long>(wait_ns % kNsPerSecond)};

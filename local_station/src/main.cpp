@@ -138,10 +138,11 @@ using LocalConsole = console::StationConsole<local::LocalConsoleView, local::Loc
 RunResult loop_until_done(const Options& o, local::LocalParts& parts, protocol::LocalLink& link,
                           protocol::UdpTransport& transport, local::LocalStation& station, LocalConsole& console) {
   RealtimeStationRun realtime(o.run, static_cast<std::int64_t>(1e9 / o.ctl.rate_hz), transport.native_fd());
+  realtime.attach(link, transport);
   Snapshot<LoopView> snapshot;
   snapshot.publish(LoopView{});
   Reporters reporters(snapshot, o.run.duration_s);
-  realtime.run([&](std::int64_t now) { return link.receive_pending(now); },
+  realtime.run([&](std::int64_t now) { return link.receive_on_wakeup(now); },
                [&](std::int64_t tick_ns, std::int64_t now_ns) {
                  station.step(now_ns, parts.dt_s);
                  snapshot.publish(LoopView{station.status(), station.controller_faults(),

@@ -1,5 +1,7 @@
 #include "telemanip/protocol/udp_transport.hpp"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <cstring>
 
@@ -70,7 +72,7 @@ UdpTransport::~UdpTransport() = default;
 
 bool UdpTransport::send(std::span<const std::uint8_t> datagram) {
   if (!impl_->peer) return false;
-  return send_datagram(impl_->socket, *impl_->peer, datagram, counters_);
+  return sent(send_datagram(impl_->socket, *impl_->peer, datagram, counters_));
 }
 
 PeerAddress UdpTransport::last_sender() const {
@@ -79,7 +81,12 @@ PeerAddress UdpTransport::last_sender() const {
 
 bool UdpTransport::send_to(const PeerAddress& to, std::span<const std::uint8_t> datagram) {
   if (to.size == 0) return false;
-  return send_datagram(impl_->socket, endpoint_of(to), datagram, counters_);
+  return sent(send_datagram(impl_->socket, endpoint_of(to), datagram, counters_));
+}
+
+bool UdpTransport::sent(bool ok) {
+  if (ok && yield_after_send_) ::sched_yield();
+  return ok;
 }
 
 int UdpTransport::native_fd() {

@@ -121,11 +121,12 @@ using RemoteConsole = console::StationConsole<remote::RemoteConsoleView, remote:
 RunResult loop_until_done(const Options& o, remote::RemoteParts& parts, protocol::RemoteLink& link,
                           protocol::UdpTransport& transport, remote::RemoteStation& station, RemoteConsole& console) {
   RealtimeStationRun realtime(o.run, s_to_ns(remote::kServoPeriodS), transport.native_fd());
+  realtime.attach(link, transport);
   Snapshot<LoopView> snapshot;
   snapshot.publish(LoopView{});
   Reporters reporters(snapshot, o.run.duration_s);
   realtime.run(
-      [&](std::int64_t now) { return link.receive_pending(now); },
+      [&](std::int64_t now) { return link.receive_on_wakeup(now); },
       [&](std::int64_t tick_ns, std::int64_t now_ns) {
         station.step(now_ns);
         snapshot.publish(LoopView{station.status(), station.safe_stops(), link.receiver().counters().sessions_adopted,

@@ -1,9 +1,11 @@
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -16,6 +18,7 @@
 #include "telemanip/common/latency_histogram.hpp"
 #include "telemanip/common/periodic_trigger.hpp"
 #include "telemanip/common/readiness_waiter.hpp"
+#include "telemanip/common/realtime.hpp"
 
 using namespace telemanip;
 
@@ -146,7 +149,7 @@ TEST(FdReadinessWaiter, ReturnsAtOnceWhenReadableAndAtTheDeadlineWhenNot) {
   FdReadinessWaiter waiter(fds[0], clock);
   const std::int64_t deadline = clock.now_ns() + 3 * kNsPerMs;
   EXPECT_FALSE(waiter.wait_readable_until(deadline));
-  EXPECT_GE(clock.now_ns(), deadline - FdReadinessWaiter::kPrecisionGuardNs);
+  EXPECT_GE(clock.now_ns(), deadline) << "the wait must not end before the deadline";
   const char byte = 1;
   ASSERT_EQ(::write(fds[1], &byte, 1), 1);
   EXPECT_TRUE(waiter.wait_readable_until(clock.now_ns() + kNsPerSecond));
@@ -175,4 +178,19 @@ TEST(PeriodicTrigger, CatchUpKeepsTheCountAndReanchorRestartsTheGrid) {
   EXPECT_EQ(control_runs, 5);  // slots 100..140
   EXPECT_EQ(row_runs, 1);
   EXPECT_EQ(rows.next_ns(), 155);
+}
+
+TEST(LoopThread, AFairSliceKeepsTheThreadsNice) {
+  using namespace telemanip;
+  // In a thread of its own: nice and the slice are per thread on Linux.
+  bool supported = true;
+  int nice_after = 0;
+  std::thread t([&] {
+    setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 5);
+    supported = request_fair_slice(kLoopFairSliceNs);
+    nice_after = getpriority(PRIO_PROCESS, static_cast<id_t>(gettid()));
+  });
+  t.join();
+  if (!supported) GTEST_SKIP() << "this kernel takes no custom fair slice (Linux < 6.12)";
+  EXPECT_EQ(nice_after, 5) << "sched_setattr must keep the thread's nice";
 }

@@ -156,13 +156,19 @@ TEST(Link, AFloodOfWellFormedForgeriesCannotHoldServiceInItsLoop) {
   EXPECT_EQ(remote.counters().receive_capped, 10u);
 }
 
-TEST(Link, WakeUpsBetweenTicksShareOneBudgetPerTick) {
-  Authenticator right(test_key());
+// Both ends with no shim delay and an established session; `sender` forges the local side's
+// commands straight into the remote's pipe.
+class UndelayedPair : public ::testing::Test {
+ protected:
+  UndelayedPair() { establish_in_process(local.channel(), remote.channel(), 0); }
+  Authenticator right{test_key()};
   MemoryPipe pipe;
-  LocalLink local(right, 1, ChannelModel(parse_channel_spec("none")), pipe.a(), false);
-  RemoteLink remote(right, 2, ChannelModel(parse_channel_spec("none")), pipe.b(), true);
-  establish_in_process(local.channel(), remote.channel(), 0);
-  MessageSender sender(local.channel(), 5);
+  LocalLink local{right, 1, ChannelModel(parse_channel_spec("none")), pipe.a(), false};
+  RemoteLink remote{right, 2, ChannelModel(parse_channel_spec("none")), pipe.b(), true};
+  MessageSender sender{local.channel(), 5};
+};
+
+TEST_F(UndelayedPair, WakeUpsBetweenTicksShareOneBudgetPerTick) {
   for (int i = 0; i < 100; ++i) {
     CommandMsg c;
     pipe.b().inject(sender.seal(c, i));
@@ -174,4 +180,43 @@ TEST(Link, WakeUpsBetweenTicksShareOneBudgetPerTick) {
   EXPECT_TRUE(remote.receive_pending(5));  // the next tick's budget holds the remaining 36
   EXPECT_EQ(remote.receiver().counters().datagrams, 100u);
   EXPECT_EQ(remote.receiver().newest_receive_ns(), 5);  // stamped when it was taken in
+}
+
+TEST_F(UndelayedPair, AWakeUpTakesOneDatagramAndStillCountsAgainstTheTicksBudget) {
+  for (int i = 0; i < 3; ++i) {
+    CommandMsg c;
+    c.gamma_l_rad = 0.1 * (i + 1);
+    pipe.b().inject(sender.seal(c, i));
+  }
+  EXPECT_TRUE(remote.receive_on_wakeup(10));
+  EXPECT_EQ(remote.receiver().counters().datagrams, 1u) << "one datagram per wake-up";
+  EXPECT_DOUBLE_EQ(remote.receiver().newest().gamma_l_rad, 0.1);
+  EXPECT_TRUE(remote.receive_on_wakeup(11));
+  EXPECT_TRUE(remote.receive_on_wakeup(12));
+  EXPECT_TRUE(remote.receive_on_wakeup(13));  // nothing left: still within the budget
+  EXPECT_EQ(remote.receiver().counters().datagrams, 3u);
+  EXPECT_EQ(remote.receiver().newest_receive_ns(), 12);
+  // A flood: wake-ups one datagram at a time spend the same per-tick budget as a drain.
+  remote.service(20);  // a new tick: the budget is whole again
+  for (std::size_t i = 0; i < 2 * kMaxDatagramsPerService; ++i) {
+    CommandMsg c;
+    pipe.b().inject(sender.seal(c, 100 + static_cast<std::int64_t>(i)));
+  }
+  std::size_t wakeups = 1;
+  while (remote.receive_on_wakeup(21)) ASSERT_LT(++wakeups, 2 * kMaxDatagramsPerService);
+  EXPECT_EQ(wakeups, kMaxDatagramsPerService) << "the 64th datagram spends the tick's budget";
+  EXPECT_EQ(remote.receiver().counters().datagrams, 3u + kMaxDatagramsPerService);
+}
+
+TEST_F(UndelayedPair, WithASendClockADatagramIsStampedWhenItLeavesNotAtTheTick) {
+  CommandMsg c;
+  local.send(c, 1'000);
+  remote.service(2'000);
+  ASSERT_TRUE(remote.receiver().has_message());
+  EXPECT_EQ(remote.receiver().newest().header.send_time_ns, 1'000) << "without a clock: the caller's tick";
+  FakeClock send_clock(1'700);
+  local.stamp_with(send_clock);
+  local.send(c, 1'000);
+  remote.service(2'000);
+  EXPECT_EQ(remote.receiver().newest().header.send_time_ns, 1'700) << "with one: that clock's now";
 }

@@ -16,12 +16,12 @@ class ReadinessWaiter {
   virtual bool wait_readable_until(std::int64_t deadline_ns) = 0;
 };
 
-// A file descriptor, with ppoll(2). The wait ends kPrecisionGuardNs before the deadline so
-// that the loop's own absolute sleep (clock_nanosleep) times the tick exactly, as without a
-// socket; a datagram in that last sliver is read at the tick itself.
+// A file descriptor, with ppoll(2) up to the deadline itself: the timeout is counted from
+// just before the call, so the wait never ends early, and the tick then needs no second sleep
+// (one wake-up and one syscall per tick). It ends late by the calling thread's timer slack:
+// the loop sets it to 1 ns (set_precise_timer_slack), not Linux's 50 us default.
 class FdReadinessWaiter final : public ReadinessWaiter {
  public:
-  static constexpr std::int64_t kPrecisionGuardNs = 50'000;
   FdReadinessWaiter(int fd, const Clock& clock) : fd_(fd), clock_(clock) {}
   bool wait_readable_until(std::int64_t deadline_ns) override;
 

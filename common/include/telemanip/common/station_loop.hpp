@@ -21,6 +21,7 @@ struct StationRunOptions {
   double duration_s = 60.0;  // 0 = until SIGINT/SIGTERM
   bool rt = false;
   bool tick_receive = false;
+  bool no_yield_after_send = false;
 };
 // direction: "local->remote" or "remote->local"; stem: "local" or "remote" (the run files).
 void add_station_run_options(OptionTable& table, StationRunOptions& o, const std::string& direction,
@@ -44,6 +45,16 @@ class RealtimeStationRun {
  public:
   RealtimeStationRun(const StationRunOptions& o, std::int64_t period_ns, int socket_fd);
 
+  // The station's link stamps what it sends on the monotonic clock (when it leaves; a clock
+  // that outlives this run, as the link does), and its UDP transport yields the CPU after each
+  // send where the constructor found that safe (and not with --no-yield-after-send).
+  template <typename Link, typename Transport>
+  void attach(Link& link, Transport& transport) {
+    static const MonotonicClock send_clock;
+    link.stamp_with(send_clock);
+    transport.set_yield_after_send(yield_after_send_);
+  }
+
   // step(tick_ns, now_ns) once per period; receive_pending(now_ns) when the socket is readable.
   template <typename ReceivePending, typename Step>
   void run(ReceivePending&& receive_pending, Step&& step) {
@@ -64,6 +75,7 @@ class RealtimeStationRun {
   FdReadinessWaiter socket_;
   double duration_s_;
   bool tick_receive_;
+  bool yield_after_send_ = false;
   std::int64_t start_ns_ = 0, end_ns_ = 0;
 };
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <type_traits>
 
+#include "telemanip/common/clock.hpp"
 #include "telemanip/protocol/datagram_transport.hpp"
 #include "telemanip/protocol/delay_shim.hpp"
 #include "telemanip/protocol/message_receiver.hpp"
@@ -47,14 +48,23 @@ class Link {
         transport_(transport),
         reply_to_sender_(reply_to_sender) {}
 
+  // now_ns: the caller's tick; with a send clock (stamp_with) the datagram is stamped, and
+  // its shim delay counted, from that clock's now instead.
   void send(const TxMsg& msg, std::int64_t now_ns) {
-    const auto bytes = sender_.seal(msg, now_ns);
+    const std::int64_t send_ns = send_clock_ != nullptr ? send_clock_->now_ns() : now_ns;
+    const auto bytes = sender_.seal(msg, send_ns);
     if (bytes.empty()) {
       ++counters_.no_session;
       return;
     }
-    emit(bytes, now_ns, nullptr);
+    emit(bytes, send_ns, nullptr);
   }
+
+  // The real-time programs stamp each message when it is sealed: its send time is then when
+  // it left, not the start of the tick that built it, and a one-way delay measures the channel
+  // alone, not also the sender's control step before the send. The virtual-time runner sets
+  // none: its stations' clock stands still within a tick.
+  void stamp_with(const Clock& clock) { send_clock_ = &clock; }
 
   // One loop tick: releases due datagrams, checks what is left to receive within this tick's
   // budget, sends a HELLO when the initiator needs one, and opens the budget of the next tick.
@@ -69,11 +79,39 @@ class Link {
   // Checks the datagrams waiting in the transport, stamped now_ns (their arrival when called
   // on a wake-up), at most what is left of this tick's kMaxDatagramsPerService. Returns false
   // when the budget is spent (what is left waits for the next tick).
-  bool receive_pending(std::int64_t now_ns) {
+  bool receive_pending(std::int64_t now_ns) { return receive_up_to(kMaxDatagramsPerService, now_ns); }
+
+  // The same for a loop woken by its socket: one datagram, as the wait returns again at once
+  // while more are waiting. That saves the empty read that ends a drain: one syscall per
+  // wake-up, the common case being one datagram per wake-up.
+  bool receive_on_wakeup(std::int64_t now_ns) { return receive_up_to(1, now_ns); }
+
+  MessageReceiver<RxMsg>& receiver() { return receiver_; }
+  const MessageReceiver<RxMsg>& receiver() const { return receiver_; }
+  const MessageSender& sender() const { return sender_; }
+  SecureChannel& channel() { return channel_; }
+  const SecureChannel& channel() const { return channel_; }
+  DelayShim& shim() { return shim_; }
+  const DelayShim& shim() const { return shim_; }
+  const LinkCounters& counters() const { return counters_; }
+  DatagramTransport& transport() { return transport_; }
+
+ private:
+  static bool is_handshake(std::span<const std::uint8_t> d) {
+    return d.size() >= 4 && d.size() <= kMaxDatagramSize && d[0] == kMagic0 && d[1] == kMagic1 &&
+           (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry);
+  }
+
+  // At most `at_most` datagrams (and what is left of the tick's budget); false once the
+  // budget is spent.
+  bool receive_up_to(std::size_t at_most, std::int64_t now_ns) {
+    std::size_t taken = 0;
     while (budget_left_ > 0) {
+      if (taken == at_most) return true;
       const std::size_t n = transport_.receive(rx_buffer_);
       if (n == 0) return true;
       --budget_left_;
+      ++taken;
       const std::span<const std::uint8_t> d(rx_buffer_.data(), n);
       if (channel_.secure() && is_handshake(d)) {
         std::span<const std::uint8_t> reply;
@@ -91,22 +129,6 @@ class Link {
     }
     ++counters_.receive_capped;
     return false;
-  }
-
-  MessageReceiver<RxMsg>& receiver() { return receiver_; }
-  const MessageReceiver<RxMsg>& receiver() const { return receiver_; }
-  const MessageSender& sender() const { return sender_; }
-  SecureChannel& channel() { return channel_; }
-  const SecureChannel& channel() const { return channel_; }
-  DelayShim& shim() { return shim_; }
-  const DelayShim& shim() const { return shim_; }
-  const LinkCounters& counters() const { return counters_; }
-  DatagramTransport& transport() { return transport_; }
-
- private:
-  static bool is_handshake(std::span<const std::uint8_t> d) {
-    return d.size() >= 4 && d.size() <= kMaxDatagramSize && d[0] == kMagic0 && d[1] == kMagic1 &&
-           (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry);
   }
 
   // A handshake answer goes back to where its trigger came from, without making that the peer
@@ -141,6 +163,7 @@ class Link {
   DelayShim shim_;
   DatagramTransport& transport_;
   bool reply_to_sender_;
+  const Clock* send_clock_ = nullptr;
   LinkCounters counters_;
   std::size_t budget_left_ = kMaxDatagramsPerService;
   // One byte longer than the largest valid datagram, so an oversized one is recognisable.

@@ -35,11 +35,20 @@ class UdpTransport final : public DatagramTransport {
   // The socket's descriptor, for a loop that waits on it (never read from it directly).
   int native_fd();
   const UdpCounters& counters() const { return counters_; }
+  // After each datagram leaves, give the CPU to whatever is runnable (sched_yield). When both
+  // stations share a host, the scheduler usually queues the woken receiver on the sender's CPU
+  // (waking an idle vCPU costs ~75 us on a VM), where it would wait for the rest of the sender's
+  // tick (the remote's MuJoCo step); yielding lets it take the datagram at once. Alone on a
+  // CPU it is one syscall, under SCHED_FIFO it yields only to the same priority.
+  void set_yield_after_send(bool yield) { yield_after_send_ = yield; }
 
  private:
+  bool sent(bool ok);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   UdpCounters counters_;
+  bool yield_after_send_ = false;
 };
 
 }  // namespace telemanip::protocol
