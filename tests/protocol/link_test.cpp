@@ -220,3 +220,21 @@ TEST_F(UndelayedPair, WithASendClockADatagramIsStampedWhenItLeavesNotAtTheTick) 
   remote.service(2'000);
   EXPECT_EQ(remote.receiver().newest().header.send_time_ns, 1'700) << "with one: that clock's now";
 }
+
+TEST_F(UndelayedPair, WithASendClockTheRemotesHoldRunsUntilItsAnswerLeaves) {
+  FeedbackMsg f;
+  f.echo_sequence = 7;
+  f.echo_hold_ns = 300;  // measured by the station to its tick, 1'000
+  FakeClock send_clock(1'040);
+  remote.stamp_with(send_clock);
+  remote.send(f, 1'000);
+  local.service(2'000);
+  ASSERT_TRUE(local.receiver().has_message());
+  EXPECT_EQ(local.receiver().newest().header.send_time_ns, 1'040);
+  EXPECT_EQ(local.receiver().newest().echo_hold_ns, 340) << "the 40 ns to the seal are part of the hold";
+  f.echo_sequence = 0;  // nothing echoed: nothing to extend
+  f.echo_hold_ns = 0;
+  remote.send(f, 1'000);
+  local.service(2'000);
+  EXPECT_EQ(local.receiver().newest().echo_hold_ns, 0);
+}

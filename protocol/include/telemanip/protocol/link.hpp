@@ -49,9 +49,14 @@ class Link {
         reply_to_sender_(reply_to_sender) {}
 
   // now_ns: the caller's tick; with a send clock (stamp_with) the datagram is stamped, and
-  // its shim delay counted, from that clock's now instead.
-  void send(const TxMsg& msg, std::int64_t now_ns) {
+  // its shim delay counted, from that clock's now instead (and a feedback's hold extended to it).
+  void send(TxMsg msg, std::int64_t now_ns) {
     const std::int64_t send_ns = send_clock_ != nullptr ? send_clock_->now_ns() : now_ns;
+    if constexpr (requires { msg.echo_hold_ns; }) {
+      // The remote's hold of the echoed command lasts until its answer leaves (the field's
+      // definition): the caller measured it to now_ns, the seal is send_ns.
+      if (msg.echo_sequence != 0) msg.echo_hold_ns += send_ns - now_ns;
+    }
     const auto bytes = sender_.seal(msg, send_ns);
     if (bytes.empty()) {
       ++counters_.no_session;
