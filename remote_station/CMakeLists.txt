@@ -12,6 +12,9 @@ add_library(telemanip_remote
   src/remote_assembly.cpp
   src/grasp_sequencer.cpp
   src/holding_statistics.cpp
+  src/slip_truth.cpp
+  src/slip_detector.cpp
+  src/slip_statistics.cpp
   src/remote_options.cpp
   src/remote_console.cpp)
 target_include_directories(telemanip_remote PUBLIC include)

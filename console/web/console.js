@@ -10,7 +10,7 @@
 "use strict";
 (() => {
   const WINDOW_S = 20;
-  const CAUSE = { none: "", reach: "joint limits / IK (reach)", friction_cone: "friction cone", no_contact: "no contact" };
+  const CAUSE = { none: "", reach: "joint limits / IK (reach)", friction_cone: "friction cone", no_contact: "no contact", slip: "slip (friction learned)" };
   const state = {
     hello: {}, last: {}, shown: {}, history: { local: [], remote: [] },
     latencies_ms: [], pending: [], messages: 0, draws: { traces: 0, pads: 0, fingers: 0 }, connected: {},

@@ -6,6 +6,7 @@ const char* b_cause_name(std::uint16_t flags) {
   if (flags & kFlagCauseFrictionCone) return "friction_cone";
   if (flags & kFlagCauseReach) return "reach";
   if (flags & kFlagCauseNoContact) return "no_contact";
+  if (flags & kFlagCauseSlip) return "slip";
   return "none";
 }
 

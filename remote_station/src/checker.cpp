@@ -63,7 +63,43 @@ GraspGeometry measure_grasp(const std::array<ContactEstimate, 2>& contact, const
 }
 
 double Checker::alpha_rad() const {
-  return std::atan(params_.mu);
+  const double assumed = std::atan(params_.mu);
+  return learned_ ? std::min(assumed, learned_alpha_rad_) : assumed;
+}
+
+void Checker::new_grasp() {
+  learned_ = false;
+  have_prev_beta_ = false;
+  trend_known_[0] = trend_known_[1] = false;
+  beta_per_rad_[0] = beta_per_rad_[1] = 0.0;
+  blocked_sign_ = latched_sign_ = last_rotation_sign_ = 0.0;
+  latched_cause_ = BCause::kNone;
+  prev_rotation_ = 0.0;
+  recent_beta_count_ = 0;
+}
+
+// A slip: the grasp's friction is below the betas just measured. The cone shrinks to the
+// largest beta before the slip less the margin (never growing, never below min_alpha_rad),
+// the trends learned from slipping steps are dropped, and B latches against the direction
+// that slipped until the command turns back. Repeated alarms while the latch holds (the object
+// settling back into the cone) teach nothing new.
+void Checker::learn_from_slip(const CheckerInput& in) {
+  const double direction = in.slip_direction != 0.0 ? in.slip_direction : last_rotation_sign_;
+  const bool same_episode = latched_cause_ == BCause::kSlip && latched_sign_ == direction;
+  if (!same_episode && recent_beta_count_ > 0) {
+    double slipped_at = 0.0;
+    for (int k = 0; k < std::min(recent_beta_count_, kBetaHistory); ++k) slipped_at = std::max(slipped_at, recent_beta_max_[k]);
+    const double alpha = std::max(slipped_at - params_.learned_cone_margin_rad, params_.min_alpha_rad);
+    learned_alpha_rad_ = learned_ ? std::min(learned_alpha_rad_, alpha) : alpha;
+    learned_ = true;
+  }
+  trend_known_[0] = trend_known_[1] = false;
+  have_prev_beta_ = false;  // no trend sample across the slip
+  if (direction != 0.0) {
+    latched_sign_ = direction;
+    latched_cause_ = BCause::kSlip;
+    blocked_sign_ = direction;
+  }
 }
 
 double Checker::delta_d_mm(double e_n, double lambda) {
@@ -147,6 +183,7 @@ void Checker::learn_beta_trend(const double (&beta)[2]) {
   have_prev_beta_ = true;
   prev_beta_[0] = beta[0];
   prev_beta_[1] = beta[1];
+  recent_beta_max_[recent_beta_count_++ % kBetaHistory] = std::max(beta[0], beta[1]);
 }
 
 // The friction-cone prediction for this rotation; sets dg.cone_violation and remembers the
@@ -159,6 +196,7 @@ void Checker::predict_cone(const double (&beta)[2], double rotation, CheckerDiag
   if (std::max(beta[0], beta[1]) < dg.alpha_rad - params_.cone_release_rad) blocked_sign_ = 0.0;
   const bool retracing = blocked_sign_ * rotation < 0.0;
   for (int i = 0; i < 2; ++i) {
+    // Without a learned trend a step is taken to increase beta (the cautious reading).
     const bool increases = !trend_known_[i] || pred[i] > beta[i];
     if (rotation != 0.0 && !retracing && pred[i] >= dg.alpha_rad && increases) dg.cone_violation = true;
   }
@@ -180,6 +218,7 @@ bool Checker::try_rotation(const CheckerInput& in, const GraspGeometry& g, doubl
     out.moved = true;
     out.applied_rotation_rad = rotation;
     prev_rotation_ = rotation;
+    last_rotation_sign_ = rotation > 0.0 ? 1.0 : -1.0;
     return true;
   }
   latched_sign_ = rotation > 0.0 ? 1.0 : -1.0;  // refused: B latched for this push
@@ -212,7 +251,9 @@ CheckerOutput Checker::step(const CheckerInput& in) {
   CheckerOutput out;
   out.q_d = in.q_d;
   auto& dg = out.diag;
+  if (in.slip && in.allow_rotation) learn_from_slip(in);
   dg.alpha_rad = alpha_rad();
+  dg.mu_hat = mu_hat();
   dg.f1_n = in.contact[0].force_n;
   dg.f2_n = in.contact[1].force_n;
   dg.f_k_n = 0.5 * (dg.f1_n + dg.f2_n);

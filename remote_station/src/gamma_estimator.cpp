@@ -13,12 +13,20 @@ double GammaEstimator::eq15(const HandJoints& q0, const HandJoints& q, double d_
 void GammaEstimator::reset(const HandJoints& q_at_grasp) {
   q0_ = q_at_grasp;
   eq15_rad_ = 0.0;
+  eq15_offset_rad_ = 0.0;
   steps_rad_ = 0.0;
   initialised_ = true;
 }
 
 void GammaEstimator::observe(const HandJoints& q, double d_k_mm) {
-  if (initialised_) eq15_rad_ = eq15(q0_, q, d_k_mm, radius_m_);
+  if (initialised_) eq15_rad_ = eq15(q0_, q, d_k_mm, radius_m_) + eq15_offset_rad_;
+}
+
+void GammaEstimator::rebase(double correction_rad) {
+  if (!initialised_) return;
+  eq15_offset_rad_ += correction_rad;
+  eq15_rad_ += correction_rad;
+  steps_rad_ += correction_rad;
 }
 
 void GammaEstimator::add_step(double applied_rotation_rad) {

@@ -45,6 +45,7 @@ struct MujocoHand::Impl {
   std::array<PadTruth, 2> truth_at_frame{};
   double ref_yaw = 0.0;
   double start_pos[3] = {0, 0, 0};
+  SlipTruthMonitor slip;
 
   Impl(const MujocoHandParams& p)
       : params(p), synth{TactileSynthesizer(p.patch, p.seed), TactileSynthesizer(p.patch, p.seed + 1)} {}
@@ -55,6 +56,10 @@ struct MujocoHand::Impl {
   // The contacts on each pad, in pad coordinates with their normal forces. kMaxPadContacts is
   // far above what occurs (6 pieces per pad, one contact each for convex pairs).
   void collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const;
+  // Each pad's tangential slip speed now [mm/s]: the object's velocity relative to the pad at
+  // the pad's contact points, in each contact's tangent plane, weighted by normal force (0 where
+  // the pad touches nothing).
+  std::array<double, 2> pad_slip_speeds_mm_s() const;
   double yaw() const {
     const mjtNum* q = d->xquat + 4 * object_body;  // w x y z
     // Rotation about z of the object's x axis, projected on the pinch plane.
@@ -232,6 +237,50 @@ void MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContac
   }
 }
 
+namespace {
+// Velocity of the material point p of a body [m/s] from its spatial velocity (rot; lin at xpos).
+void point_velocity(const mjtNum* vel6, const mjtNum* body_pos, const mjtNum* p, double* v) {
+  const double r[3] = {p[0] - body_pos[0], p[1] - body_pos[1], p[2] - body_pos[2]};
+  v[0] = vel6[3] + vel6[1] * r[2] - vel6[2] * r[1];
+  v[1] = vel6[4] + vel6[2] * r[0] - vel6[0] * r[2];
+  v[2] = vel6[5] + vel6[0] * r[1] - vel6[1] * r[0];
+}
+}  // namespace
+
+std::array<double, 2> MujocoHand::Impl::pad_slip_speeds_mm_s() const {
+  mjtNum object_vel[6], pad_vel[2][6];
+  mj_objectVelocity(m, d, mjOBJ_BODY, object_body, object_vel, 0);
+  for (int pad = 0; pad < 2; ++pad) mj_objectVelocity(m, d, mjOBJ_BODY, dist_body[pad], pad_vel[pad], 0);
+  double sum_v[2][3] = {{0, 0, 0}, {0, 0, 0}}, sum_f[2] = {0, 0};
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    int pad = geom_pad[static_cast<std::size_t>(c.geom1)];
+    if (pad < 0) pad = geom_pad[static_cast<std::size_t>(c.geom2)];
+    if (pad < 0) continue;
+    mjtNum force[6];
+    mj_contactForce(m, d, i, force);
+    const double f = std::abs(force[0]);
+    if (!(f > 0.0)) continue;
+    double vo[3], vp[3];
+    point_velocity(object_vel, d->xpos + 3 * object_body, c.pos, vo);
+    point_velocity(pad_vel[pad], d->xpos + 3 * dist_body[pad], c.pos, vp);
+    double rel[3] = {vo[0] - vp[0], vo[1] - vp[1], vo[2] - vp[2]};
+    const mjtNum* n = c.frame;  // the contact normal
+    const double along = rel[0] * n[0] + rel[1] * n[1] + rel[2] * n[2];
+    for (int k = 0; k < 3; ++k) sum_v[pad][k] += f * (rel[k] - along * n[k]);
+    sum_f[pad] += f;
+  }
+  std::array<double, 2> speed{0.0, 0.0};
+  for (int pad = 0; pad < 2; ++pad) {
+    if (sum_f[pad] > 0.0) {
+      speed[static_cast<std::size_t>(pad)] =
+          1e3 * std::sqrt(sum_v[pad][0] * sum_v[pad][0] + sum_v[pad][1] * sum_v[pad][1] + sum_v[pad][2] * sum_v[pad][2]) /
+          sum_f[pad];
+    }
+  }
+  return speed;
+}
+
 void MujocoHand::gather_contacts() {
   auto& I = *impl_;
   I.collect_pad_contacts(I.contacts, I.ncontacts);
@@ -266,6 +315,7 @@ HandStatus MujocoHand::cycle(std::int64_t now_ns) {
   for (int k = 0; k < I.m->nq; ++k) {
     if (!std::isfinite(I.d->qpos[k])) return HandStatus::kFault;
   }
+  I.slip.step(now_ns, I.dt_s, I.pad_slip_speeds_mm_s(), object_angle_rad());
   if (now_ns >= I.next_frame_ns) {
     I.next_frame_ns = now_ns + static_cast<std::int64_t>(1e9 / I.params.tactile_rate_hz);
     gather_contacts();
@@ -295,6 +345,10 @@ void MujocoHand::release_fixture() {
 
 void MujocoHand::mark_reference_orientation() {
   impl_->ref_yaw = impl_->yaw();
+}
+
+const SlipTruthMonitor& MujocoHand::slip() const {
+  return impl_->slip;
 }
 
 double MujocoHand::sim_time_s() const {

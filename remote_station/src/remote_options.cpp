@@ -41,6 +41,10 @@ void add_remote_control_options(OptionTable& t, RemoteControlOptions& o) {
            "simulated hand position servo stiffness");
   t.number("--servo-kv", o.hand.servo_kv_nms_per_rad, "Nm s/rad", Range::positive(),
            "simulated hand position servo damping");
+  t.choice("--slip-response", st.slip_response, {{"on", true}, {"off", false}},
+           "on: a detected slip is B = 1 (slip), teaches the cone and re-bases gamma^r | off: detect and log only");
+  t.number("--slip-threshold-deg", st.slip.fast_threshold_rad, "deg", Range::open_closed(0, 10),
+           "slip detector: residual change within its window that is a slip", kDegToRad);
   t.number("--tactile-noise", o.hand.patch.noise_raw, "raw of 4095", Range::at_least(0),
            "texel noise, standard deviation");
 }

@@ -21,6 +21,8 @@ std::uint16_t cause_flag(BCause c) {
       return protocol::kFlagCauseFrictionCone;
     case BCause::kNoContact:
       return protocol::kFlagCauseNoContact;
+    case BCause::kSlip:
+      return protocol::kFlagCauseSlip;
     case BCause::kNone:
       break;
   }
@@ -127,6 +129,7 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   in.contact = {estimate_contact(frames[0]), estimate_contact(frames[1])};
   in.q = q;
   reading_ = HandReading{{frames[0], frames[1]}, q, in.contact};
+  frame_stamp_ns_ = frames[0].stamp_ns;
   in.q_d = q_d_;
   ++checker_iterations_;
   CheckerOutput out;
@@ -180,6 +183,9 @@ CheckerOutput RemoteStation::raise_force(CheckerInput& in, const HandJoints& q, 
   if (out.moved) apply(out.q_d);
   if (sequencer_.force_raised(out.diag.f_k_n)) {
     estimator_.reset(q);
+    checker_.new_grasp();
+    slip_detector_ = SlipDetector(cfg_.slip);
+    commanded_rad_ = 0.0;
     if (truth_) {
       truth_->mark_reference_orientation();
       truth_->release_fixture();
@@ -190,21 +196,53 @@ CheckerOutput RemoteStation::raise_force(CheckerInput& in, const HandJoints& q, 
   return out;
 }
 
-// a4: the paper's loop. LOST = no contact on a pad for longer than contact_loss_s; the
-// setpoint is held and the state returns to HOLDING as soon as both pads report contact again.
+// a4: the paper's loop. LOST = a pad below contact_force_n for longer than contact_loss_s:
+// B = 1 (no_contact) and no rotation; the force-only step still runs, so an object still
+// between the pads is squeezed back to f_d, and nothing closes on a pad that touches nothing.
+// The state returns to HOLDING as soon as both pads report contact again.
 CheckerOutput RemoteStation::hold(CheckerInput& in, const HandJoints& q, std::int64_t now_ns) {
   const GraspGeometry grasp = measure_grasp(in.contact, q);
   estimator_.observe(q, grasp.valid ? grasp.d_k_mm : last_out_.diag.d_k_mm);
+  watch_for_slip(grasp, in, now_ns);
   in.gamma_r_rad = estimator_.value(cfg_.estimator);
   const bool stale = (status_.flags & protocol::kFlagCommandTimeout) != 0;
   in.gamma_l_rad = have_command_ ? port_.target(in.gamma_r_rad, cfg_.checker_period_s, stale) : 0.0;
-  in.allow_rotation = have_command_;
-  const CheckerOutput out = checker_.step(in);
+  const bool both_touching =
+      in.contact[0].force_n >= cfg_.contact_force_n && in.contact[1].force_n >= cfg_.contact_force_n;
+  sequencer_.held(both_touching, now_ns);
+  const bool lost = sequencer_.state() == GraspState::kLost;
+  in.allow_rotation = have_command_ && !lost;
+  CheckerOutput out = checker_.step(in);
+  if (lost) {
+    out.b = true;
+    out.cause = BCause::kNoContact;
+    out.refused_direction = 0.0;
+  }
   if (out.moved) apply(out.q_d);
   estimator_.add_step(out.applied_rotation_rad);
-  sequencer_.held(out.diag.contacts_ok, now_ns);
+  commanded_rad_ += out.applied_rotation_rad;
   accumulate_holding(in, out, now_ns);
   return out;
+}
+
+// The slip detector on each new tactile frame (never twice on one). With slip_response, a
+// slip re-bases gamma^r by the angle the object lost and tells the Checker.
+void RemoteStation::watch_for_slip(const GraspGeometry& grasp, CheckerInput& in, std::int64_t now_ns) {
+  status_.slip_alarm = false;
+  status_.psi_rad[0] = grasp.valid ? std::atan2(grasp.normal[0].y(), grasp.normal[0].x()) : NAN;
+  status_.psi_rad[1] = grasp.valid ? std::atan2(-grasp.normal[1].y(), -grasp.normal[1].x()) : NAN;
+  if (!grasp.valid || frame_stamp_ns_ == observed_stamp_ns_) return;
+  observed_stamp_ns_ = frame_stamp_ns_;
+  const SlipVerdict v = slip_detector_.observe(frame_stamp_ns_, {status_.psi_rad[0], status_.psi_rad[1]}, commanded_rad_);
+  status_.slip_residual_rad = v.residual_rad;
+  if (!v.slip) return;
+  status_.slip_alarm = true;
+  slip_stats_.alarm(now_ns);
+  if (!cfg_.slip_response) return;
+  estimator_.rebase(v.lost_rad);
+  in.slip = true;
+  // The object fell behind the command (residual < 0): the positive push is what slipped.
+  in.slip_direction = -v.direction;
 }
 
 // The run statistics of the summary, over the holding iterations.
@@ -226,6 +264,7 @@ void RemoteStation::accumulate_holding(const CheckerInput& in, const CheckerOutp
     s.contact_point_error_mm = {status_.p1_error_mm, status_.p2_error_mm};
   }
   holding_stats_.add(s);
+  slip_stats_.sample(now_ns, truth_ ? &truth_->slip() : nullptr, checker_.last_rotation_sign());
 }
 
 void RemoteStation::publish_status(const CheckerOutput& out, std::int64_t now_ns) {
@@ -245,6 +284,7 @@ void RemoteStation::publish_status(const CheckerOutput& out, std::int64_t now_ns
   status_.beta2_rad = out.diag.beta2_rad;
   status_.b_cause = out.b ? out.cause : BCause::kNone;
   status_.b_direction = out.b ? out.refused_direction : 0.0;
+  status_.mu_hat = out.diag.mu_hat;
 }
 
 // The reading against the simulator's truth, for the CSV row and the statistics.
@@ -310,7 +350,14 @@ void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const 
                                  .f1_error_n = status_.f1_error_n,
                                  .f2_error_n = status_.f2_error_n,
                                  .p1_error_mm = status_.p1_error_mm,
-                                 .p2_error_mm = status_.p2_error_mm});
+                                 .p2_error_mm = status_.p2_error_mm,
+                                 .slip1_true_mm_s = truth_ ? truth_->slip().speed_mm_s()[0] : NAN,
+                                 .slip2_true_mm_s = truth_ ? truth_->slip().speed_mm_s()[1] : NAN,
+                                 .psi1_rad = status_.psi_rad[0],
+                                 .psi2_rad = status_.psi_rad[1],
+                                 .slip_alarm = status_.slip_alarm,
+                                 .slip_residual_rad = status_.slip_residual_rad,
+                                 .mu_hat = status_.mu_hat});
 }
 
 JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const {
@@ -322,6 +369,7 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("final_state", static_cast<int>(status_.grasp))
       .add("object_dropped", status_.dropped);
   holding_stats_.add_to(grasp, truth_ != nullptr);
+  slip_stats_.add_to(grasp, checker_.mu_hat(), truth_ != nullptr);
   JsonObject o;
   o.add("station", "remote")
       .add("duration_s", duration_s)

@@ -28,10 +28,11 @@ enum FeedbackFlags : std::uint16_t {
   kFlagCauseReach = 1u << 5,         // the step is outside the fingers' IK / joint limits
   kFlagCauseFrictionCone = 1u << 6,  // the step would leave the friction cone (beta >= alpha)
   kFlagCauseNoContact = 1u << 7,     // a pad lost its contact
+  kFlagCauseSlip = 1u << 8,          // the object slipped against the pads in the refused direction
 };
-constexpr std::uint16_t kFlagCauseMask = kFlagCauseReach | kFlagCauseFrictionCone | kFlagCauseNoContact;
+constexpr std::uint16_t kFlagCauseMask = kFlagCauseReach | kFlagCauseFrictionCone | kFlagCauseNoContact | kFlagCauseSlip;
 
-// "none", "reach", "friction_cone" or "no_contact", from a feedback's flags.
+// "none", "reach", "friction_cone", "no_contact" or "slip", from a feedback's flags.
 const char* b_cause_name(std::uint16_t flags);
 // "idle", "closing", "raising-force", "holding", "LOST".
 // The states' names, indexed by their number (the telemetry schema's levels, the logs).

@@ -26,7 +26,16 @@
 //   inside sr_deadband_rad give s_r = 0, so B cannot flicker where s_r changes sign.
 // - With B = 1, from any cause, the rotation is not made but a force-only step (s_r = 0) is,
 //   so the grip keeps regulating f_k while the operator pushes against the wall.
+// - Unknown friction (issue #24): a detected slip (CheckerInput::slip) is B = 1 with cause
+//   slip, latched in the direction of the rotation that slipped. The largest beta measured
+//   before the slip bounds the grasp's friction from above: mu_hat = tan(beta), and the cone
+//   shrinks to alpha = atan(mu_hat) - learned_cone_margin_rad, so the next push stops before
+//   it slips. It only ever shrinks, and new_grasp() forgets it. Never jam: the cone test
+//   refuses a step only when it would take a beta further out than it is now and past alpha;
+//   the step back over the ground just covered (opposite to the last refused or slipped
+//   direction) always passes, and so does the force-only step.
 #include <array>
+#include <cmath>
 #include <string_view>
 
 #include <Eigen/Core>
@@ -53,11 +62,13 @@ struct CheckerParams {
   double sr_deadband_rad = 0.1 * kDegToRad;       // |gamma^r - gamma^l| below: s_r = 0
   double release_deadband_rad = 0.5 * kDegToRad;  // a latched B ends when the
                                                   // command reverses this far
+  double learned_cone_margin_rad = 2.0 * kDegToRad;  // alpha stays this far inside a beta that slipped
+  double min_alpha_rad = 3.0 * kDegToRad;            // the learned cone never shrinks below this
 };
 
 // Why B = 1 (the paper's two reasons, and the state with no contact to plan from).
-enum class BCause { kNone = 0, kReach = 1, kFrictionCone = 2, kNoContact = 3 };
-inline constexpr std::array<std::string_view, 4> kBCauseNames{"none", "reach", "friction_cone", "no_contact"};
+enum class BCause { kNone = 0, kReach = 1, kFrictionCone = 2, kNoContact = 3, kSlip = 4 };
+inline constexpr std::array<std::string_view, 5> kBCauseNames{"none", "reach", "friction_cone", "no_contact", "slip"};
 const char* to_string(BCause c);
 
 // The grasp as the tactile pads and the hand FK measure it (eqs. 4-5).
@@ -77,6 +88,10 @@ struct CheckerInput {
   double gamma_l_rad = 0.0;                // newest gamma^l(t - T^l) received
   double gamma_r_rad = 0.0;                // orientation estimate from this iteration's joints
   bool allow_rotation = true;              // false: force regulation only (grasp acquisition)
+  // The slip detector saw the object slide against the pads on this frame, while the hand
+  // rotated in slip_direction (+1 / -1; 0 = the hand was not rotating).
+  bool slip = false;
+  double slip_direction = 0.0;
 };
 
 struct CheckerDiagnostics {
@@ -88,6 +103,7 @@ struct CheckerDiagnostics {
   double beta1_rad = 0.0, beta2_rad = 0.0;            // measured
   double beta1_pred_rad = 0.0, beta2_pred_rad = 0.0;  // predicted for the step
   double alpha_rad = 0.0;
+  double mu_hat = 0.0;  // the friction coefficient the cone now assumes (--mu until a slip teaches lower)
   IkStatus ik_left = IkStatus::kOk, ik_right = IkStatus::kOk;
   bool cone_violation = false;
   bool contacts_ok = false;
@@ -109,7 +125,13 @@ class Checker {
   explicit Checker(const CheckerParams& p) : params_(p) {}
   CheckerOutput step(const CheckerInput& in);
   const CheckerParams& params() const { return params_; }
+  // The friction cone half-angle in force: atan(mu), or narrower once a slip has taught it.
   double alpha_rad() const;
+  double mu_hat() const { return std::tan(alpha_rad() + (learned_ ? params_.learned_cone_margin_rad : 0.0)); }
+  bool learned() const { return learned_; }
+  double last_rotation_sign() const { return last_rotation_sign_; }
+  // A new grasp of a possibly different object: what was learned about the last one is forgotten.
+  void new_grasp();
 
   // Eq. (13) with the intended sign [mm] (public for tests).
   static double delta_d_mm(double e_n, double lambda_mm_per_n);
@@ -129,10 +151,16 @@ class Checker {
   void predict_cone(const double (&beta)[2], double rotation, CheckerDiagnostics& dg);
   bool try_rotation(const CheckerInput& in, const GraspGeometry& g, double rotation, double e_n, CheckerOutput& out);
   void hold_force(const CheckerInput& in, const GraspGeometry& g, double rotation, double e_n, CheckerOutput& out);
+  void learn_from_slip(const CheckerInput& in);
 
   CheckerParams params_;
   bool have_prev_beta_ = false;
   double prev_beta_[2] = {0, 0};
+  // The larger beta of each of the last iterations: a slip is seen a frame or two after it
+  // began, when the betas may already have fallen back.
+  static constexpr int kBetaHistory = 4;
+  double recent_beta_max_[kBetaHistory] = {0, 0, 0, 0};
+  int recent_beta_count_ = 0;
   double prev_rotation_ = 0.0;       // rotation commanded at the previous iteration
   double beta_per_rad_[2] = {0, 0};  // learned d beta / d rotation
   bool trend_known_[2] = {false, false};
@@ -143,6 +171,10 @@ class Checker {
   // The latched B episode: the refused direction (0 = none) and why.
   double latched_sign_ = 0.0;
   BCause latched_cause_ = BCause::kNone;
+  // The friction learned from slips in this grasp (learned_ false: the assumed mu).
+  bool learned_ = false;
+  double learned_alpha_rad_ = 0.0;
+  double last_rotation_sign_ = 0.0;  // sign of the last rotation step made
 };
 
 }  // namespace telemanip::remote

@@ -24,6 +24,9 @@ class GammaEstimator {
   void observe(const HandJoints& q, double d_k_mm);
   // Adds the rotation step the Checker just commanded (the steps estimator).
   void add_step(double applied_rotation_rad);
+  // A slip: the object went correction_rad away from where both estimates say; they move by it
+  // and go on from there (eq. 15 keeps its q(0), offset by the correction).
+  void rebase(double correction_rad);
   double eq15_rad() const { return eq15_rad_; }
   double steps_rad() const { return steps_rad_; }
   double value(EstimatorKind k) const { return k == EstimatorKind::kEq15 ? eq15_rad_ : steps_rad_; }
@@ -36,6 +39,7 @@ class GammaEstimator {
   bool initialised_ = false;
   HandJoints q0_{};
   double eq15_rad_ = 0.0;
+  double eq15_offset_rad_ = 0.0;  // the sum of the slip corrections
   double steps_rad_ = 0.0;
 };
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "telemanip/remote/checker.hpp"
+#include "telemanip/remote/slip_truth.hpp"
 #include "telemanip/remote/tactile_pad.hpp"
 
 namespace telemanip::remote {
@@ -54,6 +55,8 @@ class SimulationTruth {
   // instant a reading must be compared at).
   virtual std::array<PadTruth, 2> pads_now() const = 0;
   virtual std::array<PadTruth, 2> pads_at_last_frame() const = 0;
+  // How the pads slide over the object (per physics step) and the slip events so far.
+  virtual const SlipTruthMonitor& slip() const = 0;
 };
 
 }  // namespace telemanip::remote

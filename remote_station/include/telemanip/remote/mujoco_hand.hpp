@@ -53,6 +53,7 @@ class MujocoHand final : public HandDriver, public SimulationTruth {
   void mark_reference_orientation() override;
   std::array<PadTruth, 2> pads_now() const override;
   std::array<PadTruth, 2> pads_at_last_frame() const override;
+  const SlipTruthMonitor& slip() const override;
 
   // The pose the hand starts in (open, pre-grasp).
   HandJoints pregrasp_pose() const;

@@ -23,6 +23,8 @@
 #include "telemanip/remote/hand_driver.hpp"
 #include "telemanip/remote/holding_statistics.hpp"
 #include "telemanip/remote/remote_port.hpp"
+#include "telemanip/remote/slip_detector.hpp"
+#include "telemanip/remote/slip_statistics.hpp"
 
 namespace telemanip::remote {
 
@@ -39,7 +41,10 @@ struct RemoteStationConfig {
   double contact_force_n = 0.3;     // a pad is "in contact" above this
   double settle_band_n = 0.5;       // force within f_d +- this for settle_iterations -> holding
   int settle_iterations = 5;
-  double contact_loss_s = 0.5;       // both pads needed; losing one for longer -> LOST
+  double contact_loss_s = 0.06;      // a pad below contact_force_n for longer -> LOST
+  SlipDetectorParams slip;           // the tactile slip detector
+  bool slip_response = true;         // false: slips are detected and logged only (the Checker
+                                     // neither learns nor re-bases: the behaviour before #24)
   HandJoints pregrasp{};             // open pose to close from
   protocol::SchemePortParams ports;  // wave, tdpa: the port parameters (equal to the local's)
   double pregrasp_tilt_rad = 10.0 * kDegToRad;
@@ -68,6 +73,10 @@ struct RemoteStatus {
   double f1_true_n = NAN, f2_true_n = NAN;
   double f1_error_n = NAN, f2_error_n = NAN;    // measured - true [N]
   double p1_error_mm = NAN, p2_error_mm = NAN;  // |sensed - true centre of pressure| on the pad [mm]
+  double psi_rad[2] = {NAN, NAN};
+  bool slip_alarm = false;       // the detector saw a slip on this iteration's frame
+  double slip_residual_rad = 0.0;  // the detector's residual (normals' turn - commanded)
+  double mu_hat = 0.0;           // the friction the cone assumes now
 };
 
 // What the newest Checker iteration read from the hand: both tactile frames, the joints and
@@ -112,6 +121,7 @@ class RemoteStation {
   void apply(const HandJoints& q_d);
   void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q);
   void compare_with_truth(const std::array<ContactEstimate, 2>& sensed);
+  void watch_for_slip(const GraspGeometry& grasp, CheckerInput& in, std::int64_t now_ns);
 
   RemoteStationConfig cfg_;
   HandDriver& hand_;
@@ -130,9 +140,14 @@ class RemoteStation {
   std::int64_t last_command_rx_ns_ = 0;
   GraspSequencer sequencer_;
   HoldingStatistics holding_stats_;
+  SlipStatistics slip_stats_;
   RemoteStatus status_;
   HandReading reading_;
   CheckerOutput last_out_{};
+  SlipDetector slip_detector_{cfg_.slip};
+  double commanded_rad_ = 0.0;           // sum of the rotation steps made since the grasp [rad]
+  std::int64_t frame_stamp_ns_ = -1;     // stamp of this iteration's tactile frame
+  std::int64_t observed_stamp_ns_ = -1;  // the newest frame the detector has seen
   // Summary counters (the holding figures: holding_stats_).
   std::uint64_t checker_iterations_ = 0;
   std::uint64_t watchdog_events_ = 0;

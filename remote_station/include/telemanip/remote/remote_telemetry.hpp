@@ -36,6 +36,11 @@ struct RemoteRow {
   double f1_true_n = NAN, f2_true_n = NAN;
   double f1_error_n = NAN, f2_error_n = NAN;
   double p1_error_mm = NAN, p2_error_mm = NAN;
+  double slip1_true_mm_s = NAN, slip2_true_mm_s = NAN;
+  double psi1_rad = NAN, psi2_rad = NAN;
+  bool slip_alarm = false;
+  double slip_residual_rad = 0.0;
+  double mu_hat = 0.0;
 
   template <class V>
   constexpr void visit(V&& v) const {
@@ -76,6 +81,16 @@ struct RemoteRow {
     TELEMANIP_COLUMN(v, f2_error_n, "N", "pad 2 reading - truth at the frame's instant");
     TELEMANIP_COLUMN(v, p1_error_mm, "mm", "|sensed - true centre of pressure| on pad 1");
     TELEMANIP_COLUMN(v, p2_error_mm, "mm", "|sensed - true centre of pressure| on pad 2");
+    TELEMANIP_COLUMN(v, slip1_true_mm_s, "mm/s",
+                     "pad 1: speed of the object over the pad at the contact, in its tangent plane (simulator truth)");
+    TELEMANIP_COLUMN(v, slip2_true_mm_s, "mm/s",
+                     "pad 2: speed of the object over the pad at the contact, in its tangent plane (simulator truth)");
+    TELEMANIP_COLUMN(v, psi1_rad, "rad", "pad 1: direction of the contact normal in the hand plane, as sensed");
+    TELEMANIP_COLUMN(v, psi2_rad, "rad", "pad 2: direction of the contact normal (reversed) in the hand plane, as sensed");
+    TELEMANIP_COLUMN(v, slip_alarm, "bool", "the tactile slip detector saw a slip on this iteration's frame");
+    TELEMANIP_COLUMN(v, slip_residual_rad, "rad",
+                     "slip detector: the sensed normals' turn minus the rotation commanded, since its reference");
+    TELEMANIP_COLUMN(v, mu_hat, "1", "friction coefficient the Checker's cone assumes now (--mu until a slip)");
   }
 };
 
