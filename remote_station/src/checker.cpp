@@ -62,6 +62,16 @@ GraspGeometry measure_grasp(const std::array<ContactEstimate, 2>& contact, const
   return g;
 }
 
+std::array<double, 2> contact_betas(const GraspGeometry& g) {
+  const Vector2d line = g.p2 - g.p1;
+  const Vector2d unit = line / std::max(line.norm(), 1e-9);
+  return {angle_between(g.normal[0], unit), angle_between(g.normal[1], -unit)};
+}
+
+std::array<double, 2> contact_normal_directions(const GraspGeometry& g) {
+  return {std::atan2(g.normal[0].y(), g.normal[0].x()), std::atan2(-g.normal[1].y(), -g.normal[1].x())};
+}
+
 double Checker::alpha_rad() const {
   const double assumed = std::atan(params_.mu);
   return learned_ ? std::min(assumed, learned_alpha_rad_) : assumed;
@@ -87,8 +97,12 @@ void Checker::learn_from_slip(const CheckerInput& in) {
   const double direction = in.slip_direction != 0.0 ? in.slip_direction : last_rotation_sign_;
   const bool same_episode = latched_cause_ == BCause::kSlip && latched_sign_ == direction;
   if (!same_episode && recent_beta_count_ > 0) {
-    double slipped_at = 0.0;
-    for (int k = 0; k < std::min(recent_beta_count_, kBetaHistory); ++k) slipped_at = std::max(slipped_at, recent_beta_max_[k]);
+    // The median of the recent betas: a single frame's beta can be off by a few degrees.
+    const int n = std::min(recent_beta_count_, kBetaHistory);
+    double sorted[kBetaHistory];
+    std::copy(recent_beta_max_, recent_beta_max_ + n, sorted);
+    std::sort(sorted, sorted + n);
+    const double slipped_at = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
     const double alpha = std::max(slipped_at - params_.learned_cone_margin_rad, params_.min_alpha_rad);
     learned_alpha_rad_ = learned_ ? std::min(learned_alpha_rad_, alpha) : alpha;
     learned_ = true;
@@ -162,9 +176,9 @@ void Checker::measure_angles(const GraspGeometry& g, CheckerDiagnostics& dg) con
   const Vector2d line = g.p2 - g.p1;
   dg.d_k_mm = g.d_k_mm;
   dg.phi_rad = std::atan2(line.y(), line.x());
-  const Vector2d unit = line / std::max(line.norm(), 1e-9);
-  dg.beta1_rad = angle_between(g.normal[0], unit);
-  dg.beta2_rad = angle_between(g.normal[1], -unit);
+  const auto beta = contact_betas(g);
+  dg.beta1_rad = beta[0];
+  dg.beta2_rad = beta[1];
 }
 
 // Learns how beta changes per radian of commanded rotation, from the previous step (only from

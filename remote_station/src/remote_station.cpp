@@ -185,7 +185,6 @@ CheckerOutput RemoteStation::raise_force(CheckerInput& in, const HandJoints& q, 
     estimator_.reset(q);
     checker_.new_grasp();
     slip_detector_ = SlipDetector(cfg_.slip);
-    commanded_rad_ = 0.0;
     if (truth_) {
       truth_->mark_reference_orientation();
       truth_->release_fixture();
@@ -220,7 +219,6 @@ CheckerOutput RemoteStation::hold(CheckerInput& in, const HandJoints& q, std::in
   }
   if (out.moved) apply(out.q_d);
   estimator_.add_step(out.applied_rotation_rad);
-  commanded_rad_ += out.applied_rotation_rad;
   accumulate_holding(in, out, now_ns);
   return out;
 }
@@ -229,17 +227,23 @@ CheckerOutput RemoteStation::hold(CheckerInput& in, const HandJoints& q, std::in
 // slip re-bases gamma^r by the angle the object lost and tells the Checker.
 void RemoteStation::watch_for_slip(const GraspGeometry& grasp, CheckerInput& in, std::int64_t now_ns) {
   status_.slip_alarm = false;
-  status_.psi_rad[0] = grasp.valid ? std::atan2(grasp.normal[0].y(), grasp.normal[0].x()) : NAN;
-  status_.psi_rad[1] = grasp.valid ? std::atan2(-grasp.normal[1].y(), -grasp.normal[1].x()) : NAN;
-  if (!grasp.valid || frame_stamp_ns_ == observed_stamp_ns_) return;
+  status_.psi_rad[0] = status_.psi_rad[1] = NAN;
+  if (!grasp.valid) return;
+  const auto psi = contact_normal_directions(grasp);
+  status_.psi_rad[0] = psi[0];
+  status_.psi_rad[1] = psi[1];
+  if (frame_stamp_ns_ == observed_stamp_ns_) return;
   observed_stamp_ns_ = frame_stamp_ns_;
-  const SlipVerdict v = slip_detector_.observe(frame_stamp_ns_, {status_.psi_rad[0], status_.psi_rad[1]}, commanded_rad_);
+  const auto beta = contact_betas(grasp);
+  const SlipVerdict v =
+      slip_detector_.observe(frame_stamp_ns_, psi, std::max(beta[0], beta[1]), estimator_.steps_rad());
   status_.slip_residual_rad = v.residual_rad;
   if (!v.slip) return;
   status_.slip_alarm = true;
   slip_stats_.alarm(now_ns);
   if (!cfg_.slip_response) return;
   estimator_.rebase(v.lost_rad);
+  slip_detector_.steps_moved(v.lost_rad);
   in.slip = true;
   // The object fell behind the command (residual < 0): the positive push is what slipped.
   in.slip_direction = -v.direction;

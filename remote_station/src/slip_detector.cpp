@@ -7,56 +7,68 @@
 
 namespace telemanip::remote {
 
-void SlipDetector::reset(std::int64_t stamp_ns, const std::array<double, 2>& psi_rad, double commanded_rad) {
-  have_ref_ = true;
+double SlipDetector::follow_ratio() const {
+  return sum_steps_sq_ >= params_.min_spread_rad2 ? sum_psi_steps_ / sum_steps_sq_ : 0.0;
+}
+
+void SlipDetector::new_reference(std::int64_t stamp_ns, double psi_rad, double steps_rad) {
   psi_ref_ = psi_rad;
-  psi_last_ = psi_rad;
-  psi_unwrapped_ = psi_rad;
-  commanded_ref_ = commanded_rad;
-  history_[0] = {stamp_ns, 0.0, 0.0, commanded_rad};
+  steps_ref_ = steps_rad;
+  history_[0] = {stamp_ns, 0.0, 0.0, steps_rad};
   count_ = 1;
 }
 
-SlipVerdict SlipDetector::observe(std::int64_t stamp_ns, const std::array<double, 2>& psi_rad, double commanded_rad) {
+SlipVerdict SlipDetector::observe(std::int64_t stamp_ns, const std::array<double, 2>& psi_rad, double beta_max_rad,
+                                  double steps_rad) {
   SlipVerdict v;
-  if (!have_ref_) {
-    reset(stamp_ns, psi_rad, commanded_rad);
-    return v;
+  if (!started_) {
+    started_ = true;
+    psi_last_ = psi_rad;
+    psi_unwrapped_ = {0.0, 0.0};
   }
-  // The normals' turn since the reference, unwrapped frame to frame (a frame never turns half a circle).
-  double turned = 0.0;
+  // Each normal's turn since the first frame, unwrapped frame to frame (a frame never turns half a circle).
   for (std::size_t i = 0; i < 2; ++i) {
     psi_unwrapped_[i] += std::remainder(psi_rad[i] - psi_last_[i], 2.0 * kPi);
     psi_last_[i] = psi_rad[i];
-    turned += 0.5 * (psi_unwrapped_[i] - psi_ref_[i]);
   }
-  const double raw = turned - (commanded_rad - commanded_ref_);
+  const double psi = 0.5 * (psi_unwrapped_[0] + psi_unwrapped_[1]);
+  const double k = follow_ratio();
+  v.watching = k >= params_.min_follow && beta_max_rad >= params_.min_beta_rad;
+  if (!v.watching || count_ == 0) {
+    sum_psi_steps_ += psi * steps_rad;
+    sum_steps_sq_ += steps_rad * steps_rad;
+    new_reference(stamp_ns, psi, steps_rad);
+    return v;
+  }
+  const double raw = (psi - psi_ref_) - k * (steps_rad - steps_ref_);
   // The median of this residual and the two before it (fewer just after the reference).
   double median = raw;
   if (count_ >= 2) {
-    double a = raw, b = back(0).raw_rad, c = back(1).raw_rad;
-    if (count_ == 2) c = b;
+    const double a = raw, b = back(0).raw_rad, c = count_ == 2 ? b : back(1).raw_rad;
     median = std::max(std::min(a, b), std::min(std::max(a, b), c));
   }
-  history_[count_ % kHistory] = {stamp_ns, raw, median, commanded_rad};
+  history_[count_ % kHistory] = {stamp_ns, raw, median, steps_rad};
   ++count_;
   v.residual_rad = median;
+  if (std::abs(median) < params_.learn_limit_rad) {
+    sum_psi_steps_ += psi * steps_rad;
+    sum_steps_sq_ += steps_rad * steps_rad;
+  }
   // The oldest sample within the window.
   const Sample* start = &back(1);
-  for (std::size_t k = 1; k < std::min(count_, kHistory); ++k) {
-    if (stamp_ns - back(k).stamp_ns > s_to_ns(params_.window_s) + s_to_ns(1e-4)) break;
-    start = &back(k);
+  for (std::size_t j = 1; j < std::min(count_, kHistory); ++j) {
+    if (stamp_ns - back(j).stamp_ns > s_to_ns(params_.window_s) + s_to_ns(1e-4)) break;
+    start = &back(j);
   }
   const double change = median - start->median_rad;
-  const double rotated = commanded_rad - start->commanded_rad;
+  const double rotated = steps_rad - start->steps_rad;
   const bool fast = std::abs(change) > params_.fast_threshold_rad && change * rotated < 0.0;
-  const bool creep =
-      std::abs(median) > params_.creep_threshold_rad && median * (commanded_rad - commanded_ref_) < 0.0;
+  const bool creep = std::abs(median) > params_.creep_threshold_rad && median * (steps_rad - steps_ref_) < 0.0;
   if (!fast && !creep) return v;
   v.slip = true;
-  v.lost_rad = median;
+  v.lost_rad = median / k;
   v.direction = median > 0.0 ? 1.0 : -1.0;
-  reset(stamp_ns, psi_rad, commanded_rad);
+  new_reference(stamp_ns, psi, steps_rad);
   return v;
 }
 

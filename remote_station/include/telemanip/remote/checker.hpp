@@ -60,7 +60,7 @@ struct CheckerParams {
   double cone_release_rad = 0.05;                 // betas this far inside the cone forget the refused direction
   double rotation_reserve_rad = 3.0 * kDegToRad;  // extra margin for rotation steps
   double sr_deadband_rad = 0.1 * kDegToRad;       // |gamma^r - gamma^l| below: s_r = 0
-  double release_deadband_rad = 0.5 * kDegToRad;  // a latched B ends when the
+  double release_deadband_rad = 0.15 * kDegToRad;  // a latched B ends when the
                                                   // command reverses this far
   double learned_cone_margin_rad = 2.0 * kDegToRad;  // alpha stays this far inside a beta that slipped
   double min_alpha_rad = 3.0 * kDegToRad;            // the learned cone never shrinks below this
@@ -80,6 +80,11 @@ struct GraspGeometry {
   double d_k_mm = 0.0;
 };
 GraspGeometry measure_grasp(const std::array<ContactEstimate, 2>& contact, const HandJoints& q);
+// The angles beta_i between each pad's normal and the grasp line (eq. 11) [rad], and the
+// direction of each sensed contact normal in the hand plane (pad 2's reversed, so that both
+// point the same way across the grasp) [rad]. g must be valid.
+std::array<double, 2> contact_betas(const GraspGeometry& g);
+std::array<double, 2> contact_normal_directions(const GraspGeometry& g);
 
 struct CheckerInput {
   std::array<ContactEstimate, 2> contact;  // from the tactile pads [left, right]
@@ -127,7 +132,11 @@ class Checker {
   const CheckerParams& params() const { return params_; }
   // The friction cone half-angle in force: atan(mu), or narrower once a slip has taught it.
   double alpha_rad() const;
-  double mu_hat() const { return std::tan(alpha_rad() + (learned_ ? params_.learned_cone_margin_rad : 0.0)); }
+  double mu_hat() const {
+    return learned_ && learned_alpha_rad_ < std::atan(params_.mu)
+               ? std::tan(learned_alpha_rad_ + params_.learned_cone_margin_rad)
+               : params_.mu;
+  }
   bool learned() const { return learned_; }
   double last_rotation_sign() const { return last_rotation_sign_; }
   // A new grasp of a possibly different object: what was learned about the last one is forgotten.

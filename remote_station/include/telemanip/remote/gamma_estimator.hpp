@@ -24,9 +24,15 @@ class GammaEstimator {
   void observe(const HandJoints& q, double d_k_mm);
   // Adds the rotation step the Checker just commanded (the steps estimator).
   void add_step(double applied_rotation_rad);
-  // A slip: the object went correction_rad away from where both estimates say; they move by it
-  // and go on from there (eq. 15 keeps its q(0), offset by the correction).
+  // A slip: the object went correction_rad (a true angle) away from where the commanded steps
+  // say. steps moves by it; eq. 15, which reads the object's rotation at its own scale (3-4x
+  // the true angle on this pinch, PAPER-NOTES), moves by the correction at that scale. Both
+  // go on from there.
   void rebase(double correction_rad);
+  // eq. 15 per radian of the steps estimate over this grasp: the least-squares slope through
+  // the origin of one against the other, one sample per observe() (1 until the steps have
+  // spread far enough for the slope to mean something; clamped to [0.5, 8]).
+  double eq15_scale() const;
   double eq15_rad() const { return eq15_rad_; }
   double steps_rad() const { return steps_rad_; }
   double value(EstimatorKind k) const { return k == EstimatorKind::kEq15 ? eq15_rad_ : steps_rad_; }
@@ -40,6 +46,7 @@ class GammaEstimator {
   HandJoints q0_{};
   double eq15_rad_ = 0.0;
   double eq15_offset_rad_ = 0.0;  // the sum of the slip corrections
+  double sum_eq15_steps_ = 0.0, sum_steps_sq_ = 0.0;  // the slope's sums [rad^2]
   double steps_rad_ = 0.0;
 };
 

@@ -145,7 +145,6 @@ class RemoteStation {
   HandReading reading_;
   CheckerOutput last_out_{};
   SlipDetector slip_detector_{cfg_.slip};
-  double commanded_rad_ = 0.0;           // sum of the rotation steps made since the grasp [rad]
   std::int64_t frame_stamp_ns_ = -1;     // stamp of this iteration's tactile frame
   std::int64_t observed_stamp_ns_ = -1;  // the newest frame the detector has seen
   // Summary counters (the holding figures: holding_stats_).

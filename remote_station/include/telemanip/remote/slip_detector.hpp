@@ -4,23 +4,31 @@
 //
 // The sensed contact normal (the pad normal at the pad's centre of pressure, through the
 // finger's FK) is the direction of the object's surface at the contact. On a face that is flat
-// across the contact (a box, a prism) it turns exactly as the object turns, whatever the
-// fingers do; on a round object it turns with the grasp line. While the object follows the
-// hand, either way it turns by about the rotation the Checker commanded. So the residual
-//     r = (mean turn of the two sensed normals since the reference) - (rotation commanded since)
-// stays near zero while the object follows, and grows when the object slides or rolls against
-// the command: it is the angle the object has lost against the command (for flat faces; a
-// round object that slides keeps its normals on the grasp line, and the detector cannot see
-// it: README "Slip").
+// across the contact (a box, a prism) it turns as the object turns, whatever the fingers do.
+// So while the object follows the hand, the mean turn of the two normals psi is a fixed
+// multiple k of the rotation the steps estimate says the object made (k ~ 0.8 on the boxes
+// measured: the pads' centre of pressure lags the contact); k is learned over the grasp
+// (least squares through the origin of psi against the steps). The residual
+//     r = (psi - psi_ref) - k (steps - steps_ref)
+// stays near zero while the object follows, and moves when the object slides or rolls against
+// the command: r / k is the angle the object has lost against the command.
 //
 // What the pads get wrong, measured (tools/slip_grid.py, 4 raw units of texel noise): the
 // sensed normal jumps by 0.5-1.8 deg when the contact patch moves across a texel boundary or
 // the contact rocks between two places on the pad, on both pads at once in a symmetric grasp,
 // both ways. So a slip is declared only when the median of the last three residuals has moved
 // by more than fast_threshold_rad within window_s, or lies more than creep_threshold_rad from
-// the reference, AND it moved against the rotation the hand commanded over that span (the
-// object fell behind the push). A still hand therefore never raises an alarm. Pure: no clock,
-// no allocation.
+// the reference, AND it moved against the rotation made over that span (the object fell
+// behind the push). A still hand therefore never raises an alarm.
+//
+// When the detector cannot see (it then takes a new reference on every frame):
+// - on a round object the normals stay on the grasp line and turn by their own rule (opposite
+//   to the object on the cylinder and the ellipsoid measured): k < min_follow, and a sliding
+//   round object is invisible to the pads (README "Slip");
+// - while no contact is near its cone: a contact slides only when its force leaves the cone,
+//   when the angle beta between the grasp line and the normal reaches atan(mu); below
+//   min_beta_rad nothing is watched (it assumes mu >= tan(min_beta_rad), 0.1).
+// Pure: no clock, no allocation.
 #include <array>
 #include <cstdint>
 
@@ -32,45 +40,53 @@ struct SlipDetectorParams {
   double fast_threshold_rad = 1.0 * kDegToRad;   // residual change within the window
   double window_s = 0.20;                        // six frames at 30 fps, four Checker periods
   double creep_threshold_rad = 1.5 * kDegToRad;  // residual since the reference
+  double min_beta_rad = 0.1;                     // below it no contact is near its cone: not watched
+  double min_follow = 0.3;                       // k below: the normals do not follow the object
+  double learn_limit_rad = 0.5 * kDegToRad;      // k is not learned from frames with a larger residual
+  double min_spread_rad2 = 20.0 * (1.0 * kDegToRad) * (1.0 * kDegToRad);  // sum of steps^2 before k counts
 };
 
 struct SlipVerdict {
   bool slip = false;
   // Sign of the object's rotation relative to the command (+1: it turned toward larger gamma
-  // than commanded, -1: smaller); 0 without a slip.
+  // than the steps say, -1: smaller); 0 without a slip.
   double direction = 0.0;
   double residual_rad = 0.0;  // the median residual since the reference [rad]
-  double lost_rad = 0.0;      // with a slip: how far the object went from the command, the
-                              // correction gamma^r needs [rad]
+  double lost_rad = 0.0;      // with a slip: r / k, how far the object went from the steps
+                              // estimate: the correction gamma^r needs [rad]
+  bool watching = false;      // the object's faces follow the hand and a contact is near its cone
 };
 
 class SlipDetector {
  public:
   explicit SlipDetector(const SlipDetectorParams& p = {}) : params_(p) {}
-  // A new reference: the frame's stamp [ns], the sensed normals and the rotation commanded so far [rad].
-  void reset(std::int64_t stamp_ns, const std::array<double, 2>& psi_rad, double commanded_rad);
-  bool has_reference() const { return have_ref_; }
-  // One new tactile frame (stamp [ns]): the sensed normal directions and the rotation
-  // commanded so far [rad]. After a slip the reference moves to this frame.
-  SlipVerdict observe(std::int64_t stamp_ns, const std::array<double, 2>& psi_rad, double commanded_rad);
+  // One new tactile frame (stamp [ns]): the sensed normal directions, the larger beta, and the
+  // steps estimate of the object's angle [rad]. After a slip the reference moves to this frame.
+  SlipVerdict observe(std::int64_t stamp_ns, const std::array<double, 2>& psi_rad, double beta_max_rad,
+                      double steps_rad);
+  // The steps estimate was moved by correction_rad (a re-base after a slip).
+  void steps_moved(double correction_rad) { steps_ref_ += correction_rad; }
+  // psi per radian of the steps estimate, learned over this grasp (0 until enough spread).
+  double follow_ratio() const;
   const SlipDetectorParams& params() const { return params_; }
 
  private:
   struct Sample {
     std::int64_t stamp_ns;
-    double raw_rad;        // residual of this frame
-    double median_rad;     // median of the last three raw residuals
-    double commanded_rad;  // rotation commanded so far
+    double raw_rad;     // residual of this frame
+    double median_rad;  // median of the last three raw residuals
+    double steps_rad;   // the steps estimate
   };
   static constexpr std::size_t kHistory = 32;
   const Sample& back(std::size_t k) const { return history_[(count_ - 1 - k) % kHistory]; }
+  void new_reference(std::int64_t stamp_ns, double psi_rad, double steps_rad);
 
   SlipDetectorParams params_;
-  bool have_ref_ = false;
-  std::array<double, 2> psi_ref_{0.0, 0.0};
+  bool started_ = false;
   std::array<double, 2> psi_last_{0.0, 0.0};
-  std::array<double, 2> psi_unwrapped_{0.0, 0.0};
-  double commanded_ref_ = 0.0;
+  std::array<double, 2> psi_unwrapped_{0.0, 0.0};  // turn of each normal since the first frame [rad]
+  double sum_psi_steps_ = 0.0, sum_steps_sq_ = 0.0;  // k's sums [rad^2]
+  double psi_ref_ = 0.0, steps_ref_ = 0.0;
   std::array<Sample, kHistory> history_{};
   std::size_t count_ = 0;  // samples since the reference, the reference's own (residual 0) included
 };
