@@ -62,8 +62,10 @@ SlipVerdict SlipDetector::observe(std::int64_t stamp_ns, const std::array<double
   }
   const double change = median - start->median_rad;
   const double rotated = steps_rad - start->steps_rad;
+  // Both need the hand to have rotated within the window: a still hand raises no alarm.
   const bool fast = std::abs(change) > params_.fast_threshold_rad && change * rotated < 0.0;
-  const bool creep = std::abs(median) > params_.creep_threshold_rad && median * (steps_rad - steps_ref_) < 0.0;
+  const bool creep = std::abs(median) > params_.creep_threshold_rad && rotated != 0.0 &&
+                     median * (steps_rad - steps_ref_) < 0.0 && median * rotated < 0.0;
   if (!fast && !creep) return v;
   v.slip = true;
   v.lost_rad = median / k;
