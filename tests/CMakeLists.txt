@@ -58,7 +58,10 @@ add_executable(remote_tests
   remote/feedback_mode_test.cpp
   remote/remote_station_fault_test.cpp
   remote/grasp_sequencer_test.cpp
-  remote/remote_port_test.cpp)
+  remote/remote_port_test.cpp
+  remote/slip_detector_test.cpp
+  remote/slip_truth_test.cpp
+  remote/checker_slip_test.cpp)
 target_link_libraries(remote_tests PRIVATE telemanip_remote GTest::gtest_main)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 30)
 

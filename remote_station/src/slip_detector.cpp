@@ -54,14 +54,19 @@ SlipVerdict SlipDetector::observe(std::int64_t stamp_ns, const std::array<double
     sum_psi_steps_ += psi * steps_rad;
     sum_steps_sq_ += steps_rad * steps_rad;
   }
-  // The oldest sample within the window.
-  const Sample* start = &back(1);
+  // The baseline: the median residual of the earlier samples within the window, so that a
+  // flicker that came and went inside it (a plateau of up to a third of it) is not a step.
+  std::array<double, kHistory> window{};
+  std::size_t n = 0, oldest = 1;
   for (std::size_t j = 1; j < std::min(count_, kHistory); ++j) {
     if (stamp_ns - back(j).stamp_ns > s_to_ns(params_.window_s) + s_to_ns(1e-4)) break;
-    start = &back(j);
+    oldest = j;
+    window[n++] = back(j).median_rad;
   }
-  const double change = median - start->median_rad;
-  const double rotated = steps_rad - start->steps_rad;
+  if (n == 0) window[n++] = back(1).median_rad;
+  std::nth_element(window.begin(), window.begin() + n / 2, window.begin() + n);
+  const double change = median - window[n / 2];
+  const double rotated = steps_rad - back(oldest).steps_rad;
   // Both need the hand to have rotated within the window: a still hand raises no alarm.
   const bool fast = std::abs(change) > params_.fast_threshold_rad && change * rotated < 0.0;
   const bool creep = std::abs(median) > params_.creep_threshold_rad && rotated != 0.0 &&
