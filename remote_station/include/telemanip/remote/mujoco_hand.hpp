@@ -28,7 +28,10 @@ struct MujocoHandParams {
   double pregrasp_tilt_rad = 10.0 * kDegToRad;  // distal inward tilt (q1 + q2)
   double pregrasp_proximal_rad = -14.0 * kDegToRad;
   int noslip_iterations = 8;
-  PatchModel patch;
+  // Texel noise 4 raw (1 mN, 0.1 % of full scale) by default: the SDH's own contact threshold
+  // of 10 raw sits at 2.5 standard deviations, where the DSA firmware is set to reject its
+  // noise floor; a noise-free pad is an idealisation no real sensor gives (--tactile-noise 0).
+  PatchModel patch{.radius_at_5n_m = 0.0035, .noise_raw = 4.0};
   std::uint64_t seed = 1;
 };
 
