@@ -207,7 +207,12 @@ void Checker::predict_cone(const double (&beta)[2], double rotation, CheckerDiag
                           beta[1] + (trend_known_[1] ? beta_per_rad_[1] * rotation : 0.0)};
   dg.beta1_pred_rad = pred[0];
   dg.beta2_pred_rad = pred[1];
-  if (std::max(beta[0], beta[1]) < dg.alpha_rad - params_.cone_release_rad) blocked_sign_ = 0.0;
+  // The refused direction is forgotten once both betas are well inside the cone, and only
+  // while both trends are known: without a trend every step counts as increasing beta, so the
+  // way back must stay open (a beta that flickers inside for one frame after a slip, when the
+  // trends were dropped, would otherwise close both directions).
+  if (std::max(beta[0], beta[1]) < dg.alpha_rad - params_.cone_release_rad && trend_known_[0] && trend_known_[1])
+    blocked_sign_ = 0.0;
   const bool retracing = blocked_sign_ * rotation < 0.0;
   for (int i = 0; i < 2; ++i) {
     // Without a learned trend a step is taken to increase beta (the cautious reading).

@@ -77,10 +77,10 @@ TEST(CheckerSlip, ALearnedConeNeverGrowsAndNeverFallsBelowItsFloor) {
   EXPECT_NEAR(c.alpha_rad(), CheckerParams{}.min_alpha_rad, 1e-12);
 }
 
-// Never jam: whatever happened before (random contacts on the pads, forces, slips, commands),
-// once B = 1 refuses a direction d for the cone or a slip, a command the other way ends that
-// refusal at the very next iteration: the Checker then either moves that way, or refuses it
-// for a reason of its own (reach, or a new cone refusal of -d), never for d again.
+// Never jam: whatever happened before (random contacts on the pads, their flicker, forces,
+// slips, commands), once B = 1 refuses a direction d for the cone or a slip, a command the
+// other way (the way back over the ground just covered) is taken at the very next iteration:
+// the Checker moves that way, unless the fingers' reach forbids it.
 TEST(CheckerSlip, PropertyACommandThatTurnsBackAlwaysEndsTheRefusal) {
   std::mt19937_64 rng(24);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -93,7 +93,8 @@ TEST(CheckerSlip, PropertyACommandThatTurnsBackAlwaysEndsTheRefusal) {
     CheckerOutput last;
     for (int k = 0; k < 150; ++k) {
       Pinch p = symmetric_pinch(0.016 + 0.008 * uni(rng), 3.0 + 4.0 * uni(rng));
-      for (auto& ct : p.contact) ct.at.s_m += base_ds + 0.004 * (uni(rng) - 0.5);
+      // Contacts jitter on the pads, and now and then one flickers 3 mm (as the sim's do).
+      for (auto& ct : p.contact) ct.at.s_m += base_ds + 0.004 * (uni(rng) - 0.5) - (uni(rng) < 0.1 ? 0.003 : 0.0);
       const double gamma_r_deg = 10.0 * (uni(rng) - 0.5);
       const bool refused = last.b && (last.cause == BCause::kFrictionCone || last.cause == BCause::kSlip);
       const bool turn_back = refused && uni(rng) < 0.5;
@@ -108,10 +109,8 @@ TEST(CheckerSlip, PropertyACommandThatTurnsBackAlwaysEndsTheRefusal) {
       const CheckerOutput out = c.step(in);
       if (turn_back && !in.slip) {
         ++checked;
-        const bool still_refusing_d = out.b && out.refused_direction == d &&
-                                      (out.cause == BCause::kFrictionCone || out.cause == BCause::kSlip);
-        EXPECT_FALSE(still_refusing_d) << "history " << history << " step " << k;
-        if (!out.b) {
+        if (out.cause != BCause::kReach) {
+          EXPECT_FALSE(out.b) << "history " << history << " step " << k << " cause " << to_string(out.cause);
           EXPECT_LT(out.applied_rotation_rad * d, 0.0) << "history " << history << " step " << k;
         }
       }

@@ -75,9 +75,9 @@ TEST(CheckerWall, ARefusedPushLatchesBUntilTheCommandReversesPastTheDeadband) {
   EXPECT_TRUE(o2.diag.latched);
   EXPECT_EQ(o2.applied_rotation_rad, 0.0);
   EXPECT_EQ(o2.cause, BCause::kReach);
-  // Past the deadband: the latch ends and the new direction is planned (and, with this
-  // reserve, refused again: a new episode in the other direction).
-  in.gamma_l_rad = -2.0 * params.release_deadband_rad;
+  // Well past the deadband: the latch ends and the new direction is planned (and, with this
+  // reserve, a full step is refused again: a new episode in the other direction).
+  in.gamma_l_rad = -2.0 * kDegToRad;
   const auto o3 = c.step(in);
   EXPECT_FALSE(o3.diag.latched);
   EXPECT_LT(o3.diag.s_r, 0.0);
