@@ -8,7 +8,21 @@
 namespace telemanip::remote {
 
 double SlipDetector::follow_ratio() const {
-  return sum_steps_sq_ >= params_.min_spread_rad2 ? sum_psi_steps_ / sum_steps_sq_ : 0.0;
+  // Least squares with an intercept (the contact settles just after the grasp, which offsets
+  // psi): k = cov(psi, steps) / var(steps); the prior until the steps have spread.
+  if (samples_ < 10) return params_.prior_follow;
+  const double n = static_cast<double>(samples_);
+  const double var = sum_steps_sq_ / n - (sum_steps_ / n) * (sum_steps_ / n);
+  if (var < params_.min_spread_rad2) return params_.prior_follow;
+  return (sum_psi_steps_ / n - (sum_psi_ / n) * (sum_steps_ / n)) / var;
+}
+
+void SlipDetector::learn(double psi_rad, double steps_rad) {
+  ++samples_;
+  sum_psi_ += psi_rad;
+  sum_steps_ += steps_rad;
+  sum_psi_steps_ += psi_rad * steps_rad;
+  sum_steps_sq_ += steps_rad * steps_rad;
 }
 
 void SlipDetector::new_reference(std::int64_t stamp_ns, double psi_rad, double steps_rad) {
@@ -33,10 +47,12 @@ SlipVerdict SlipDetector::observe(std::int64_t stamp_ns, const std::array<double
   }
   const double psi = 0.5 * (psi_unwrapped_[0] + psi_unwrapped_[1]);
   const double k = follow_ratio();
-  v.watching = k >= params_.min_follow && beta_max_rad >= params_.min_beta_rad;
+  const bool near_cone = beta_max_rad >= params_.min_beta_rad;
+  v.watching = k >= params_.min_follow && near_cone;
+  // k is learned only inside every cone (no contact can slide there), so that a slip never
+  // teaches the detector that the normals do not follow.
+  if (!near_cone) learn(psi, steps_rad);
   if (!v.watching || count_ == 0) {
-    sum_psi_steps_ += psi * steps_rad;
-    sum_steps_sq_ += steps_rad * steps_rad;
     new_reference(stamp_ns, psi, steps_rad);
     return v;
   }
@@ -50,10 +66,6 @@ SlipVerdict SlipDetector::observe(std::int64_t stamp_ns, const std::array<double
   history_[count_ % kHistory] = {stamp_ns, raw, median, steps_rad};
   ++count_;
   v.residual_rad = median;
-  if (std::abs(median) < params_.learn_limit_rad) {
-    sum_psi_steps_ += psi * steps_rad;
-    sum_steps_sq_ += steps_rad * steps_rad;
-  }
   // The baseline: the median residual of the earlier samples within the window, so that a
   // flicker that came and went inside it (a plateau of up to a third of it) is not a step.
   std::array<double, kHistory> window{};

@@ -7,8 +7,9 @@
 // across the contact (a box, a prism) it turns as the object turns, whatever the fingers do.
 // So while the object follows the hand, the mean turn of the two normals psi is a fixed
 // multiple k of the rotation the steps estimate says the object made (k ~ 0.8 on the boxes
-// measured: the pads' centre of pressure lags the contact); k is learned over the grasp
-// (least squares through the origin of psi against the steps). The residual
+// measured: the pads' centre of pressure lags the contact); k is learned over the grasp from
+// the frames where no contact is near its cone, where nothing can slide (least squares of psi
+// against the steps, from a prior of 0.8 until the steps have spread by 0.5 deg). The residual
 //     r = (psi - psi_ref) - k (steps - steps_ref)
 // stays near zero while the object follows, and moves when the object slides or rolls against
 // the command: r / k is the angle the object has lost against the command.
@@ -42,8 +43,8 @@ struct SlipDetectorParams {
   double creep_threshold_rad = 1.5 * kDegToRad;  // residual since the reference
   double min_beta_rad = 0.1;                     // below it no contact is near its cone: not watched
   double min_follow = 0.3;                       // k below: the normals do not follow the object
-  double learn_limit_rad = 0.5 * kDegToRad;      // k is not learned from frames with a larger residual
-  double min_spread_rad2 = 20.0 * (1.0 * kDegToRad) * (1.0 * kDegToRad);  // sum of steps^2 before k counts
+  double min_spread_rad2 = (0.5 * kDegToRad) * (0.5 * kDegToRad);  // variance of the steps before k counts
+  double prior_follow = 0.8;  // k until then: a flat face (the boxes measured)
 };
 
 struct SlipVerdict {
@@ -66,7 +67,7 @@ class SlipDetector {
                       double steps_rad);
   // The steps estimate was moved by correction_rad (a re-base after a slip).
   void steps_moved(double correction_rad) { steps_ref_ += correction_rad; }
-  // psi per radian of the steps estimate, learned over this grasp (0 until enough spread).
+  // psi per radian of the steps estimate, learned over this grasp (the prior until enough spread).
   double follow_ratio() const;
   const SlipDetectorParams& params() const { return params_; }
 
@@ -85,7 +86,9 @@ class SlipDetector {
   bool started_ = false;
   std::array<double, 2> psi_last_{0.0, 0.0};
   std::array<double, 2> psi_unwrapped_{0.0, 0.0};  // turn of each normal since the first frame [rad]
-  double sum_psi_steps_ = 0.0, sum_steps_sq_ = 0.0;  // k's sums [rad^2]
+  void learn(double psi_rad, double steps_rad);
+  std::uint64_t samples_ = 0;
+  double sum_psi_ = 0.0, sum_steps_ = 0.0, sum_psi_steps_ = 0.0, sum_steps_sq_ = 0.0;  // k's sums [rad, rad^2]
   double psi_ref_ = 0.0, steps_ref_ = 0.0;
   std::array<Sample, kHistory> history_{};
   std::size_t count_ = 0;  // samples since the reference, the reference's own (residual 0) included
