@@ -74,15 +74,20 @@ struct Reporters {
                       const auto s = snapshot.read().status;
                       spdlog::info(
                           "[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  true {:+6.2f} deg  "
-                          "B {}  f_k {:4.2f} N  d_k {:4.1f} mm  grasp {}{}",
+                          "B {}{}  f_k {:4.2f} N  d_k {:4.1f} mm  mu_hat {:.2f}  grasp {}{}",
                           s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg,
-                          s.gamma_true_rad * kRadToDeg, s.b ? 1 : 0, s.f_k_n, s.d_k_mm, protocol::to_string(s.grasp),
+                          s.gamma_true_rad * kRadToDeg, s.b ? 1 : 0,
+                          s.b ? fmt::format(" ({})", to_string(s.b_cause)) : "", s.f_k_n, s.d_k_mm, s.mu_hat,
+                          protocol::to_string(s.grasp),
                           (s.flags & protocol::kFlagCommandTimeout) ? "  WATCHDOG: no command" : "");
                     }),
         event_log(std::chrono::milliseconds(20), [this, &snapshot] { log_changes(snapshot.read()); }) {}
 
   void log_changes(const LoopView& v) {
     if (v.status.grasp != seen.status.grasp) spdlog::info("grasp -> {}", protocol::to_string(v.status.grasp));
+    if (v.status.mu_hat != seen.status.mu_hat && v.status.mu_hat < seen.status.mu_hat) {
+      spdlog::warn("slip: the object slid against the pads; friction learned mu_hat {:.2f}", v.status.mu_hat);
+    }
     if (v.safe_stops != seen.safe_stops) {
       spdlog::error(
           "SAFE STOP: the Checker produced a non-finite setpoint; the hand keeps the last finite one "

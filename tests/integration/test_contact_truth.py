@@ -15,6 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "tools"))
 import contact_audit  # noqa: E402
+import slip_audit  # noqa: E402
 
 BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(HERE, "..", "..", "build"))
 SIM = os.path.join(BUILD, "sim", "telemanip_sim")
@@ -36,7 +37,42 @@ class ContactTruth(unittest.TestCase):
         cls.tmp.cleanup()
 
     def test_every_shipped_object_is_audited(self):
-        self.assertGreaterEqual(len(self.reach), 7)
+        self.assertGreaterEqual(len(self.reach), 10)
+        # Objects whose faces must slide (true mu below the Checker's assumed 0.4) are shipped.
+        self.assertGreaterEqual(sum(1 for o in self.objects if self.true_mu(o) < 0.4), 3)
+
+    @staticmethod
+    def true_mu(obj):
+        with open(os.path.join(HERE, "..", "..", "remote_station", "objects", obj + ".toml")) as f:
+            for line in f:
+                if line.startswith("friction"):
+                    return float(line.split("=")[1])
+        raise AssertionError(f"{obj}: no friction")
+
+    def test_unknown_friction_judged_by_the_truth(self):
+        # Issue #24's bars, on every shipped object under both operators, paper delay, the
+        # default texel noise: the object never turns against the command unseen, a slip
+        # alarm never fires where friction is ample, nothing jams, nothing is dropped, and a
+        # lost object never stays "holding".
+        windows = same = 0
+        for obj in self.objects:
+            for kind in ("reach", "paper"):
+                with self.subTest(object=obj, operator=kind):
+                    f = slip_audit.slip_figures(os.path.join(self.tmp.name, f"{kind}_{obj}"))
+                    self.assertLessEqual(f["opposite_s"], 0.2, "time opposite to the command with B = 0")
+                    self.assertEqual(f["jam_s"], 0.0, "B = 1 for more than 1 s after the command came back")
+                    self.assertFalse(f["dropped"])
+                    self.assertLessEqual(f["gone_s"], 0.2, "holding while the object is gone")
+                    self.assertLessEqual(f["events_per_push"], 1, "true slip events in one push direction")
+                    if f["true_events"]:
+                        self.assertGreaterEqual(f["true_events_detected"] / f["true_events"], 0.95)
+                        self.assertLessEqual(f["angle_lost_max_deg"], 1.0, "true angle lost in one slip event")
+                    if self.true_mu(obj) >= 1.5 * 0.4:
+                        self.assertEqual(f["alarms"], 0, "slip alarm where mu is at least 1.5x --mu")
+                    self.assertGreaterEqual(f["same_direction"], 0.8, "gamma^r moving with the object, 1 s windows")
+                    windows += f["windows"]
+                    same += f["same_windows"]
+        self.assertGreaterEqual(same / windows, 0.95, f"gamma^r moved with the object in {same} of {windows} windows")
 
     def test_true_grip_measurement_and_contact_points(self):
         for r in self.reach:
