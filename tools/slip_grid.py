@@ -73,6 +73,30 @@ def render(cells, mode):
     return "\n".join(lines)
 
 
+def render_doc(data):
+    """The README's table: each cell before (--slip-response off) -> after (on), worst over the seeds."""
+    off = {tuple(k): v for k, v in data["modes"]["off"]["cells"]}
+    on = {tuple(k): v for k, v in data["modes"]["on"]["cells"]}
+    lines = ["| object | true mu | operator | opposite to the command, B = 0 | gamma^r moves with the object "
+             "| slip alarms | jam | final error | mu learned |", "|---|---|---|---|---|---|---|---|---|"]
+    for key in off:
+        a, b = off[key], on[key]
+        lines.append(f"| `{key[0]}` | {key[1]:g} | {key[2]} | {a['opposite_s']:.1f} → {b['opposite_s']:.2f} s "
+                     f"| {100 * a['same_direction']:.0f} → {100 * b['same_direction']:.0f} % | {a['alarms']} → {b['alarms']} "
+                     f"| {a['jam_s']:.1f} → {b['jam_s']:.1f} s | {a['final_error_deg']:+.1f} → {b['final_error_deg']:+.1f} deg "
+                     f"| {b['mu_hat']:.2f} |")
+    lines.append("")
+    for mode, label in (("off", "before (`--slip-response off`)"), ("on", "after (the default)")):
+        w = data["modes"][mode]["worst"]
+        lines.append(f"Worst over the {w['runs']} runs {label}: opposite {w['opposite_s']:.2f} s, gamma^r with the object "
+                     f"{100 * w['same_direction']:.0f} % in the worst run and {100 * w['same_direction_pooled']:.1f} % "
+                     f"of all windows, jam {w['jam_s']:.2f} s, dropped {'yes' if w['dropped'] else 'no'}, "
+                     f"holding while gone {w['gone_s']:.2f} s, alarms on mu ≥ 0.6 {w['alarms_mu_ge_0p6']}, "
+                     f"true slip events per push {w['events_per_push']:g}.")
+        lines.append("")
+    return "\n".join(lines).rstrip()
+
+
 def main():
     root = docs_meta.ROOT
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

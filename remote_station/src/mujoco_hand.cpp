@@ -274,7 +274,8 @@ std::array<double, 2> MujocoHand::Impl::pad_slip_speeds_mm_s() const {
   for (int pad = 0; pad < 2; ++pad) {
     if (sum_f[pad] > 0.0) {
       speed[static_cast<std::size_t>(pad)] =
-          1e3 * std::sqrt(sum_v[pad][0] * sum_v[pad][0] + sum_v[pad][1] * sum_v[pad][1] + sum_v[pad][2] * sum_v[pad][2]) /
+          1e3 *
+          std::sqrt(sum_v[pad][0] * sum_v[pad][0] + sum_v[pad][1] * sum_v[pad][1] + sum_v[pad][2] * sum_v[pad][2]) /
           sum_f[pad];
     }
   }

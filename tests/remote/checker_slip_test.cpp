@@ -99,8 +99,8 @@ TEST(CheckerSlip, PropertyACommandThatTurnsBackAlwaysEndsTheRefusal) {
       const bool refused = last.b && (last.cause == BCause::kFrictionCone || last.cause == BCause::kSlip);
       const bool turn_back = refused && uni(rng) < 0.5;
       const double d = last.refused_direction;
-      const double gamma_l_deg = turn_back ? gamma_r_deg - d * (0.3 + 3.0 * uni(rng))
-                                           : gamma_r_deg + 6.0 * (uni(rng) - 0.5);
+      const double gamma_l_deg =
+          turn_back ? gamma_r_deg - d * (0.3 + 3.0 * uni(rng)) : gamma_r_deg + 6.0 * (uni(rng) - 0.5);
       auto in = input_for(p, gamma_l_deg, gamma_r_deg);
       if (uni(rng) < 0.05) {
         in.slip = true;

@@ -98,4 +98,7 @@ TEST_P(ShippedObject, FollowsHoldsAtTheWallAndComesBack) {
 
 INSTANTIATE_TEST_SUITE_P(Objects, ShippedObject,
                          ::testing::Values("box40", "box_heavy", "box_slippery", "cylinder_r20", "ellipsoid_25x18",
-                                           "prism_hex", "sphere_r15"));
+                                           "prism_hex", "sphere_r15", "cylinder_plastic"));
+// box_polished and prism_smooth (mu 0.3) are not here: driven into a slip at the full step rate
+// with no delay, the slip correction falls 2-3 deg short and the last leg ends that far from 0
+// (README "Known limits"); under the paper delay they meet the bars (test_contact_truth.py).

@@ -30,7 +30,8 @@ enum FeedbackFlags : std::uint16_t {
   kFlagCauseNoContact = 1u << 7,     // a pad lost its contact
   kFlagCauseSlip = 1u << 8,          // the object slipped against the pads in the refused direction
 };
-constexpr std::uint16_t kFlagCauseMask = kFlagCauseReach | kFlagCauseFrictionCone | kFlagCauseNoContact | kFlagCauseSlip;
+constexpr std::uint16_t kFlagCauseMask =
+    kFlagCauseReach | kFlagCauseFrictionCone | kFlagCauseNoContact | kFlagCauseSlip;
 
 // "none", "reach", "friction_cone", "no_contact" or "slip", from a feedback's flags.
 const char* b_cause_name(std::uint16_t flags);

@@ -49,19 +49,19 @@ namespace telemanip::remote {
 using HandJoints = std::array<JointPair, 2>;  // [left, right]
 
 struct CheckerParams {
-  double f_d_n = 5.0;                             // desired grasp force f_d [N]
-  double lambda_mm_per_n = 0.1;                   // eq. (13) gain [mm/N]
-  double dgamma_rad = 0.25 * kDegToRad;           // Delta_gamma per iteration
-  double mu = 0.4;                                // assumed minimum friction coefficient (alpha = atan mu)
-  double tanh_scale_per_rad = kRadToDeg;          // eq. (10) argument scale
-  double joint_margin_rad = 5.0 * kDegToRad;      // IK limit margin
-  double beta_trend_smoothing = 0.3;              // EMA weight of a new beta-per-step sample
-  double beta_trend_limit = 10.0;                 // |d beta / d rotation| clamp (a noisy sample must not explode)
-  double cone_release_rad = 0.05;                 // betas this far inside the cone forget the refused direction
-  double rotation_reserve_rad = 3.0 * kDegToRad;  // extra margin for rotation steps
-  double sr_deadband_rad = 0.1 * kDegToRad;       // |gamma^r - gamma^l| below: s_r = 0
-  double release_deadband_rad = 0.15 * kDegToRad;  // a latched B ends when the
-                                                  // command reverses this far
+  double f_d_n = 5.0;                                // desired grasp force f_d [N]
+  double lambda_mm_per_n = 0.1;                      // eq. (13) gain [mm/N]
+  double dgamma_rad = 0.25 * kDegToRad;              // Delta_gamma per iteration
+  double mu = 0.4;                                   // assumed minimum friction coefficient (alpha = atan mu)
+  double tanh_scale_per_rad = kRadToDeg;             // eq. (10) argument scale
+  double joint_margin_rad = 5.0 * kDegToRad;         // IK limit margin
+  double beta_trend_smoothing = 0.3;                 // EMA weight of a new beta-per-step sample
+  double beta_trend_limit = 10.0;                    // |d beta / d rotation| clamp (a noisy sample must not explode)
+  double cone_release_rad = 0.05;                    // betas this far inside the cone forget the refused direction
+  double rotation_reserve_rad = 3.0 * kDegToRad;     // extra margin for rotation steps
+  double sr_deadband_rad = 0.1 * kDegToRad;          // |gamma^r - gamma^l| below: s_r = 0
+  double release_deadband_rad = 0.15 * kDegToRad;    // a latched B ends when the
+                                                     // command reverses this far
   double learned_cone_margin_rad = 2.0 * kDegToRad;  // alpha stays this far inside a beta that slipped
   double min_alpha_rad = 3.0 * kDegToRad;            // the learned cone never shrinks below this
 };

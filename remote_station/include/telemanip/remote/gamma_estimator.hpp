@@ -45,7 +45,7 @@ class GammaEstimator {
   bool initialised_ = false;
   HandJoints q0_{};
   double eq15_rad_ = 0.0;
-  double eq15_offset_rad_ = 0.0;  // the sum of the slip corrections
+  double eq15_offset_rad_ = 0.0;                      // the sum of the slip corrections
   double sum_eq15_steps_ = 0.0, sum_steps_sq_ = 0.0;  // the slope's sums [rad^2]
   double steps_rad_ = 0.0;
 };

@@ -74,9 +74,9 @@ struct RemoteStatus {
   double f1_error_n = NAN, f2_error_n = NAN;    // measured - true [N]
   double p1_error_mm = NAN, p2_error_mm = NAN;  // |sensed - true centre of pressure| on the pad [mm]
   double psi_rad[2] = {NAN, NAN};
-  bool slip_alarm = false;       // the detector saw a slip on this iteration's frame
+  bool slip_alarm = false;         // the detector saw a slip on this iteration's frame
   double slip_residual_rad = 0.0;  // the detector's residual (normals' turn - commanded)
-  double mu_hat = 0.0;           // the friction the cone assumes now
+  double mu_hat = 0.0;             // the friction the cone assumes now
 };
 
 // What the newest Checker iteration read from the hand: both tactile frames, the joints and

@@ -86,7 +86,8 @@ struct RemoteRow {
     TELEMANIP_COLUMN(v, slip2_true_mm_s, "mm/s",
                      "pad 2: speed of the object over the pad at the contact, in its tangent plane (simulator truth)");
     TELEMANIP_COLUMN(v, psi1_rad, "rad", "pad 1: direction of the contact normal in the hand plane, as sensed");
-    TELEMANIP_COLUMN(v, psi2_rad, "rad", "pad 2: direction of the contact normal (reversed) in the hand plane, as sensed");
+    TELEMANIP_COLUMN(v, psi2_rad, "rad",
+                     "pad 2: direction of the contact normal (reversed) in the hand plane, as sensed");
     TELEMANIP_COLUMN(v, slip_alarm, "bool", "the tactile slip detector saw a slip on this iteration's frame");
     TELEMANIP_COLUMN(v, slip_residual_rad, "rad",
                      "slip detector: the sensed normals' turn minus the rotation commanded, since its reference");

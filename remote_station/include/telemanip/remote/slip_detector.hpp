@@ -18,9 +18,10 @@
 // sensed normal jumps by 0.5-1.8 deg when the contact patch moves across a texel boundary or
 // the contact rocks between two places on the pad, on both pads at once in a symmetric grasp,
 // both ways. So a slip is declared only when the median of the last three residuals has moved
-// by more than fast_threshold_rad within window_s, or lies more than creep_threshold_rad from
-// the reference, AND it moved against the rotation made over that span (the object fell
-// behind the push). A still hand therefore never raises an alarm.
+// by more than fast_threshold_rad from the window's median within window_s against the
+// rotation made over that span (the object fell behind the push; a hand still over the window
+// raises no such alarm), or when it has stayed more than creep_threshold_rad from the
+// reference, against the rotation made since, over the whole window (a flicker does not last).
 //
 // When the detector cannot see (it then takes a new reference on every frame):
 // - on a round object the normals stay on the grasp line and turn by their own rule (opposite
@@ -38,13 +39,13 @@
 namespace telemanip::remote {
 
 struct SlipDetectorParams {
-  double fast_threshold_rad = 1.0 * kDegToRad;   // residual change within the window
-  double window_s = 0.20;                        // six frames at 30 fps, four Checker periods
-  double creep_threshold_rad = 1.5 * kDegToRad;  // residual since the reference
-  double min_beta_rad = 0.1;                     // below it no contact is near its cone: not watched
-  double min_follow = 0.3;                       // k below: the normals do not follow the object
+  double fast_threshold_rad = 1.0 * kDegToRad;                     // residual change within the window
+  double window_s = 0.20;                                          // six frames at 30 fps, four Checker periods
+  double creep_threshold_rad = 1.5 * kDegToRad;                    // residual since the reference
+  double min_beta_rad = 0.1;                                       // below it no contact is near its cone: not watched
+  double min_follow = 0.3;                                         // k below: the normals do not follow the object
   double min_spread_rad2 = (0.5 * kDegToRad) * (0.5 * kDegToRad);  // variance of the steps before k counts
-  double prior_follow = 0.8;  // k until then: a flat face (the boxes measured)
+  double prior_follow = 0.8;                                       // k until then: a flat face (the boxes measured)
 };
 
 struct SlipVerdict {

@@ -13,10 +13,10 @@
 namespace telemanip::remote {
 
 struct SlipEvent {
-  std::int64_t onset_ns = 0;   // first step above the event speed [ns]
-  std::int64_t end_ns = -1;    // first step below it again (-1: still slipping) [ns]
-  double distance_mm = 0.0;    // distance slid over the event, the faster pad [mm]
-  double peak_mm_s = 0.0;      // highest slip speed in the event [mm/s]
+  std::int64_t onset_ns = 0;        // first step above the event speed [ns]
+  std::int64_t end_ns = -1;         // first step below it again (-1: still slipping) [ns]
+  double distance_mm = 0.0;         // distance slid over the event, the faster pad [mm]
+  double peak_mm_s = 0.0;           // highest slip speed in the event [mm/s]
   double angle_at_onset_rad = 0.0;  // the object's true angle at the onset [rad]
   double angle_lost_rad = 0.0;      // largest |true angle - angle at onset| during the event [rad]
 };
