@@ -68,27 +68,21 @@ SlipVerdict SlipDetector::observe(std::int64_t stamp_ns, const std::array<double
   v.residual_rad = median;
   // The baseline: the median residual of the earlier samples within the window, so that a
   // flicker that came and went inside it (a plateau of up to a third of it) is not a step.
-  // The creep: the residual stayed beyond the creep threshold against the rotation made since
-  // the reference over the whole window (a flicker does not last that long).
-  const double since_ref = steps_rad - steps_ref_;
-  const double against = since_ref > 0.0 ? -1.0 : 1.0;
-  double least_against = against * median;
   std::array<double, kHistory> window{};
   std::size_t n = 0, oldest = 1;
   for (std::size_t j = 1; j < std::min(count_, kHistory); ++j) {
     if (stamp_ns - back(j).stamp_ns > s_to_ns(params_.window_s) + s_to_ns(1e-4)) break;
     oldest = j;
     window[n++] = back(j).median_rad;
-    least_against = std::min(least_against, against * back(j).median_rad);
   }
   if (n == 0) window[n++] = back(1).median_rad;
   std::nth_element(window.begin(), window.begin() + n / 2, window.begin() + n);
   const double change = median - window[n / 2];
   const double rotated = steps_rad - back(oldest).steps_rad;
-  // A step needs the hand to have rotated within the window; a creep, since the reference
-  // (an object that keeps turning back after the hand stopped at a wall is still slipping).
+  // Both need the hand to have rotated within the window: a still hand raises no alarm.
   const bool fast = std::abs(change) > params_.fast_threshold_rad && change * rotated < 0.0;
-  const bool creep = since_ref != 0.0 && n >= 3 && least_against > params_.creep_threshold_rad;
+  const bool creep = std::abs(median) > params_.creep_threshold_rad && rotated != 0.0 &&
+                     median * (steps_rad - steps_ref_) < 0.0 && median * rotated < 0.0;
   if (!fast && !creep) return v;
   v.slip = true;
   v.lost_rad = median / k;

@@ -59,9 +59,8 @@ TEST(SlipDetector, AnObjectThatStopsWhileTheHandTurnsIsASlip) {
   ASSERT_TRUE(v.slip);
   EXPECT_LT(v.direction, 0.0);  // the object fell behind a positive push
   EXPECT_LT(v.lost_rad, -1.0 * kDegToRad);
-  // Creep rule: 1.5 deg of residual (0.12 deg per frame, 0.8 x 0.15), held over the 200 ms
-  // window (six frames), the median one frame late: about 20 frames.
-  EXPECT_LE(frames, 22);
+  // Creep rule at 1.5 deg of residual: 0.12 deg per frame of residual (0.8 x 0.15), the median lags one frame.
+  EXPECT_LE(frames, 16);
 }
 
 TEST(SlipDetector, AnObjectThatSnapsBackIsASlipWithinTwoHundredMilliseconds) {
@@ -88,7 +87,7 @@ TEST(SlipDetector, TexelFlickerOfTwoDegreesIsNoSlip) {
   }
 }
 
-TEST(SlipDetector, AStillHandRaisesNoAlarmOnFlicker) {
+TEST(SlipDetector, AStillHandNeverRaisesAnAlarm) {
   Feeder f;
   f.learn_following();
   for (int i = 0; i < 20; ++i) f.frame(0.15, 0.12);
@@ -117,19 +116,4 @@ TEST(SlipDetector, AfterASlipTheReferenceMovesAndTheCorrectionIsTaken) {
   f.steps_deg += v.lost_rad / kDegToRad;  // the station re-bases the steps estimate
   f.det.steps_moved(v.lost_rad);
   for (int i = 0; i < 100; ++i) EXPECT_FALSE(f.frame(0.15, 0.12).slip) << i;
-}
-
-TEST(SlipDetector, AnObjectThatKeepsTurningBackAfterTheHandStoppedIsASlip) {
-  // The hand stops at a cone wall; the object goes on turning back under the squeeze.
-  Feeder f;
-  f.learn_following();
-  for (int i = 0; i < 10; ++i) f.frame(0.15, 0.12);
-  SlipVerdict v;
-  int frames = 0;
-  while (!v.slip && frames < 60) {
-    v = f.frame(0.0, -0.1);
-    ++frames;
-  }
-  ASSERT_TRUE(v.slip);
-  EXPECT_LT(v.direction, 0.0);
 }

@@ -18,10 +18,9 @@
 // sensed normal jumps by 0.5-1.8 deg when the contact patch moves across a texel boundary or
 // the contact rocks between two places on the pad, on both pads at once in a symmetric grasp,
 // both ways. So a slip is declared only when the median of the last three residuals has moved
-// by more than fast_threshold_rad from the window's median within window_s against the
-// rotation made over that span (the object fell behind the push; a hand still over the window
-// raises no such alarm), or when it has stayed more than creep_threshold_rad from the
-// reference, against the rotation made since, over the whole window (a flicker does not last).
+// by more than fast_threshold_rad within window_s, or lies more than creep_threshold_rad from
+// the reference, AND it moved against the rotation made over that span (the object fell
+// behind the push). A still hand therefore never raises an alarm.
 //
 // When the detector cannot see (it then takes a new reference on every frame):
 // - on a round object the normals stay on the grasp line and turn by their own rule (opposite
