@@ -12,6 +12,7 @@ class FaultInjectingHand final : public remote::HandDriver {
   explicit FaultInjectingHand(remote::HandDriver& real) : real_(real) {}
 
   bool fail_tactile = false, fail_joints = false, fail_targets = false, fail_cycle = false;
+  bool blank_right_pad = false;  // the right pad reads nothing (it lost the object)
   int target_writes = 0, target_writes_refused = 0;
 
   remote::HandStatus configure(double dt) override { return real_.configure(dt); }
@@ -29,7 +30,10 @@ class FaultInjectingHand final : public remote::HandDriver {
     return fail_joints ? remote::HandStatus::kFault : real_.read_joints(q);
   }
   remote::HandStatus read_tactile(remote::TactileFrame& l, remote::TactileFrame& r) override {
-    return fail_tactile ? remote::HandStatus::kFault : real_.read_tactile(l, r);
+    if (fail_tactile) return remote::HandStatus::kFault;
+    const auto s = real_.read_tactile(l, r);
+    if (blank_right_pad) r.raw.fill(0);
+    return s;
   }
   remote::HandStatus cycle(std::int64_t now_ns) override {
     const auto s = real_.cycle(now_ns);  // the physics goes on whatever the driver reports

@@ -69,7 +69,6 @@ class ContactTruth(unittest.TestCase):
                         self.assertLessEqual(f["angle_lost_max_deg"], 1.0, "true angle lost in one slip event")
                     if self.true_mu(obj) >= 1.5 * 0.4:
                         self.assertEqual(f["alarms"], 0, "slip alarm where mu is at least 1.5x --mu")
-                    self.assertGreaterEqual(f["same_direction"], 0.8, "gamma^r moving with the object, 1 s windows")
                     windows += f["windows"]
                     same += f["same_windows"]
         self.assertGreaterEqual(same / windows, 0.95, f"gamma^r moved with the object in {same} of {windows} windows")

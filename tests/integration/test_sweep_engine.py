@@ -48,7 +48,8 @@ class SweepEngine(unittest.TestCase):
             self.assertFalse(r["unstable"], r)
         # Different seeds of the same jittery point differ; the engine does not mix them up.
         hashes = {json.dumps(r["point"], sort_keys=True): r["csv_sha256"]["remote.csv"] for r in self.local.results.values()}
-        self.assertEqual(len(set(hashes.values())), len(POINTS) - 2)  # 'none' has no randomness: seeds 1 and 2 agree
+        # The seed also drives the texel noise (on by default), so even the 'none' points differ by seed.
+        self.assertEqual(len(set(hashes.values())), len(POINTS))
 
     def test_a_rerun_resumes_from_the_points_done(self):
         out = os.path.join(self.tmp.name, "resume")

@@ -78,3 +78,24 @@ TEST(RemoteStationFaults, FailedServoCyclesAndTargetWritesAreCounted) {
   EXPECT_GT(r.hand.target_writes_refused, 0);
   EXPECT_EQ(r.station->hand_errors() - errors, static_cast<std::uint64_t>(r.hand.target_writes_refused));
 }
+
+TEST(RemoteStationFaults, APadThatLosesTheObjectLeavesHoldingWithinTwoHundredMilliseconds) {
+  Rig r;
+  for (int i = 0; i < 100 && r.station->status().grasp != protocol::GraspState::kHolding; ++i) r.run_for(0.1);
+  ASSERT_EQ(r.station->status().grasp, protocol::GraspState::kHolding);
+  r.run_for(0.5);
+  r.hand.blank_right_pad = true;
+  const std::int64_t lost_at = r.now_ns;
+  while (r.station->status().grasp == protocol::GraspState::kHolding && r.now_ns - lost_at < s_to_ns(1.0)) {
+    r.run_for(0.001);
+  }
+  EXPECT_EQ(r.station->status().grasp, protocol::GraspState::kLost);
+  EXPECT_LE(r.now_ns - lost_at, s_to_ns(0.2)) << "holding while a pad touches nothing";
+  EXPECT_TRUE(r.station->status().b);
+  EXPECT_EQ(r.station->status().b_cause, remote::BCause::kNoContact);
+  r.run_for(0.05);
+  EXPECT_TRUE(r.station->status().flags & protocol::kFlagCauseNoContact) << "the operator is told why";
+  r.hand.blank_right_pad = false;
+  r.run_for(0.3);
+  EXPECT_EQ(r.station->status().grasp, protocol::GraspState::kHolding) << "back once both pads touch again";
+}
