@@ -89,7 +89,7 @@ void Checker::new_grasp() {
 }
 
 // A slip: the grasp's friction is below the betas just measured. The cone shrinks to the
-// largest beta before the slip less the margin (never growing, never below min_alpha_rad),
+// median of the recent larger betas less the margin (never growing, never below min_alpha_rad),
 // the trends learned from slipping steps are dropped, and B latches against the direction
 // that slipped until the command turns back. Repeated alarms while the latch holds (the object
 // settling back into the cone) teach nothing new.

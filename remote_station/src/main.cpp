@@ -85,7 +85,7 @@ struct Reporters {
 
   void log_changes(const LoopView& v) {
     if (v.status.grasp != seen.status.grasp) spdlog::info("grasp -> {}", protocol::to_string(v.status.grasp));
-    if (v.status.mu_hat != seen.status.mu_hat && v.status.mu_hat < seen.status.mu_hat) {
+    if (v.status.mu_hat < seen.status.mu_hat) {
       spdlog::warn("slip: the object slid against the pads; friction learned mu_hat {:.2f}", v.status.mu_hat);
     }
     if (v.safe_stops != seen.safe_stops) {

@@ -56,6 +56,11 @@ struct MujocoHand::Impl {
   // The contacts on each pad, in pad coordinates with their normal forces. kMaxPadContacts is
   // far above what occurs (6 pieces per pad, one contact each for convex pairs).
   void collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const;
+  // The pad (0 left, 1 right) a contact touches, or -1 for a contact of no pad.
+  int pad_of(const mjContact& c) const {
+    const int pad = geom_pad[static_cast<std::size_t>(c.geom1)];
+    return pad >= 0 ? pad : geom_pad[static_cast<std::size_t>(c.geom2)];
+  }
   // Each pad's tangential slip speed now [mm/s]: the object's velocity relative to the pad at
   // the pad's contact points, in each contact's tangent plane, weighted by normal force (0 where
   // the pad touches nothing).
@@ -218,8 +223,7 @@ void MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContac
   n[0] = n[1] = 0;
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
-    int pad = geom_pad[static_cast<std::size_t>(c.geom1)];
-    if (pad < 0) pad = geom_pad[static_cast<std::size_t>(c.geom2)];
+    const int pad = pad_of(c);
     if (pad < 0 || n[pad] >= kMaxPadContacts) continue;
     mjtNum force[6];
     mj_contactForce(m, d, i, force);
@@ -254,8 +258,7 @@ std::array<double, 2> MujocoHand::Impl::pad_slip_speeds_mm_s() const {
   double sum_v[2][3] = {{0, 0, 0}, {0, 0, 0}}, sum_f[2] = {0, 0};
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
-    int pad = geom_pad[static_cast<std::size_t>(c.geom1)];
-    if (pad < 0) pad = geom_pad[static_cast<std::size_t>(c.geom2)];
+    const int pad = pad_of(c);
     if (pad < 0) continue;
     mjtNum force[6];
     mj_contactForce(m, d, i, force);

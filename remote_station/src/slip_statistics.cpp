@@ -47,11 +47,9 @@ void SlipStatistics::sample(std::int64_t now_ns, const SlipTruthMonitor* truth, 
     // Only what happens while holding counts: events and slipping before the grasp are skipped.
     started_ = true;
     next_event_ = truth->event_count();
-    last_time_s_ = truth->slipping_time_s();
-    last_distance_mm_ = truth->distance_mm();
+    start_time_s_ = truth->slipping_time_s();
+    start_distance_mm_ = truth->distance_mm();
   }
-  slipping_time_s_ += truth->slipping_time_s() - last_time_s_;
-  distance_mm_ += truth->distance_mm() - last_distance_mm_;
   last_time_s_ = truth->slipping_time_s();
   last_distance_mm_ = truth->distance_mm();
   for (; next_event_ < truth->event_count(); ++next_event_) {
@@ -75,8 +73,8 @@ void SlipStatistics::add_to(JsonObject& parent, double mu_hat, bool has_truth) c
       .add("true_events_positive_push", t ? static_cast<double>(s.events_by_push_[0]) : NAN)
       .add("true_events_negative_push", t ? static_cast<double>(s.events_by_push_[1]) : NAN)
       .add("true_angle_lost_max_rad", t ? s.max_angle_lost_rad_ : NAN)
-      .add("true_slipping_time_s", t ? s.slipping_time_s_ : NAN)
-      .add("true_distance_mm", t ? s.distance_mm_ : NAN);
+      .add("true_slipping_time_s", t ? last_time_s_ - start_time_s_ : NAN)
+      .add("true_distance_mm", t ? last_distance_mm_ - start_distance_mm_ : NAN);
   parent.add("slip", slip);
 }
 

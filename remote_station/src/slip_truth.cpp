@@ -33,10 +33,10 @@ void SlipTruthMonitor::step(std::int64_t now_ns, double dt_s, const std::array<d
   } else if (above_) {
     run_.end_ns = now_ns;
   }
-  above_ = above;
-  // The newest event's record follows the run as it grows (and gets its end when it stops).
+  // The newest event's record follows the run as it grows, and gets its end when it stops.
   if (run_is_event_) log_[static_cast<std::size_t>((events_ - 1) % kCapacity)] = run_;
-  if (!above) run_is_event_ = run_is_event_ && run_.end_ns < 0;
+  if (!above) run_is_event_ = false;
+  above_ = above;
 }
 
 }  // namespace telemanip::remote

@@ -27,8 +27,9 @@
 // - With B = 1, from any cause, the rotation is not made but a force-only step (s_r = 0) is,
 //   so the grip keeps regulating f_k while the operator pushes against the wall.
 // - Unknown friction (issue #24): a detected slip (CheckerInput::slip) is B = 1 with cause
-//   slip, latched in the direction of the rotation that slipped. The largest beta measured
-//   before the slip bounds the grasp's friction from above: mu_hat = tan(beta), and the cone
+//   slip, latched in the direction of the rotation that slipped. The betas measured just
+//   before the slip (the median of the last iterations' larger beta) bound the grasp's friction
+//   from above: mu_hat = tan(beta), and the cone
 //   shrinks to alpha = atan(mu_hat) - learned_cone_margin_rad, so the next push stops before
 //   it slips. It only ever shrinks, and new_grasp() forgets it. Never jam: the cone test
 //   refuses a step only when it would take a beta further out than it is now and past alpha;

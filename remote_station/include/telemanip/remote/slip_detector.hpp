@@ -18,14 +18,15 @@
 // sensed normal jumps by 0.5-1.8 deg when the contact patch moves across a texel boundary or
 // the contact rocks between two places on the pad, on both pads at once in a symmetric grasp,
 // both ways. So a slip is declared only when the median of the last three residuals has moved
-// by more than fast_threshold_rad within window_s, or lies more than creep_threshold_rad from
-// the reference, AND it moved against the rotation made over that span (the object fell
-// behind the push). A still hand therefore never raises an alarm.
+// more than fast_threshold_rad from the median of the window (window_s), or lies more than
+// creep_threshold_rad from the reference, AND the hand rotated within the window, the
+// residual moving against that rotation (the object fell behind the push). A still hand
+// therefore never raises an alarm.
 //
 // When the detector cannot see (it then takes a new reference on every frame):
 // - on a round object the normals stay on the grasp line and turn by their own rule (opposite
 //   to the object on the cylinder and the ellipsoid measured): k < min_follow, and a sliding
-//   round object is invisible to the pads (README "Slip");
+//   round object is invisible to the pads (README "Unknown friction");
 // - while no contact is near its cone: a contact slides only when its force leaves the cone,
 //   when the angle beta between the grasp line and the normal reaches atan(mu); below
 //   min_beta_rad nothing is watched (it assumes mu >= tan(min_beta_rad), 0.1).

@@ -36,8 +36,8 @@ class SlipStatistics {
   // Truth, over the holding iterations only.
   bool started_ = false;
   std::uint64_t next_event_ = 0;  // index of the first true event not yet seen
-  double last_time_s_ = 0.0, last_distance_mm_ = 0.0;
-  double slipping_time_s_ = 0.0, distance_mm_ = 0.0;
+  // The truth's cumulative counters when holding began and at the last holding iteration.
+  double start_time_s_ = 0.0, start_distance_mm_ = 0.0, last_time_s_ = 0.0, last_distance_mm_ = 0.0;
   std::uint64_t events_ = 0, detected_ = 0, events_by_push_[2] = {0, 0};
   double max_angle_lost_rad_ = 0.0;
   // Events waiting for their detection window to close: truth index and push sign.
