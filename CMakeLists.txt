@@ -49,6 +49,7 @@ target_include_directories(mujoco_debian INTERFACE ${MUJOCO_INCLUDE_DIR})
 target_link_libraries(mujoco_debian INTERFACE ${MUJOCO_LIBRARY})
 
 add_subdirectory(common)
+add_subdirectory(devices)
 add_subdirectory(protocol)
 add_subdirectory(console)
 add_subdirectory(local_station)

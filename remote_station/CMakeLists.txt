@@ -18,7 +18,7 @@ add_library(telemanip_remote
   src/remote_options.cpp
   src/remote_console.cpp)
 target_include_directories(telemanip_remote PUBLIC include)
-target_link_libraries(telemanip_remote PUBLIC telemanip_protocol Eigen3::Eigen PRIVATE mujoco_debian tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(telemanip_remote PUBLIC telemanip_protocol telemanip_devices Eigen3::Eigen PRIVATE mujoco_debian tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 target_compile_definitions(telemanip_remote PRIVATE TELEMANIP_OBJECTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/objects")
 
 add_executable(remote_station src/main.cpp)

@@ -328,6 +328,7 @@ HandStatus MujocoHand::cycle(std::int64_t now_ns) {
           std::span<const PadContact>(I.contacts[pad].data(), static_cast<std::size_t>(I.ncontacts[pad])),
           I.frame[pad]);
       I.frame[pad].stamp_ns = now_ns;
+      ++I.frame[pad].sequence;
     }
   }
   return HandStatus::kOk;

@@ -47,7 +47,7 @@
 
 namespace telemanip::remote {
 
-using HandJoints = std::array<JointPair, 2>;  // [left, right]
+using devices::HandJoints;  // [left, right]
 
 struct CheckerParams {
   double f_d_n = 5.0;                                // desired grasp force f_d [N]

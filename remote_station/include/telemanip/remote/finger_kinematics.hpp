@@ -6,14 +6,13 @@
 
 #include <Eigen/Core>
 
+#include "telemanip/devices/hand.hpp"
+
 namespace telemanip::remote {
 
 enum class FingerSide { kLeft = 0, kRight = 1 };
 
-struct JointPair {
-  double proximal_rad = 0.0;
-  double distal_rad = 0.0;
-};
+using devices::JointPair;
 
 // A point on the distal pad surface: arc-length s along the pad from the start of row 1
 // [m], lateral w across it [m] (z in the pinch frame).

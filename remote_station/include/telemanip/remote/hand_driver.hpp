@@ -1,34 +1,19 @@
 #pragma once
-// The narrow interface between the remote control loop and a robot hand, with the same
-// lifecycle as the haptic side. An SDHLibrary-based driver implements it for a real SDH2:
-// see the README section "Writing a real hand driver". Per-cycle calls never throw.
+// The hand seam as the remote station sees it: the interface itself lives in the device layer
+// (telemanip/devices/hand.hpp); what only a simulator knows is declared here.
 #include <array>
 #include <string>
 
+#include "telemanip/devices/hand.hpp"
 #include "telemanip/remote/checker.hpp"
 #include "telemanip/remote/slip_truth.hpp"
 #include "telemanip/remote/tactile_pad.hpp"
 
 namespace telemanip::remote {
 
-enum class HandStatus { kOk = 0, kNotActive, kFault };
-
-class HandDriver {
- public:
-  virtual ~HandDriver() = default;
-  virtual HandStatus configure(double servo_dt_s) = 0;
-  virtual HandStatus activate() = 0;
-  virtual HandStatus deactivate() = 0;
-  // Joint position targets for the hand's own position servo [rad] (axes 1, 2, 5, 6).
-  virtual HandStatus set_joint_targets(const HandJoints& q_d) = 0;
-  // Measured joint angles [rad].
-  virtual HandStatus read_joints(HandJoints& q) = 0;
-  // Newest tactile frame of each distal pad [left, right], with its time stamp.
-  virtual HandStatus read_tactile(TactileFrame& left, TactileFrame& right) = 0;
-  // One servo period: a real driver exchanges with the hand here; the simulation steps physics.
-  virtual HandStatus cycle(std::int64_t now_ns) = 0;
-  virtual std::string name() const = 0;
-};
+using devices::HandDriver;
+using devices::HandFault;
+using devices::HandStatus;
 
 // What the simulator's contact solver applies on one distal pad: the ground truth that a
 // tactile reading is judged against (never seen by the Checker).

@@ -13,13 +13,15 @@
 #include <random>
 #include <span>
 
+#include "telemanip/devices/hand.hpp"
 #include "telemanip/remote/finger_kinematics.hpp"
 
 namespace telemanip::remote {
 
-constexpr int kTexels = 68;
-constexpr std::uint16_t kTexelMaxRaw = 4095;
-constexpr double kTexelFullScale_N = 3.0;
+using devices::kTexelFullScale_N;
+using devices::kTexelMaxRaw;
+using devices::kTexels;
+using devices::TactileFrame;
 
 struct Texel {
   int row = 0;      // 0..12 (row 1 of the paper = 0)
@@ -33,11 +35,6 @@ const std::array<Texel, kTexels>& texel_layout();
 int texel_at(double s_m, double w_m);
 // Index of the texel nearest to (s, w): the point is first clamped into the sensing area.
 int texel_nearest(double s_m, double w_m);
-
-struct TactileFrame {
-  std::int64_t stamp_ns = 0;                 // when the frame was taken [ns]
-  std::array<std::uint16_t, kTexels> raw{};  // 0..4095
-};
 
 struct PadContact {
   PadPoint at;
