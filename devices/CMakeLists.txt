@@ -1,4 +1,9 @@
 # The device layer below both stations: the device interfaces and their types, byte streams
-# (serial, TCP, pty), and the real drivers (SDH2, DSACON32m). No MuJoCo here.
-add_library(telemanip_devices INTERFACE)
-target_include_directories(telemanip_devices INTERFACE include)
+# (serial, TCP, pty), the wire protocols and the real drivers (SDH2, DSACON32m). No MuJoCo.
+add_library(telemanip_devices
+  src/io/byte_stream.cpp
+  src/dsa/dsa_protocol.cpp
+  src/dsa/pad_layout.cpp
+  src/sdh2/sdh2_protocol.cpp)
+target_include_directories(telemanip_devices PUBLIC include)
+target_link_libraries(telemanip_devices PUBLIC telemanip_common PRIVATE util)

@@ -12,6 +12,13 @@ add_executable(protocol_tests
   protocol/scheme_ports_test.cpp)
 target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_main)
 
+add_executable(device_tests
+  devices/dsa_protocol_test.cpp
+  devices/sdh2_protocol_test.cpp
+  devices/byte_stream_test.cpp)
+target_link_libraries(device_tests PRIVATE telemanip_devices GTest::gtest_main)
+gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 30)
+
 add_executable(console_tests console/console_test.cpp)
 target_link_libraries(console_tests PRIVATE telemanip_console telemanip_protocol GTest::gtest_main)
 gtest_discover_tests(console_tests DISCOVERY_TIMEOUT 30)
