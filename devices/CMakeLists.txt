@@ -4,6 +4,10 @@ add_library(telemanip_devices
   src/io/byte_stream.cpp
   src/dsa/dsa_protocol.cpp
   src/dsa/pad_layout.cpp
-  src/sdh2/sdh2_protocol.cpp)
+  src/dsa/device_clock.cpp
+  src/dsa/dsa_reader.cpp
+  src/sdh2/sdh2_protocol.cpp
+  src/sdh2/sdh2_hand_config.cpp
+  src/sdh2/sdh2_hand.cpp)
 target_include_directories(telemanip_devices PUBLIC include)
-target_link_libraries(telemanip_devices PUBLIC telemanip_common PRIVATE util)
+target_link_libraries(telemanip_devices PUBLIC telemanip_common PRIVATE util tomlplusplus::tomlplusplus Threads::Threads)

@@ -10,7 +10,7 @@
 "use strict";
 (() => {
   const WINDOW_S = 20;
-  const CAUSE = { none: "", reach: "joint limits / IK (reach)", friction_cone: "friction cone", no_contact: "no contact", slip: "slip (friction learned)" };
+  const CAUSE = { none: "", reach: "joint limits / IK (reach)", friction_cone: "friction cone", no_contact: "no contact", slip: "slip (friction learned)", hand_fault: "hand fault (nothing moves)" };
   const state = {
     hello: {}, last: {}, shown: {}, history: { local: [], remote: [] },
     latencies_ms: [], pending: [], messages: 0, draws: { traces: 0, pads: 0, fingers: 0 }, connected: {},
@@ -87,6 +87,7 @@
     setText("local-link", f.link, f.link !== "OK");
     setText("local-grasp", f.grasp, f.grasp === "LOST");
     setText("local-watchdog", f.watchdog ? "no command" : "ok", f.watchdog);
+    setText("local-hand", f.hand_fault ? "FAULT" : "ok", f.hand_fault);
     setText("local-b", f.b ? "1" : "0", f.b);
     setText("local-b_cause", f.b ? CAUSE[f.b_cause] || f.b_cause : "");
     setText("local-gamma_l", fmt(f.gamma_l_deg, 2));
@@ -110,6 +111,7 @@
     const hello = state.hello.remote || {};
     setText("remote-grasp", f.grasp + (f.dropped ? " (DROPPED)" : ""), f.grasp === "LOST" || f.dropped);
     setText("remote-watchdog", f.watchdog ? "no command" : "ok", f.watchdog);
+    setText("remote-hand", f.hand_fault ? "FAULT: " + f.hand_fault : "ok", !!f.hand_fault);
     setText("remote-b", f.b ? "1" : "0", f.b);
     setText("remote-b_cause", f.b ? CAUSE[f.b_cause] || f.b_cause : "");
     setText("remote-gamma_l", fmt(f.gamma_l_deg, 2));

@@ -53,6 +53,7 @@ std::string local_console_frame(const LocalConsoleView& v, const LocalConsoleCon
       {"link", to_string(s.link)},
       {"grasp", protocol::to_string(s.grasp_state)},
       {"watchdog", (s.remote_flags & protocol::kFlagCommandTimeout) != 0},
+      {"hand_fault", (s.remote_flags & protocol::kFlagHandFault) != 0},
       {"device_fault", s.device_fault},
       {"f_k_n", fb.f_k_n},
       {"beta_deg", {fb.beta1_rad * kRadToDeg, fb.beta2_rad * kRadToDeg}},

@@ -66,6 +66,7 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   in.b_direction = (status_.remote_flags & protocol::kFlagRefusedPositive)   ? 1.0
                    : (status_.remote_flags & protocol::kFlagRefusedNegative) ? -1.0
                                                                              : 0.0;
+  in.hand_fault = (status_.remote_flags & protocol::kFlagHandFault) != 0;
   in.link_ok = status_.link == LinkState::kOk;
   in.port_value = port_rx_.value;
   in.port_send_ns = port_rx_.send_ns;

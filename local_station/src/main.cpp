@@ -72,15 +72,24 @@ struct Reporters {
                       const auto s = snapshot.read().status;
                       spdlog::info(
                           "[local] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  B {}{}  tau {:+.3f} "
-                          "Nm  RTT {:.3f} s  link {}  grasp {}",
+                          "Nm  RTT {:.3f} s  link {}  grasp {}{}",
                           s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.b ? 1 : 0,
                           s.b ? fmt::format(" ({})", protocol::b_cause_name(s.remote_flags)) : "", s.tau_device_nm,
-                          s.rtt_s, local::to_string(s.link), protocol::to_string(s.grasp_state));
+                          s.rtt_s, local::to_string(s.link), protocol::to_string(s.grasp_state),
+                          (s.remote_flags & protocol::kFlagHandFault) ? "  HAND FAULT: the remote hand moves nothing" : "");
                     }),
         event_log(std::chrono::milliseconds(20), [this, &snapshot] { log_changes(snapshot.read()); }) {}
 
   void log_changes(const LoopView& v) {
     if (v.status.link != seen.status.link) spdlog::warn("link state -> {}", local::to_string(v.status.link));
+    const bool fault = v.status.remote_flags & protocol::kFlagHandFault;
+    if (fault != bool(seen.status.remote_flags & protocol::kFlagHandFault)) {
+      if (fault) {
+        spdlog::error("HAND FAULT at the remote: the hand holds still; you feel a wall both ways until it re-arms");
+      } else {
+        spdlog::info("the remote hand re-armed: commands are followed again");
+      }
+    }
     if (v.controller_faults != seen.controller_faults) {
       spdlog::error(
           "SAFE STATE: the controller produced a non-finite value; device torque 0, nothing sent, "

@@ -25,7 +25,7 @@ std::optional<ControllerKind> parse_controller_kind(std::string_view name) {
 }
 
 double TeleoperationController::wall(const ControllerInput& in, double gamma_l_rad) {
-  return wall_.torque(gamma_l_rad, in.b, in.gamma_r_rad, in.b_direction);
+  return wall_.torque(gamma_l_rad, in.b, in.gamma_r_rad, in.b_direction, in.hand_fault);
 }
 
 ControllerOutput TeleoperationController::step(const ControllerInput& in, double dt_s) {

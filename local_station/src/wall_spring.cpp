@@ -4,10 +4,15 @@
 
 namespace telemanip::local {
 
-double WallSpring::torque(double gamma_l_rad, bool b, double gamma_r_rad, double refused_direction) {
+double WallSpring::torque(double gamma_l_rad, bool b, double gamma_r_rad, double refused_direction, bool both_ways) {
   if (!b) {
     state_ = State::kIdle;
     return 0.0;
+  }
+  if (both_ways) {
+    if (state_ == State::kIdle) anchor_rad_ = gamma_r_rad;
+    state_ = State::kEngaged;
+    return stiffness_ > 0.0 ? -stiffness_ * (gamma_l_rad - anchor_rad_) : 0.0;
   }
   if (state_ == State::kIdle) {
     direction_ =

@@ -3,6 +3,7 @@
 namespace telemanip::protocol {
 
 const char* b_cause_name(std::uint16_t flags) {
+  if (flags & kFlagHandFault) return "hand_fault";
   if (flags & kFlagCauseFrictionCone) return "friction_cone";
   if (flags & kFlagCauseReach) return "reach";
   if (flags & kFlagCauseNoContact) return "no_contact";

@@ -40,6 +40,7 @@ struct Options {
   protocol::SecurityOptions sec;
   remote::RemoteControlOptions ctl;
   console::ConsoleCli console;
+  remote::RealHandOptions real;
 };
 
 void add_options(OptionTable& t, Options& o) {
@@ -53,6 +54,12 @@ void add_options(OptionTable& t, Options& o) {
   protocol::add_security_options(t, o.sec);
   remote::add_remote_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.ports);
+  t.group("hand");
+  t.text("--hand", o.real.kind, "sim|sdh2", "sim: the MuJoCo hand (default) | sdh2: a real SDH2 with its DSACON32m pads");
+  t.text("--hand-config", o.real.config_file, "FILE.toml",
+         "the SDH2's configuration: axes, signs, currents, pregrasp, pads, calibration (see README 'On a real SDH2')");
+  t.text("--sdh2-port", o.real.sdh2_port, "DEV|tcp:HOST:PORT", "the SDH2's line (overrides the file; e.g. /dev/ttyUSB0)");
+  t.text("--dsa-port", o.real.dsa_port, "DEV|tcp:HOST:PORT", "the DSACON32m's line (overrides the file; e.g. /dev/ttyUSB1)");
   console::add_console_options(t, o.console);
 }
 
@@ -74,17 +81,28 @@ struct Reporters {
                       const auto s = snapshot.read().status;
                       spdlog::info(
                           "[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  true {:+6.2f} deg  "
-                          "B {}{}  f_k {:4.2f} N  d_k {:4.1f} mm  mu_hat {:.2f}  grasp {}{}",
+                          "B {}{}  f_k {:4.2f} N  d_k {:4.1f} mm  mu_hat {:.2f}  grasp {}{}{}",
                           s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg,
                           s.gamma_true_rad * kRadToDeg, s.b ? 1 : 0,
                           s.b ? fmt::format(" ({})", to_string(s.b_cause)) : "", s.f_k_n, s.d_k_mm, s.mu_hat,
                           protocol::to_string(s.grasp),
-                          (s.flags & protocol::kFlagCommandTimeout) ? "  WATCHDOG: no command" : "");
+                          (s.flags & protocol::kFlagCommandTimeout) ? "  WATCHDOG: no command" : "",
+                          s.hand_fault ? fmt::format("  HAND FAULT: {}", s.hand_fault_reason) : "");
                     }),
         event_log(std::chrono::milliseconds(20), [this, &snapshot] { log_changes(snapshot.read()); }) {}
 
   void log_changes(const LoopView& v) {
     if (v.status.grasp != seen.status.grasp) spdlog::info("grasp -> {}", protocol::to_string(v.status.grasp));
+    if (v.status.hand_faults != seen.status.hand_faults) {
+      spdlog::error("HAND FAULT: {}; the fingers hold where they are (never power off while holding)",
+                    v.status.hand_fault_reason);
+    } else if (!v.status.hand_fault && seen.status.hand_fault) {
+      spdlog::info("hand re-armed: the measured joints are the setpoint again; resuming");
+    }
+    if (v.status.stale_frames != seen.status.stale_frames) {
+      spdlog::warn("tactile frame older than the bound: the Checker did not decide on it ({} so far)",
+                   v.status.stale_frames);
+    }
     if (v.status.mu_hat < seen.status.mu_hat) {
       spdlog::warn("slip: the object slid against the pads; friction learned mu_hat {:.2f}", v.status.mu_hat);
     }
@@ -147,7 +165,7 @@ RunResult loop_until_done(const Options& o, remote::RemoteParts& parts, protocol
         });
       });
   reporters.stop();
-  parts.hand->deactivate();
+  parts.active_hand().deactivate();
   JsonObject summary = station.summary(realtime.lateness(), realtime.overruns(), realtime.ran_s());
   console.add_summary_to(summary);
   return {std::move(summary), outcome_of(station), realtime.ran_s(), realtime.lateness().percentile_us(0.99)};
@@ -171,7 +189,7 @@ int run(int argc, char** argv) {
   const auto delay_spec = protocol::parse_channel_spec(o.run.delay);
   check_delay_bounds({{"delay", protocol::ChannelModel(delay_spec, 2).max_delay_s(), "tbar-r", o.tbar_r_s}},
                      o.allow_unsafe_gains);
-  remote::RemoteParts parts = remote::prepare_remote(o.ctl);
+  remote::RemoteParts parts = remote::prepare_remote(o.ctl, o.real);
   const auto& object = parts.object;
   auto key = protocol::resolve_key(o.sec, "remote_station");
   const auto console_options =
@@ -190,7 +208,7 @@ int run(int argc, char** argv) {
   write_telemetry_schema<remote::RemoteRow>(files.schema, files.csv,
                                             remote::remote_schema_context(station, object.name));
   spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
-               parts.hand->name(), object.name, object.shape, object.mass_kg * 1e3, object.friction,
+               parts.active_hand().name(), object.name, object.shape, object.mass_kg * 1e3, object.friction,
                Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.run.delay,
                remote::to_string(o.ctl.station.estimator),
                auth.secure() ? "sealed (PSK handshake, ChaCha20-Poly1305)" : "INSECURE");

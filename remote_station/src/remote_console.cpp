@@ -98,6 +98,7 @@ std::string remote_console_frame(const RemoteConsoleView& v, const RemoteConsole
       {"b_cause", s.b ? to_string(s.b_cause) : "none"},
       {"grasp", protocol::to_string(s.grasp)},
       {"watchdog", (s.flags & protocol::kFlagCommandTimeout) != 0},
+      {"hand_fault", s.hand_fault ? s.hand_fault_reason : ""},
       {"dropped", s.dropped},
       {"f_k_n", s.f_k_n},
       {"f_true_n", sim ? nlohmann::json({s.f1_true_n, s.f2_true_n}) : nlohmann::json(nullptr)},

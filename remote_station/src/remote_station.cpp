@@ -23,6 +23,8 @@ std::uint16_t cause_flag(BCause c) {
       return protocol::kFlagCauseNoContact;
     case BCause::kSlip:
       return protocol::kFlagCauseSlip;
+    case BCause::kHandFault:
+      return protocol::kFlagHandFault;
     case BCause::kNone:
       break;
   }
@@ -73,12 +75,37 @@ void RemoteStation::step(std::int64_t now_ns) {
   // The socket is drained every servo tick so that a burst (or a flood) never overflows the
   // kernel's receive buffer; the Checker still uses the newest command at its own rate.
   link_.service(now_ns);
+  supervise_hand(now_ns);
   const bool periodic_due = channel_schedule_.due(now_ns);
   if (periodic_due || (cfg_.feedback_on_command && link_.receiver().is_fresh())) channel_tick(now_ns);
   // The physics step comes after the feedback is sent: nothing in the feedback depends on it,
   // and the datagram leaves without waiting for the ~30-60 us MuJoCo step.
-  if (hand_.cycle(now_ns) != HandStatus::kOk) ++hand_errors_;
-  if (checker_schedule_.due(now_ns)) checker_tick(now_ns);
+  // While a fault is latched the driver says so every cycle: that is one fault, not errors.
+  if (hand_.cycle(now_ns) != HandStatus::kOk && !status_.hand_fault) ++hand_errors_;
+  if (checker_schedule_.due(now_ns) && !status_.hand_fault) checker_tick(now_ns);
+}
+
+// The driver's latched fault: B = 1 both ways and nothing moves; after its re-arm the measured
+// joints become the setpoint, so the hand resumes from where it is.
+void RemoteStation::supervise_hand(std::int64_t now_ns) {
+  const HandFault f = hand_.fault();
+  if (f.active && !status_.hand_fault) {
+    status_.hand_fault = true;
+    status_.hand_fault_reason = f.reason;
+    ++status_.hand_faults;
+    status_.b = true;
+    status_.b_cause = BCause::kHandFault;
+    status_.b_direction = 0.0;
+    status_.t_s = ns_to_s(now_ns - start_ns_);
+    return;
+  }
+  if (f.active || !status_.hand_fault) return;
+  status_.hand_fault = false;
+  status_.hand_fault_reason = "";
+  HandJoints q{};
+  if (hand_.read_joints(q) == HandStatus::kOk) apply(q);
+  status_.b = false;
+  status_.b_cause = BCause::kNone;
 }
 
 void RemoteStation::channel_tick(std::int64_t now_ns) {
@@ -97,7 +124,7 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
       (have_command_ ? 0 : protocol::kFlagNoCommandYet) |
       (status_.b && status_.b_direction > 0.0 ? protocol::kFlagRefusedPositive : 0) |
       (status_.b && status_.b_direction < 0.0 ? protocol::kFlagRefusedNegative : 0) |
-      (status_.b ? cause_flag(status_.b_cause) : 0));
+      (status_.b ? cause_flag(status_.b_cause) : 0) | (status_.hand_fault ? protocol::kFlagHandFault : 0));
   protocol::FeedbackMsg fb;
   fb.gamma_r_rad = status_.gamma_r_rad;
   fb.b = status_.b ? 1 : 0;
@@ -125,6 +152,17 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
     ++hand_errors_;
     return;
   }
+  // One decision per tactile frame: a slot without a new frame waits for the next one, and a
+  // frame older than the bound is not decided on (the contacts it shows are history).
+  if (frames[0].sequence == 0 || frames[0].sequence == decided_sequence_) {
+    ++frames_reused_;
+    return;
+  }
+  if (now_ns - frames[0].stamp_ns > s_to_ns(cfg_.stale_frame_s)) {
+    ++status_.stale_frames;
+    return;
+  }
+  decided_sequence_ = frames[0].sequence;
   CheckerInput in;
   in.contact = {estimate_contact(frames[0]), estimate_contact(frames[1])};
   in.q = q;
@@ -387,6 +425,9 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("watchdog_events", watchdog_events_)
       .add("safe_stops", safe_stops_)
       .add("hand_errors", hand_errors_)
+      .add("hand_faults", status_.hand_faults)
+      .add("tactile_frames_stale", status_.stale_frames)
+      .add("checker_slots_without_new_frame", frames_reused_)
       .add("one_way_command_delay_p50_s", rc.accepted ? link_.receiver().one_way_delay().percentile_s(0.5) : NAN)
       .add("one_way_command_delay_fine_p50_us",
            rc.accepted ? link_.receiver().one_way_delay_fine().percentile_us(0.5) : NAN)

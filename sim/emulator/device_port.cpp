@@ -4,6 +4,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
@@ -107,10 +108,13 @@ void DevicePort::service(std::int64_t now_ns) {
   }
   if (peer_fd_ < 0) return;
   // Read everything the driver wrote; it "arrives" one byte time after the previous byte.
+  now_ns_ = now_ns;
   std::uint8_t buf[4096];
   while (true) {
     const ssize_t n = ::read(peer_fd_, buf, sizeof buf);
     if (n > 0) {
+      // An idle wire starts carrying the new bytes now; a busy one after those before them.
+      if (rx_ready_ == rx_.size()) rx_clock_ns_ = std::max(rx_clock_ns_, now_ns);
       rx_.insert(rx_.end(), buf, buf + n);
       continue;
     }
@@ -120,14 +124,12 @@ void DevicePort::service(std::int64_t now_ns) {
     }
     break;  // EAGAIN, or EIO on a pty nobody holds open
   }
-  if (rx_clock_ns_ < now_ns - byte_ns_) rx_clock_ns_ = now_ns - byte_ns_;
   while (rx_ready_ < rx_.size() && rx_clock_ns_ + byte_ns_ <= now_ns) {
     rx_clock_ns_ += byte_ns_;
     ++rx_ready_;
   }
   // Write what the line can have carried by now.
   if (faults.stalled) return;
-  if (tx_clock_ns_ < now_ns - byte_ns_) tx_clock_ns_ = now_ns - byte_ns_;
   std::size_t due = 0;
   while (due < tx_.size() && tx_clock_ns_ + byte_ns_ <= now_ns) {
     tx_clock_ns_ += byte_ns_;
@@ -162,6 +164,7 @@ std::size_t DevicePort::take_input(std::span<std::uint8_t> out) {
 
 void DevicePort::send(std::span<const std::uint8_t> bytes) {
   if (peer_fd_ < 0) return;  // nobody on the line: the bytes are lost, as on a real wire
+  if (tx_.empty()) tx_clock_ns_ = std::max(tx_clock_ns_, now_ns_);
   tx_.insert(tx_.end(), bytes.begin(), bytes.end());
 }
 

@@ -69,6 +69,11 @@ bool parse_number(std::string_view s, double& v) {
   return !s.empty() && r.ec == std::errc{} && r.ptr == s.data() + s.size() && std::isfinite(v);
 }
 
+// Commands that take one value for the whole hand.
+bool name_is_scalar(std::string_view name) {
+  return name == "con" || name == "CON" || name == "vp" || name == "VP";
+}
+
 std::string upper(std::string_view s) {
   std::string u(s);
   for (auto& c : u) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -112,7 +117,8 @@ std::string Sdh2Firmware::handle(std::string_view raw, bool overlong) {
       if (comma == std::string_view::npos) break;
       rest = rest.substr(comma + 1);
     }
-    const int want = axis >= 0 ? 1 : kAxes;
+    const bool scalar = name_is_scalar(head);
+    const int want = axis >= 0 || scalar ? 1 : kAxes;
     if (nargs != want) return error(kErrNotEnoughParams);
   }
   const auto query_only = [&]() { return set ? error(kErrNoParamsExpected) : std::string(); };

@@ -64,6 +64,7 @@ struct ControllerInput {
   double gamma_r_rad = 0.0;  // newest remote orientation received (held when stale)
   bool b = false;            // newest B received
   double b_direction = 0.0;  // direction of the refused rotation (+1 / -1; 0 = not reported)
+  bool hand_fault = false;   // the remote's hand is faulted: every movement is refused
   bool link_ok = true;       // false = LINK_LOST: add damping
   // The newest feedback's port value (wave v^r, or the remote's energy in [J]) and its times:
   // send on the remote clock, receive on ours [ns]; port_fresh = it arrived this tick.

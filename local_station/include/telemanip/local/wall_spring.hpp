@@ -6,7 +6,9 @@
 //   released: when the operator comes back past the anchor; no force until B falls and a new
 //             episode begins, so it never resists a retreat, whatever B edges arrive late.
 // The refused direction comes from the remote (FeedbackFlags); without it (an older remote)
-// the sign of gamma^l - gamma^r when B rose is used.
+// the sign of gamma^l - gamma^r when B rose is used. A faulted hand (both_ways) refuses every
+// movement: the spring then holds the operator at the anchor from either side, and releases
+// only when B falls.
 //
 // Passivity at the loop period T (Colgate & Schenkel 1997, sampled spring + zero-order hold):
 // a virtual wall of stiffness K_dev on a device with physical viscous damping b is passive if
@@ -21,7 +23,7 @@ class WallSpring {
 
   // Torque on the gamma coordinate [Nm] for this tick. refused_direction: +1 / -1 as the
   // remote reports it, 0 when unknown.
-  double torque(double gamma_l_rad, bool b, double gamma_r_rad, double refused_direction);
+  double torque(double gamma_l_rad, bool b, double gamma_r_rad, double refused_direction, bool both_ways = false);
 
   bool engaged() const { return state_ == State::kEngaged; }
   double anchor_rad() const { return anchor_rad_; }

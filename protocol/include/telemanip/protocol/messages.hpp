@@ -29,9 +29,10 @@ enum FeedbackFlags : std::uint16_t {
   kFlagCauseFrictionCone = 1u << 6,  // the step would leave the friction cone (beta >= alpha)
   kFlagCauseNoContact = 1u << 7,     // a pad lost its contact
   kFlagCauseSlip = 1u << 8,          // the object slipped against the pads in the refused direction
+  kFlagHandFault = 1u << 9,          // the hand's driver latched a fault: nothing moves (B = 1 both ways)
 };
 constexpr std::uint16_t kFlagCauseMask =
-    kFlagCauseReach | kFlagCauseFrictionCone | kFlagCauseNoContact | kFlagCauseSlip;
+    kFlagCauseReach | kFlagCauseFrictionCone | kFlagCauseNoContact | kFlagCauseSlip | kFlagHandFault;
 
 // "none", "reach", "friction_cone", "no_contact" or "slip", from a feedback's flags.
 const char* b_cause_name(std::uint16_t flags);

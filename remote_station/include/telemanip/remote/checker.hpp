@@ -68,8 +68,9 @@ struct CheckerParams {
 };
 
 // Why B = 1 (the paper's two reasons, and the state with no contact to plan from).
-enum class BCause { kNone = 0, kReach = 1, kFrictionCone = 2, kNoContact = 3, kSlip = 4 };
-inline constexpr std::array<std::string_view, 5> kBCauseNames{"none", "reach", "friction_cone", "no_contact", "slip"};
+enum class BCause { kNone = 0, kReach = 1, kFrictionCone = 2, kNoContact = 3, kSlip = 4, kHandFault = 5 };
+inline constexpr std::array<std::string_view, 6> kBCauseNames{"none",       "reach", "friction_cone",
+                                                              "no_contact", "slip",  "hand_fault"};
 const char* to_string(BCause c);
 
 // The grasp as the tactile pads and the hand FK measure it (eqs. 4-5).

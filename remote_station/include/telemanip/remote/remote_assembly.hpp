@@ -17,14 +17,26 @@ namespace telemanip::remote {
 inline constexpr double kServoPeriodS = 0.001;  // Delta_r1: the hand's servo and physics tick [s]
 
 struct RemoteParts {
-  ObjectSpec object;
-  RemoteStationConfig config;        // the options resolved; pregrasp from the hand
-  std::unique_ptr<MujocoHand> hand;  // configured at kServoPeriodS and active
+  ObjectSpec object;                    // a real hand's object is unknown: name "unknown", no shape
+  RemoteStationConfig config;           // the options resolved; pregrasp from the hand
+  std::unique_ptr<MujocoHand> hand;     // the simulated hand (configured and active), or null
+  std::unique_ptr<HandDriver> driver;   // a real hand's driver (active), or null
+  HandDriver& active_hand() { return driver ? *driver : *hand; }
+};
+
+// A real SDH2 with its DSACON32m: the hand configuration file and the ports that override it.
+struct RealHandOptions {
+  std::string kind = "sim";  // sim | sdh2
+  std::string config_file;   // TOML (empty: the SDH2's defaults)
+  std::string sdh2_port, dsa_port;
 };
 
 // Finishes and checks the options (finish_remote_control_options), loads the object and builds
 // the simulated hand; throws ConfigError with one line.
 RemoteParts prepare_remote(RemoteControlOptions options);
+// The same on a real hand (kind sdh2): the driver connects, tares and re-arms before this
+// returns; ConfigError with the driver's one line if it cannot.
+RemoteParts prepare_remote(RemoteControlOptions options, const RealHandOptions& real);
 // The same from a station configuration of one's own (the tests).
 RemoteParts prepare_remote(const ObjectSpec& object, RemoteStationConfig config, const MujocoHandParams& hand);
 

@@ -4,7 +4,12 @@
 //   every Delta_r1 (1 ms):   the hand's servo / physics (HandDriver::cycle)
 //   every Delta_r3 (10 ms):  take the newest command, watchdog, send feedback (the socket itself
 //                            is drained every servo tick)
-//   every Delta_r2 (50 ms):  tactile frame -> contacts -> grasp sequencer / Checker -> setpoint
+//   every Delta_r2 (50 ms):  tactile frame -> contacts -> grasp sequencer / Checker -> setpoint,
+//                            only on a new frame (never twice on one) and not on one older than
+//                            stale_frame_s; a slot missed by a stall is skipped, not caught up
+// A fault the hand's driver latches (a pulled cable, a silent hand) is B = 1 both ways with the
+// hand-fault flag in the feedback; nothing is decided or moved until the driver has re-armed,
+// and then the measured joints become the setpoint, so the fingers do not jump.
 // Grasp acquisition (seed 004 stages a2-a3) before commands are accepted: close until both
 // pads report contact, raise the force to f_d, record q(0), then hold and follow gamma^l.
 #include <cmath>
@@ -42,6 +47,7 @@ struct RemoteStationConfig {
   double settle_band_n = 0.5;       // force within f_d +- this for settle_iterations -> holding
   int settle_iterations = 5;
   double contact_loss_s = 0.06;      // a pad below contact_force_n for longer -> LOST
+  double stale_frame_s = 0.1;        // the Checker refuses to decide on an older tactile frame
   SlipDetectorParams slip;           // the tactile slip detector
   bool slip_response = true;         // false: slips are detected and logged only (the Checker
                                      // neither learns nor re-bases: the behaviour before #24)
@@ -77,6 +83,10 @@ struct RemoteStatus {
   bool slip_alarm = false;         // the detector saw a slip on this iteration's frame
   double slip_residual_rad = 0.0;  // the detector's residual (normals' turn - commanded)
   double mu_hat = 0.0;             // the friction the cone assumes now
+  bool hand_fault = false;         // the driver's fault is latched (hand_fault_reason says why)
+  const char* hand_fault_reason = "";
+  std::uint64_t hand_faults = 0;   // faults latched so far
+  std::uint64_t stale_frames = 0;  // Checker slots refused because the newest frame was too old
 };
 
 // What the newest Checker iteration read from the hand: both tactile frames, the joints and
@@ -107,6 +117,8 @@ class RemoteStation {
   // Setpoints refused because they were not finite (the hand keeps the last finite one).
   std::uint64_t safe_stops() const { return safe_stops_; }
   std::uint64_t hand_errors() const { return hand_errors_; }
+  // Checker slots that found no new tactile frame (skipped, not decided twice).
+  std::uint64_t frames_reused() const { return frames_reused_; }
   const protocol::RemoteLink& link() const { return link_; }
   JsonObject summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const;
 
@@ -122,6 +134,7 @@ class RemoteStation {
   void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q);
   void compare_with_truth(const std::array<ContactEstimate, 2>& sensed);
   void watch_for_slip(const GraspGeometry& grasp, CheckerInput& in, std::int64_t now_ns);
+  void supervise_hand(std::int64_t now_ns);
 
   RemoteStationConfig cfg_;
   HandDriver& hand_;
@@ -133,7 +146,7 @@ class RemoteStation {
   HandJoints q_d_{};
   std::int64_t start_ns_ = -1;
   PeriodicTrigger channel_schedule_{s_to_ns(cfg_.channel_period_s), PeriodicTrigger::AfterStall::kCatchUp};  // Delta_r3
-  PeriodicTrigger checker_schedule_{s_to_ns(cfg_.checker_period_s), PeriodicTrigger::AfterStall::kCatchUp};  // Delta_r2
+  PeriodicTrigger checker_schedule_{s_to_ns(cfg_.checker_period_s), PeriodicTrigger::AfterStall::kReanchor};  // Delta_r2
   RemotePort port_;  // the scheme's remote half: the Checker's target, the feedback's port value
   bool have_command_ = false;
   double gamma_l_rad_ = 0.0;
@@ -147,6 +160,8 @@ class RemoteStation {
   SlipDetector slip_detector_{cfg_.slip};
   std::int64_t frame_stamp_ns_ = -1;     // stamp of this iteration's tactile frame
   std::int64_t observed_stamp_ns_ = -1;  // the newest frame the detector has seen
+  std::uint64_t decided_sequence_ = 0;   // the tactile frame the Checker decided on last
+  std::uint64_t frames_reused_ = 0;
   // Summary counters (the holding figures: holding_stats_).
   std::uint64_t checker_iterations_ = 0;
   std::uint64_t watchdog_events_ = 0;

@@ -1,0 +1,113 @@
+#pragma once
+// The real hand: a Schunk SDH2 over its ASCII protocol and its DSACON32m pads, behind the
+// HandDriver seam. Two I/O threads (the SDH2's exchanges, the DSA reader) and lock-free
+// mailboxes, so that no call from the 1 kHz control thread waits for a line:
+//   set_joint_targets() posts the pinch targets; read_joints() and read_tactile() take the
+//   newest state; cycle() only reports the latched fault.
+// The SDH2 thread cycles tpap (all seven targets out, actual angles back), m (start the move),
+// vel (actual velocities); the axes outside the pinch stay where they were found, axis 0 at
+// the configured base angle. Every exchange has a timeout and a resync; repeated failures, a
+// closed line or an axis that does not follow latch a fault. Re-arm after a reconnect: the
+// actual angles become the targets, the currents ramp back, and the control side's targets
+// are followed again only once it has posted new ones. Never power=0 while holding: on the
+// real hand that drops the object.
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/common/snapshot.hpp"
+#include "telemanip/devices/device_health.hpp"
+#include "telemanip/devices/dsa/dsa_reader.hpp"
+#include "telemanip/devices/hand.hpp"
+#include "telemanip/devices/io/byte_stream.hpp"
+#include "telemanip/devices/sdh2/sdh2_hand_config.hpp"
+#include "telemanip/devices/sdh2/sdh2_protocol.hpp"
+
+namespace telemanip::devices {
+
+struct Sdh2Counters {
+  std::atomic<std::uint64_t> cycles{0}, timeouts{0}, firmware_errors{0}, malformed{0}, resyncs{0};
+  std::atomic<std::uint64_t> faults{0}, rearms{0}, connects{0};
+};
+
+class Sdh2Hand final : public HandDriver {
+ public:
+  Sdh2Hand(const Sdh2HandConfig& cfg, Clock& clock);
+  ~Sdh2Hand() override;
+
+  HandStatus configure(double servo_dt_s) override;
+  // Starts both threads and waits (start-up only) until the hand answers, the pads are tared
+  // and frames flow; kFault if not within the boot time (fault().reason says why).
+  HandStatus activate() override;
+  HandStatus deactivate() override;
+  HandStatus set_joint_targets(const HandJoints& q_d) override;
+  HandStatus read_joints(HandJoints& q) override;
+  HandStatus read_tactile(TactileFrame& left, TactileFrame& right) override;
+  HandStatus cycle(std::int64_t now_ns) override;
+  std::string name() const override;
+  HandFault fault() const override;
+
+  const Sdh2Counters& counters() const { return counters_; }
+  const DsaReader& tactile() const { return dsa_; }
+  // From a tactile frame's arrival to the targets it caused leaving on the SDH2 line.
+  LatencyHistogram frame_to_targets() const;
+  const char* start_error() const { return start_error_.load(); }
+
+ private:
+  struct Targets {
+    HandJoints q{};
+    std::uint64_t sequence = 0;
+    std::int64_t frame_arrival_ns = 0;  // the frame the Checker decided on
+  };
+  struct Measured {
+    HandJoints q{}, qdot{};
+    std::int64_t stamp_ns = 0;
+    std::uint64_t sequence = 0;
+  };
+
+  void run();
+  bool connect();
+  bool rearm();
+  bool exchange(std::string_view command, const char* line, std::size_t len, sdh2::Reply& reply);
+  bool exchange_query(std::string_view command, sdh2::Reply& reply);
+  bool exchange_set(std::string_view command, const sdh2::AxisValues& values, sdh2::Reply& reply);
+  void resync();
+  void fault(const char* reason);
+  bool cycle_once();
+  sdh2::AxisValues axes_from(const HandJoints& q) const;
+  HandJoints joints_from(const sdh2::AxisValues& deg) const;
+  bool check_following(const sdh2::AxisValues& target, const sdh2::AxisValues& actual);
+
+  Sdh2HandConfig cfg_;
+  Clock& clock_;
+  DsaReader dsa_;
+  std::unique_ptr<ByteStream> line_;
+  sdh2::LineAssembler lines_;
+  sdh2::AxisValues hold_{};          // the axes outside the pinch, as found
+  sdh2::AxisValues last_actual_{};
+  std::uint64_t followed_sequence_ = 0;  // targets at or below this were posted before the re-arm
+  std::int64_t not_following_since_ns_ = -1;
+  int failures_ = 0;
+  bool armed_ = false;
+  bool ever_armed_ = false;
+  std::uint64_t last_sent_sequence_ = 0;
+
+  Snapshot<Targets> targets_;
+  Snapshot<Measured> measured_;
+  std::uint64_t posted_ = 0;                  // control thread only
+  std::int64_t decided_frame_arrival_ns_ = 0; // control thread only
+  LineHealth health_;
+  Sdh2Counters counters_;
+  mutable std::mutex latency_mutex_;  // the SDH2 thread records, the summary reads (never the loop)
+  LatencyHistogram latency_{10'000};   // 10 us bins: up to 200 ms
+  std::atomic<bool> stop_{false}, active_{false};
+  std::atomic<const char*> start_error_{"not started"};
+  bool trace_ = false;  // TELEMANIP_SDH2_TRACE=1: every line both ways on stderr (the I/O thread)
+  std::thread thread_;
+};
+
+}  // namespace telemanip::devices

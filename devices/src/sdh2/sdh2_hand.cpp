@@ -1,0 +1,398 @@
+#include "telemanip/devices/sdh2/sdh2_hand.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+
+namespace telemanip::devices {
+
+using namespace sdh2;
+
+namespace {
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+
+void sleep_s(double s) {
+  std::this_thread::sleep_for(std::chrono::duration<double>(s));
+}
+
+// Encoders may read slightly out of range: clip before sending an angle back (SDHLib).
+double clip_to_range(int axis, double deg) {
+  return axis == 0 ? std::clamp(deg, 0.0, 90.0) : std::clamp(deg, -90.0, 90.0);
+}
+}  // namespace
+
+Sdh2Hand::Sdh2Hand(const Sdh2HandConfig& cfg, Clock& clock) : cfg_(cfg), clock_(clock), dsa_(cfg, clock) {
+  const char* trace = std::getenv("TELEMANIP_SDH2_TRACE");
+  trace_ = trace && trace[0] == '1';
+  targets_.publish(Targets{});
+  measured_.publish(Measured{});
+}
+
+Sdh2Hand::~Sdh2Hand() {
+  deactivate();
+}
+
+HandStatus Sdh2Hand::configure(double) {
+  return HandStatus::kOk;
+}
+
+HandStatus Sdh2Hand::activate() {
+  if (active_) return HandStatus::kOk;
+  stop_ = false;
+  dsa_.start();
+  thread_ = std::thread([this] { run(); });
+  active_ = true;
+  // Start-up only: wait for the hand's first measured angles and the tared pads.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(cfg_.boot_wait_s + 3.0);
+  while (std::chrono::steady_clock::now() < end && !(ever_armed_ && measured_.read().sequence > 0)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!(measured_.read().sequence > 0)) return HandStatus::kFault;  // start_error() says why
+  std::string why;
+  const double left_s = std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count();
+  if (!dsa_.wait_ready(std::max(left_s, 0.0), why)) {
+    start_error_ = dsa_.start_error();
+    return HandStatus::kFault;
+  }
+  return HandStatus::kOk;
+}
+
+HandStatus Sdh2Hand::deactivate() {
+  if (!active_) return HandStatus::kOk;
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+  dsa_.stop();
+  active_ = false;
+  return HandStatus::kOk;
+}
+
+HandStatus Sdh2Hand::set_joint_targets(const HandJoints& q_d) {
+  Targets t;
+  t.q = q_d;
+  t.sequence = ++posted_;
+  t.frame_arrival_ns = decided_frame_arrival_ns_;
+  targets_.publish(t);
+  return health_.state() == LineState::kOk ? HandStatus::kOk : HandStatus::kFault;
+}
+
+HandStatus Sdh2Hand::read_joints(HandJoints& q) {
+  q = measured_.read().q;
+  return health_.state() == LineState::kOk ? HandStatus::kOk : HandStatus::kFault;
+}
+
+HandStatus Sdh2Hand::read_tactile(TactileFrame& left, TactileFrame& right) {
+  const TactilePair p = dsa_.newest();
+  left = p.pad[0];
+  right = p.pad[1];
+  decided_frame_arrival_ns_ = p.arrival_ns;
+  return dsa_.health().state() == LineState::kOk ? HandStatus::kOk : HandStatus::kFault;
+}
+
+HandStatus Sdh2Hand::cycle(std::int64_t) {
+  return fault().active ? HandStatus::kFault : HandStatus::kOk;
+}
+
+std::string Sdh2Hand::name() const {
+  return "SDH2 on " + cfg_.sdh2_port + " + DSACON32m on " + cfg_.dsa_port;
+}
+
+HandFault Sdh2Hand::fault() const {
+  HandFault f;
+  f.faults = counters_.faults + dsa_.counters().faults;
+  f.rearms = counters_.rearms;
+  if (health_.state() != LineState::kOk) {
+    f.active = true;
+    f.reason = health_.reason();
+  } else if (dsa_.health().state() != LineState::kOk) {
+    f.active = true;
+    f.reason = dsa_.health().reason();
+  }
+  return f;
+}
+
+LatencyHistogram Sdh2Hand::frame_to_targets() const {
+  std::lock_guard lock(latency_mutex_);
+  return latency_;
+}
+
+AxisValues Sdh2Hand::axes_from(const HandJoints& q) const {
+  AxisValues a = hold_;
+  a[0] = cfg_.base_deg;
+  for (int f = 0; f < 2; ++f) {
+    const double v[2] = {q[f].proximal_rad, q[f].distal_rad};
+    for (int j = 0; j < 2; ++j) {
+      const int axis = cfg_.pinch[f].axes[j];
+      a[axis] = clip_to_range(axis, cfg_.pinch[f].sign[j] * v[j] * kDegPerRad);
+    }
+  }
+  return a;
+}
+
+HandJoints Sdh2Hand::joints_from(const AxisValues& deg) const {
+  HandJoints q{};
+  for (int f = 0; f < 2; ++f) {
+    q[f].proximal_rad = cfg_.pinch[f].sign[0] * deg[cfg_.pinch[f].axes[0]] / kDegPerRad;
+    q[f].distal_rad = cfg_.pinch[f].sign[1] * deg[cfg_.pinch[f].axes[1]] / kDegPerRad;
+  }
+  return q;
+}
+
+void Sdh2Hand::fault(const char* reason) {
+  if (health_.state() != LineState::kFault) ++counters_.faults;
+  health_.set(LineState::kFault, reason);
+  armed_ = false;
+  line_.reset();
+}
+
+void Sdh2Hand::resync() {
+  ++counters_.resyncs;
+  if (!line_) return;
+  line_->write_all(std::string_view(" \r\n"), 100);  // ends a half-sent command
+  // A reply may be partly received on Linux: drop what is in flight, then start clean.
+  std::uint8_t buf[256];
+  const std::int64_t end = clock_.now_ns() + 30'000'000;
+  while (line_ && clock_.now_ns() < end) {
+    if (line_->read_some(buf, 10) < 0) break;
+  }
+  lines_.reset();
+}
+
+bool Sdh2Hand::exchange(std::string_view command, const char* text, std::size_t len, Reply& reply) {
+  if (!line_ || !line_->write_all(std::string_view(text, len), static_cast<int>(cfg_.reply_timeout_ms))) {
+    fault("hand: the SDH2 line closed");
+    return false;
+  }
+  if (trace_) std::fprintf(stderr, "sdh2 > %.*s", static_cast<int>(len), text);
+  const std::int64_t end = clock_.now_ns() + s_to_ns(cfg_.reply_timeout_ms * 1e-3);
+  bool done = false, ok = false;
+  while (!done && line_) {
+    const std::int64_t left_ns = end - clock_.now_ns();
+    if (left_ns <= 0) break;
+    std::uint8_t buf[256];
+    const long n = line_->read_some(buf, static_cast<int>(std::max<std::int64_t>(1, left_ns / 1'000'000)));
+    if (n < 0) {
+      fault("hand: the SDH2 line closed");
+      return false;
+    }
+    lines_.feed(std::span<const char>(reinterpret_cast<const char*>(buf), static_cast<std::size_t>(n)),
+                [&](std::string_view l, bool overlong) {
+                  if (done) return;  // a second line in the same read: left for the resync
+                  if (overlong) {
+                    ++counters_.malformed;
+                    return;
+                  }
+                  if (trace_) std::fprintf(stderr, "sdh2 < %.*s\n", static_cast<int>(l.size()), l.data());
+                  reply = parse_reply(l, command);
+                  switch (reply.kind) {
+                    case ReplyKind::kDebug:
+                    case ReplyKind::kMismatch:  // a late reply to an earlier command: skip it
+                      return;
+                    case ReplyKind::kValues:
+                      done = ok = true;
+                      return;
+                    case ReplyKind::kError:
+                      ++counters_.firmware_errors;
+                      done = true;
+                      return;
+                    case ReplyKind::kMalformed:
+                      ++counters_.malformed;
+                      done = true;
+                      return;
+                  }
+                });
+  }
+  if (!done) {
+    if (trace_) std::fprintf(stderr, "sdh2 : no reply within %.0f ms\n", cfg_.reply_timeout_ms);
+    ++counters_.timeouts;
+    resync();
+  }
+  return ok;
+}
+
+bool Sdh2Hand::exchange_query(std::string_view command, Reply& reply) {
+  char line[64];
+  const std::size_t n = format_query(command, line);
+  return exchange(command, line, n, reply);
+}
+
+bool Sdh2Hand::exchange_set(std::string_view command, const AxisValues& values, Reply& reply) {
+  char line[160];
+  const std::size_t n = format_set_all(command, values, line);
+  return exchange(command, line, n, reply);
+}
+
+bool Sdh2Hand::connect() {
+  std::string why;
+  line_ = open_byte_stream(cfg_.sdh2_port, why);
+  if (!line_) {
+    start_error_ = "hand: cannot open the SDH2 line";
+    return false;
+  }
+  ++counters_.connects;
+  lines_.reset();
+  // End a half-sent command, read what the hand has queued (its boot text on TCP) for 100 ms.
+  line_->write_all(std::string_view(" \r\n"), 100);
+  std::uint8_t buf[512];
+  const std::int64_t end = clock_.now_ns() + 100'000'000;
+  while (line_ && clock_.now_ns() < end) line_->read_some(buf, 10);
+  if (!line_) return false;
+  // "ver" has its own, longer timeout: the first exchange after power-up.
+  Reply r;
+  const double saved = cfg_.reply_timeout_ms;
+  cfg_.reply_timeout_ms = 1000.0;
+  bool ok = false;
+  for (int attempt = 0; attempt < 3 && !ok && line_; ++attempt) {
+    char line[16];
+    const std::size_t n = format_query("ver", line);
+    if (!line_->write_all(std::string_view(line, n))) break;
+    // VER=0.0.3.3 is not a list of numbers: any reply echoing VER counts.
+    const std::int64_t vend = clock_.now_ns() + 1'000'000'000;
+    while (!ok && line_ && clock_.now_ns() < vend) {
+      const long k = line_->read_some(buf, 20);
+      if (k < 0) break;
+      lines_.feed(std::span<const char>(reinterpret_cast<const char*>(buf), static_cast<std::size_t>(k)),
+                  [&](std::string_view l, bool) { ok = ok || l.rfind("VER=", 0) == 0; });
+    }
+  }
+  cfg_.reply_timeout_ms = saved;
+  if (!ok) {
+    start_error_ = "hand: the SDH2 does not answer 'ver'";
+    line_.reset();
+    return false;
+  }
+  return rearm();
+}
+
+// Actual angles become the targets, pose mode, limits and currents ramped back, motors on.
+bool Sdh2Hand::rearm() {
+  Reply r;
+  if (!exchange_query("pos", r) || r.count != kAxes) {
+    start_error_ = "hand: the SDH2 does not report its angles";
+    return false;
+  }
+  AxisValues actual{};
+  for (int a = 0; a < kAxes; ++a) actual[a] = clip_to_range(a, r.values[a]);
+  if (!ever_armed_) hold_ = actual;  // the axes outside the pinch stay where they were found
+  // Switching the mode resets the targets to 0 (fw >= 0.0.2.7): so set the mode first and
+  // the targets right after, before any move.
+  char line[32];
+  const std::size_t n = std::snprintf(line, sizeof line, "con=0\r\n");
+  exchange("con", line, n, r);
+  if (!exchange_set("p", actual, r) || !exchange_set("v", cfg_.velocity_deg_s, r)) {
+    start_error_ = "hand: the SDH2 refused the re-arm targets";
+    return false;
+  }
+  // Currents ramp from a tenth to the configured ones, so that a finger that drifted does not
+  // snap back against the object.
+  const int steps = 5;
+  for (int k = 1; k <= steps; ++k) {
+    AxisValues ilim{};
+    for (int a = 0; a < kAxes; ++a) ilim[a] = cfg_.current_limit_a[a] * (0.1 + 0.9 * k / steps);
+    if (!exchange_set("ilim", ilim, r)) return false;
+    if (k == 1) {
+      AxisValues on{};
+      on.fill(1.0);
+      if (!exchange_set("power", on, r)) return false;
+      exchange_query("m", r);  // hold the actual angles under power
+    }
+    sleep_s(cfg_.current_ramp_s / steps);
+  }
+  if (!exchange_set("igrip", cfg_.grip_current_a, r) || !exchange_set("ihold", cfg_.hold_current_a, r)) return false;
+  last_actual_ = actual;
+  followed_sequence_ = targets_.read().sequence;  // targets posted before now are stale
+  not_following_since_ns_ = -1;
+  failures_ = 0;
+  armed_ = true;
+  if (ever_armed_) ++counters_.rearms;
+  ever_armed_ = true;
+  Measured m;
+  m.q = joints_from(actual);
+  m.stamp_ns = clock_.now_ns();
+  m.sequence = measured_.read().sequence + 1;
+  measured_.publish(m);
+  health_.set(LineState::kOk, "");
+  return true;
+}
+
+bool Sdh2Hand::check_following(const AxisValues& target, const AxisValues& actual) {
+  double worst = 0.0;
+  for (const auto& f : cfg_.pinch) {
+    for (const int axis : f.axes) worst = std::max(worst, std::abs(target[axis] - actual[axis]));
+  }
+  const std::int64_t now = clock_.now_ns();
+  if (worst <= cfg_.follow_error_deg) {
+    not_following_since_ns_ = -1;
+    return true;
+  }
+  if (not_following_since_ns_ < 0) not_following_since_ns_ = now;
+  return now - not_following_since_ns_ < s_to_ns(cfg_.follow_time_s);
+}
+
+// One exchange cycle: targets out and actual angles back, the move, the velocities.
+bool Sdh2Hand::cycle_once() {
+  const Targets t = targets_.read();
+  const bool fresh = t.sequence > followed_sequence_;
+  const AxisValues target = fresh ? axes_from(t.q) : axes_from(joints_from(last_actual_));
+  Reply r;
+  const bool sent_new = fresh && t.sequence != last_sent_sequence_;
+  if (!exchange_set("tpap", target, r) || r.count != kAxes) return false;
+  if (sent_new && t.frame_arrival_ns > 0) {
+    std::lock_guard lock(latency_mutex_);
+    latency_.record(clock_.now_ns() - t.frame_arrival_ns);
+  }
+  last_sent_sequence_ = t.sequence;
+  AxisValues actual{};
+  for (int a = 0; a < kAxes; ++a) actual[a] = r.values[a];
+  if (!exchange_query("m", r)) return false;
+  AxisValues vel{};
+  if (exchange_query("vel", r) && r.count == kAxes) {
+    for (int a = 0; a < kAxes; ++a) vel[a] = r.values[a];
+  }
+  last_actual_ = actual;
+  Measured m;
+  m.q = joints_from(actual);
+  m.qdot = joints_from(vel);
+  m.stamp_ns = clock_.now_ns();
+  m.sequence = measured_.read().sequence + 1;
+  measured_.publish(m);
+  ++counters_.cycles;
+  if (!check_following(target, actual)) {
+    fault("hand: a pinch axis does not follow its target");
+    return false;
+  }
+  return true;
+}
+
+void Sdh2Hand::run() {
+  while (!stop_) {
+    try {
+      if (!line_ || !armed_) {
+        if (!line_ && !connect()) {
+          line_.reset();
+          if (ever_armed_ && health_.state() != LineState::kFault) fault("hand: cannot reconnect to the SDH2");
+          sleep_s(cfg_.reconnect_period_s);
+          continue;
+        }
+        if (line_ && !armed_ && !rearm()) {
+          fault("hand: the SDH2 did not re-arm");
+          sleep_s(cfg_.reconnect_period_s);
+          continue;
+        }
+      }
+      if (cycle_once()) {
+        failures_ = 0;
+      } else if (line_ && ++failures_ >= cfg_.failures_to_fault) {
+        fault("hand: the SDH2 stopped answering");
+      }
+    } catch (...) {
+      fault("hand: internal error in the SDH2 thread");
+    }
+  }
+  // Leave the motors powered and the fingers where they are: power=0 would drop the object.
+  line_.reset();
+}
+
+}  // namespace telemanip::devices
