@@ -52,6 +52,15 @@ JsonObject& JsonObject::add(const std::string& key, const std::string& value) {
   order_.emplace_back(key, 0);
   return *this;
 }
+JsonObject& JsonObject::add(const std::string& key, const std::vector<double>& values) {
+  std::string a = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    a += (i ? ", " : "") + (std::isfinite(values[i]) ? fmt::format("{:.9g}", values[i]) : std::string("null"));
+  }
+  fields_.emplace_back(key, a + "]");
+  order_.emplace_back(key, 0);
+  return *this;
+}
 JsonObject& JsonObject::add(const std::string& key, const JsonObject& value) {
   children_.emplace_back(key, value);
   order_.emplace_back(key, 1);

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <optional>
 
@@ -55,11 +56,14 @@ void add_options(OptionTable& t, Options& o) {
   remote::add_remote_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.ports);
   t.group("hand");
-  t.text("--hand", o.real.kind, "sim|sdh2", "sim: the MuJoCo hand (default) | sdh2: a real SDH2 with its DSACON32m pads");
+  t.text("--hand", o.real.kind, "sim|sdh2",
+         "sim: the MuJoCo hand (default) | sdh2: a real SDH2 with its DSACON32m pads");
   t.text("--hand-config", o.real.config_file, "FILE.toml",
          "the SDH2's configuration: axes, signs, currents, pregrasp, pads, calibration (see README 'On a real SDH2')");
-  t.text("--sdh2-port", o.real.sdh2_port, "DEV|tcp:HOST:PORT", "the SDH2's line (overrides the file; e.g. /dev/ttyUSB0)");
-  t.text("--dsa-port", o.real.dsa_port, "DEV|tcp:HOST:PORT", "the DSACON32m's line (overrides the file; e.g. /dev/ttyUSB1)");
+  t.text("--sdh2-port", o.real.sdh2_port, "DEV|tcp:HOST:PORT",
+         "the SDH2's line (overrides the file; e.g. /dev/ttyUSB0)");
+  t.text("--dsa-port", o.real.dsa_port, "DEV|tcp:HOST:PORT",
+         "the DSACON32m's line (overrides the file; e.g. /dev/ttyUSB1)");
   console::add_console_options(t, o.console);
 }
 
@@ -80,12 +84,15 @@ struct Reporters {
                     [&snapshot, duration_s] {
                       const auto s = snapshot.read().status;
                       spdlog::info(
-                          "[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  true {:+6.2f} deg  "
+                          "[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg{}  "
                           "B {}{}  f_k {:4.2f} N  d_k {:4.1f} mm  mu_hat {:.2f}  grasp {}{}{}",
                           s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg,
-                          s.gamma_true_rad * kRadToDeg, s.b ? 1 : 0,
-                          s.b ? fmt::format(" ({})", to_string(s.b_cause)) : "", s.f_k_n, s.d_k_mm, s.mu_hat,
-                          protocol::to_string(s.grasp),
+                          // The true angle only where a simulator knows it.
+                          std::isnan(s.gamma_true_rad)
+                              ? std::string()
+                              : fmt::format("  true {:+6.2f} deg", s.gamma_true_rad * kRadToDeg),
+                          s.b ? 1 : 0, s.b ? fmt::format(" ({})", to_string(s.b_cause)) : "", s.f_k_n, s.d_k_mm,
+                          s.mu_hat, protocol::to_string(s.grasp),
                           (s.flags & protocol::kFlagCommandTimeout) ? "  WATCHDOG: no command" : "",
                           s.hand_fault ? fmt::format("  HAND FAULT: {}", s.hand_fault_reason) : "");
                     }),
@@ -207,8 +214,10 @@ int run(int argc, char** argv) {
   remote::RemoteStation& station = *station_ptr;
   write_telemetry_schema<remote::RemoteRow>(files.schema, files.csv,
                                             remote::remote_schema_context(station, object.name));
-  spdlog::info("remote_station: {} with '{}' ({}, {:.0f} g, mu {}), listening on {}, delay '{}', estimator {}, {}",
-               parts.active_hand().name(), object.name, object.shape, object.mass_kg * 1e3, object.friction,
+  spdlog::info("remote_station: {} with {}, listening on {}, delay '{}', estimator {}, {}", parts.active_hand().name(),
+               parts.driver ? std::string("an unknown object")
+                            : fmt::format("'{}' ({}, {:.0f} g, mu {})", object.name, object.shape, object.mass_kg * 1e3,
+                                          object.friction),
                Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.run.delay,
                remote::to_string(o.ctl.station.estimator),
                auth.secure() ? "sealed (PSK handshake, ChaCha20-Poly1305)" : "INSECURE");

@@ -11,7 +11,8 @@ namespace telemanip::remote {
 using protocol::GraspState;
 
 namespace {
-constexpr double kForceBand_n = 1.5;  // "within f_d +- 1.5 N", the band the summaries report
+constexpr double kForceBand_n = 1.5;         // "within f_d +- 1.5 N", the band the summaries report
+constexpr std::size_t kFaultTimesKept = 64;  // reserved at construction: latching never allocates
 
 std::uint16_t cause_flag(BCause c) {
   switch (c) {
@@ -48,6 +49,8 @@ RemoteStation::RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, S
       sequencer_({cfg.checker.f_d_n, cfg.settle_band_n, cfg.settle_iterations, cfg.contact_loss_s}),
       holding_stats_(cfg.checker.f_d_n, kForceBand_n, cfg.checker_period_s) {
   q_d_ = cfg.pregrasp;
+  fault_latched_s_.reserve(kFaultTimesKept);
+  fault_cleared_s_.reserve(kFaultTimesKept);
 }
 
 void RemoteStation::apply(const HandJoints& q_d) {
@@ -82,11 +85,25 @@ void RemoteStation::step(std::int64_t now_ns) {
   // and the datagram leaves without waiting for the ~30-60 us MuJoCo step.
   // While a fault is latched the driver says so every cycle: that is one fault, not errors.
   if (hand_.cycle(now_ns) != HandStatus::kOk && !status_.hand_fault) ++hand_errors_;
-  if (checker_schedule_.due(now_ns) && !status_.hand_fault) checker_tick(now_ns);
+  if (checker_schedule_.due(now_ns)) {
+    if (status_.hand_fault) {
+      record_fault_row(now_ns);
+    } else {
+      checker_tick(now_ns);
+    }
+  }
 }
 
-// The driver's latched fault: B = 1 both ways and nothing moves; after its re-arm the measured
-// joints become the setpoint, so the hand resumes from where it is.
+// While the hand is faulted the CSV keeps its rate: the held setpoint, B = 1 (hand_fault).
+void RemoteStation::record_fault_row(std::int64_t now_ns) {
+  CheckerOutput out = last_out_;
+  out.b = true;
+  record(now_ns, &out, reading_.q);
+}
+
+// The driver's latched fault: B = 1 both ways and nothing moves; after its re-arm the last
+// setpoint is posted again (the hand held it through the fault: its offset into the object is
+// the grip, so the measured joints as a setpoint would let go), and the Checker resumes.
 void RemoteStation::supervise_hand(std::int64_t now_ns) {
   const HandFault f = hand_.fault();
   if (f.active && !status_.hand_fault) {
@@ -97,13 +114,14 @@ void RemoteStation::supervise_hand(std::int64_t now_ns) {
     status_.b_cause = BCause::kHandFault;
     status_.b_direction = 0.0;
     status_.t_s = ns_to_s(now_ns - start_ns_);
+    if (fault_latched_s_.size() < kFaultTimesKept) fault_latched_s_.push_back(ns_to_s(now_ns));
     return;
   }
   if (f.active || !status_.hand_fault) return;
   status_.hand_fault = false;
   status_.hand_fault_reason = "";
-  HandJoints q{};
-  if (hand_.read_joints(q) == HandStatus::kOk) apply(q);
+  if (fault_cleared_s_.size() < kFaultTimesKept) fault_cleared_s_.push_back(ns_to_s(now_ns));
+  apply(q_d_);
   status_.b = false;
   status_.b_cause = BCause::kNone;
 }
@@ -223,6 +241,7 @@ CheckerOutput RemoteStation::raise_force(CheckerInput& in, const HandJoints& q, 
     estimator_.reset(q);
     checker_.new_grasp();
     slip_detector_ = SlipDetector(cfg_.slip);
+    steps_count_ = 0;
     if (truth_) {
       truth_->mark_reference_orientation();
       truth_->release_fixture();
@@ -257,6 +276,7 @@ CheckerOutput RemoteStation::hold(CheckerInput& in, const HandJoints& q, std::in
   }
   if (out.moved) apply(out.q_d);
   estimator_.add_step(out.applied_rotation_rad);
+  steps_history_[steps_count_++ % steps_history_.size()] = {now_ns, estimator_.steps_rad()};
   accumulate_holding(in, out, now_ns);
   return out;
 }
@@ -273,8 +293,10 @@ void RemoteStation::watch_for_slip(const GraspGeometry& grasp, CheckerInput& in,
   if (frame_stamp_ns_ == observed_stamp_ns_) return;
   observed_stamp_ns_ = frame_stamp_ns_;
   const auto beta = contact_betas(grasp);
-  const SlipVerdict v =
-      slip_detector_.observe(frame_stamp_ns_, psi, std::max(beta[0], beta[1]), estimator_.steps_rad());
+  // The normals in this frame turned with the steps the hand had made when it was taken.
+  const double lag_s = hand_.actuation_lag_s();
+  const double steps = lag_s > 0.0 ? steps_at(frame_stamp_ns_ - s_to_ns(lag_s)) : estimator_.steps_rad();
+  const SlipVerdict v = slip_detector_.observe(frame_stamp_ns_, psi, std::max(beta[0], beta[1]), steps);
   status_.slip_residual_rad = v.residual_rad;
   if (!v.slip) return;
   status_.slip_alarm = true;
@@ -282,9 +304,21 @@ void RemoteStation::watch_for_slip(const GraspGeometry& grasp, CheckerInput& in,
   if (!cfg_.slip_response) return;
   estimator_.rebase(v.lost_rad);
   slip_detector_.steps_moved(v.lost_rad);
+  for (auto& s : steps_history_) s.steps_rad += v.lost_rad;  // the same basis as the estimator's
   in.slip = true;
   // The object fell behind the command (residual < 0): the positive push is what slipped.
   in.slip_direction = -v.direction;
+}
+
+// The steps as they were at t_ns (the newest entry at or before it; the oldest kept if none).
+double RemoteStation::steps_at(std::int64_t t_ns) const {
+  const std::size_t n = std::min(steps_count_, steps_history_.size());
+  if (n == 0) return estimator_.steps_rad();
+  for (std::size_t k = 0; k < n; ++k) {
+    const StepsAt& s = steps_history_[(steps_count_ - 1 - k) % steps_history_.size()];
+    if (s.t_ns <= t_ns) return s.steps_rad;
+  }
+  return steps_history_[(steps_count_ - n) % steps_history_.size()].steps_rad;
 }
 
 // The run statistics of the summary, over the holding iterations.
@@ -428,6 +462,9 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("hand_faults", status_.hand_faults)
       .add("tactile_frames_stale", status_.stale_frames)
       .add("checker_slots_without_new_frame", frames_reused_)
+      .add("hand_fault_latched_at_s", fault_latched_s_)
+      .add("hand_fault_cleared_at_s", fault_cleared_s_)
+      .add("hand_driver", hand_.summary())
       .add("one_way_command_delay_p50_s", rc.accepted ? link_.receiver().one_way_delay().percentile_s(0.5) : NAN)
       .add("one_way_command_delay_fine_p50_us",
            rc.accepted ? link_.receiver().one_way_delay_fine().percentile_us(0.5) : NAN)

@@ -101,18 +101,23 @@ class Emulator {
     }
     for (const auto& f : o.faults) plan_.push_back(parse_fault(f));
     if (o.fault_every_s > 0.0) {
-      const auto soak = periodic_faults(o.fault_every_s, o.duration_s > 0.0 ? o.duration_s : 1e9);
+      // Until the end of the run, or for a day when it runs until a signal.
+      const auto soak = periodic_faults(o.fault_every_s, o.duration_s > 0.0 ? o.duration_s : 86400.0);
       plan_.insert(plan_.end(), soak.begin(), soak.end());
     }
     std::filesystem::create_directories(o.out_dir);
     truth_ = std::fopen((o.out_dir + "/emulator_truth.csv").c_str(), "w");
     if (!truth_) throw ConfigError("cannot write " + o.out_dir + "/emulator_truth.csv");
+    fault_log_ = std::fopen((o.out_dir + "/emulator_faults.csv").c_str(), "w");
+    if (!fault_log_) throw ConfigError("cannot write " + o.out_dir + "/emulator_faults.csv");
+    std::fprintf(fault_log_, "t_s,device,kind,duration_s,rate\n");
     std::fprintf(truth_,
                  "t_s,gamma_true_rad,f1_true_n,f2_true_n,object_dropped,fixture_released,q_l1_rad,q_l2_rad,q_r1_rad,"
                  "q_r2_rad,slip1_true_mm_s,slip2_true_mm_s,sdh2_connected,dsa_connected,fault\n");
   }
   ~Emulator() {
     if (truth_) std::fclose(truth_);
+    if (fault_log_) std::fclose(fault_log_);
   }
 
   const DevicePort& sdh2_port() const { return sdh2_port_; }
@@ -270,6 +275,9 @@ class Emulator {
                  f.device == FaultDevice::kSdh2 ? "sdh2" : "dsa", f.duration_s,
                  f.rate > 0.0 ? fmt::format(" (rate {})", f.rate) : "");
     current_fault_ = static_cast<int>(f.kind) + 1 + (f.device == FaultDevice::kDsa ? 10 : 0);
+    std::fprintf(fault_log_, "%.6f,%s,%s,%.3f,%.4f\n", ns_to_s(now_ns), f.device == FaultDevice::kSdh2 ? "sdh2" : "dsa",
+                 to_string(f.kind), f.duration_s, f.rate);
+    std::fflush(fault_log_);
     switch (f.kind) {
       case FaultKind::kClose:
         port.disconnect(now_ns, f.duration_s);
@@ -336,6 +344,7 @@ class Emulator {
   bool released_ = false;
   double released_at_s_ = -1.0;
   std::FILE* truth_ = nullptr;
+  std::FILE* fault_log_ = nullptr;  // t_s on CLOCK_MONOTONIC, the stations' clock
   std::uint64_t rows_ = 0;
 };
 

@@ -74,12 +74,21 @@ HandStatus Sdh2Hand::set_joint_targets(const HandJoints& q_d) {
   t.q = q_d;
   t.sequence = ++posted_;
   t.frame_arrival_ns = decided_frame_arrival_ns_;
+  t.posted_ns = clock_.now_ns();
   targets_.publish(t);
   return health_.state() == LineState::kOk ? HandStatus::kOk : HandStatus::kFault;
 }
 
 HandStatus Sdh2Hand::read_joints(HandJoints& q) {
-  q = measured_.read().q;
+  const Measured m = measured_.read();
+  q = m.q;
+  const Targets t = targets_.read();
+  if (m.in_effect_sequence > 0 && t.sequence > m.in_effect_sequence) {
+    for (int f = 0; f < 2; ++f) {
+      q[f].proximal_rad += t.q[f].proximal_rad - m.in_effect[f].proximal_rad;
+      q[f].distal_rad += t.q[f].distal_rad - m.in_effect[f].distal_rad;
+    }
+  }
   return health_.state() == LineState::kOk ? HandStatus::kOk : HandStatus::kFault;
 }
 
@@ -111,6 +120,36 @@ HandFault Sdh2Hand::fault() const {
     f.reason = dsa_.health().reason();
   }
   return f;
+}
+
+JsonObject Sdh2Hand::summary() const {
+  const LatencyHistogram lat = frame_to_targets();
+  const auto& c = counters_;
+  const auto& d = dsa_.counters();
+  JsonObject sdh2;
+  sdh2.add("cycles", c.cycles.load())
+      .add("timeouts", c.timeouts.load())
+      .add("firmware_errors", c.firmware_errors.load())
+      .add("malformed_replies", c.malformed.load())
+      .add("resyncs", c.resyncs.load())
+      .add("faults", c.faults.load())
+      .add("rearms", c.rearms.load())
+      .add("connects", c.connects.load());
+  JsonObject dsa;
+  dsa.add("frames", d.frames.load())
+      .add("crc_errors", d.crc_errors.load())
+      .add("frame_errors", d.frame_errors.load())
+      .add("oversize_headers", d.oversize.load())
+      .add("skipped_bytes", d.skipped_bytes.load())
+      .add("faults", d.faults.load())
+      .add("reopens", d.reopens.load())
+      .add("clock_restarts", d.clock_restarts.load());
+  JsonObject o;
+  o.add("sdh2", sdh2).add("dsa", dsa);
+  o.add("frame_to_targets_samples", lat.count())
+      .add("frame_to_targets_p50_ms", lat.count() ? lat.percentile_us(0.5) * 1e-3 : NAN)
+      .add("frame_to_targets_p99_ms", lat.count() ? lat.percentile_us(0.99) * 1e-3 : NAN);
+  return o;
 }
 
 LatencyHistogram Sdh2Hand::frame_to_targets() const {
@@ -266,7 +305,10 @@ bool Sdh2Hand::connect() {
   return rearm();
 }
 
-// Actual angles become the targets, pose mode, limits and currents ramped back, motors on.
+// The hand's own held targets are kept where it kept its power: on a position servo (and on the
+// real hand's current-limited grip) the grip force is the target's offset into the object, so
+// taking the actual angles as targets would let go of it. Where the motors were off there is
+// no grip to keep: the actual angles become the targets and the currents ramp up from a tenth.
 bool Sdh2Hand::rearm() {
   Reply r;
   if (!exchange_query("pos", r) || r.count != kAxes) {
@@ -276,32 +318,47 @@ bool Sdh2Hand::rearm() {
   AxisValues actual{};
   for (int a = 0; a < kAxes; ++a) actual[a] = clip_to_range(a, r.values[a]);
   if (!ever_armed_) hold_ = actual;  // the axes outside the pinch stay where they were found
-  // Switching the mode resets the targets to 0 (fw >= 0.0.2.7): so set the mode first and
-  // the targets right after, before any move.
-  char line[32];
-  const std::size_t n = std::snprintf(line, sizeof line, "con=0\r\n");
-  exchange("con", line, n, r);
-  if (!exchange_set("p", actual, r) || !exchange_set("v", cfg_.velocity_deg_s, r)) {
+  bool powered = exchange_query("power", r) && r.count == kAxes;
+  for (const auto& f : cfg_.pinch) {
+    for (const int axis : f.axes) powered = powered && r.values[axis] > 0.0;
+  }
+  AxisValues target = actual;
+  if (powered && exchange_query("p", r) && r.count == kAxes) {
+    bool near = true;
+    for (int a = 0; a < kAxes; ++a) near = near && std::abs(r.values[a] - actual[a]) <= cfg_.follow_error_deg;
+    if (near) {
+      for (int a = 0; a < kAxes; ++a) target[a] = clip_to_range(a, r.values[a]);
+    }
+  }
+  // Switching the mode resets the targets to 0 (fw >= 0.0.2.7): switch only if needed, and
+  // set the targets right after, before any move.
+  if (!exchange_query("con", r) || r.count != 1 || r.values[0] != 0.0) {
+    char line[32];
+    const auto n = static_cast<std::size_t>(std::snprintf(line, sizeof line, "con=0\r\n"));
+    exchange("con", line, n, r);
+  }
+  if (!exchange_set("p", target, r) || !exchange_set("v", cfg_.velocity_deg_s, r)) {
     start_error_ = "hand: the SDH2 refused the re-arm targets";
     return false;
   }
-  // Currents ramp from a tenth to the configured ones, so that a finger that drifted does not
-  // snap back against the object.
-  const int steps = 5;
+  const int steps = powered ? 1 : 5;
   for (int k = 1; k <= steps; ++k) {
     AxisValues ilim{};
-    for (int a = 0; a < kAxes; ++a) ilim[a] = cfg_.current_limit_a[a] * (0.1 + 0.9 * k / steps);
+    for (int a = 0; a < kAxes; ++a) ilim[a] = cfg_.current_limit_a[a] * (powered ? 1.0 : 0.1 + 0.9 * k / steps);
     if (!exchange_set("ilim", ilim, r)) return false;
     if (k == 1) {
       AxisValues on{};
       on.fill(1.0);
-      if (!exchange_set("power", on, r)) return false;
-      exchange_query("m", r);  // hold the actual angles under power
+      if (!powered && !exchange_set("power", on, r)) return false;
+      exchange_query("m", r);  // hold the targets under power
     }
-    sleep_s(cfg_.current_ramp_s / steps);
+    if (!powered) sleep_s(cfg_.current_ramp_s / steps);
   }
   if (!exchange_set("igrip", cfg_.grip_current_a, r) || !exchange_set("ihold", cfg_.hold_current_a, r)) return false;
   last_actual_ = actual;
+  held_target_ = target;
+  sent_target_ = target;
+  sent_target_sequence_ = 0;
   followed_sequence_ = targets_.read().sequence;  // targets posted before now are stale
   not_following_since_ns_ = -1;
   failures_ = 0;
@@ -335,18 +392,31 @@ bool Sdh2Hand::check_following(const AxisValues& target, const AxisValues& actua
 bool Sdh2Hand::cycle_once() {
   const Targets t = targets_.read();
   const bool fresh = t.sequence > followed_sequence_;
-  const AxisValues target = fresh ? axes_from(t.q) : axes_from(joints_from(last_actual_));
+  const AxisValues target = fresh ? axes_from(t.q) : held_target_;
   Reply r;
   const bool sent_new = fresh && t.sequence != last_sent_sequence_;
+  // tpap answers with the angles read as it takes the new targets: they are the result of
+  // the targets sent one cycle ago (and moved since that cycle's m).
+  const AxisValues in_effect = sent_target_;
+  const std::uint64_t in_effect_sequence = sent_target_sequence_;
   if (!exchange_set("tpap", target, r) || r.count != kAxes) return false;
+  const std::int64_t sent_ns = clock_.now_ns();
   if (sent_new && t.frame_arrival_ns > 0) {
     std::lock_guard lock(latency_mutex_);
-    latency_.record(clock_.now_ns() - t.frame_arrival_ns);
+    latency_.record(sent_ns - t.frame_arrival_ns);
   }
+  if (sent_new) {
+    post_to_send_ns_ += 0.125 * (static_cast<double>(sent_ns - t.posted_ns) - post_to_send_ns_);
+    if (last_cycle_ns_ > 0) cycle_ns_ += 0.125 * (static_cast<double>(sent_ns - last_cycle_ns_) - cycle_ns_);
+    actuation_lag_ns_.store(static_cast<std::int64_t>(post_to_send_ns_ + cycle_ns_), std::memory_order_relaxed);
+  }
+  last_cycle_ns_ = sent_ns;
   last_sent_sequence_ = t.sequence;
   AxisValues actual{};
   for (int a = 0; a < kAxes; ++a) actual[a] = r.values[a];
   if (!exchange_query("m", r)) return false;
+  sent_target_ = target;
+  sent_target_sequence_ = fresh ? t.sequence : 0;
   AxisValues vel{};
   if (exchange_query("vel", r) && r.count == kAxes) {
     for (int a = 0; a < kAxes; ++a) vel[a] = r.values[a];
@@ -355,6 +425,8 @@ bool Sdh2Hand::cycle_once() {
   Measured m;
   m.q = joints_from(actual);
   m.qdot = joints_from(vel);
+  m.in_effect = joints_from(in_effect);
+  m.in_effect_sequence = in_effect_sequence;
   m.stamp_ns = clock_.now_ns();
   m.sequence = measured_.read().sequence + 1;
   measured_.publish(m);

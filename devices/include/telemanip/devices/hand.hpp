@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <string>
 
+#include "telemanip/common/json_writer.hpp"
+
 namespace telemanip::devices {
 
 // One finger's two flexion joints [rad].
@@ -57,6 +59,12 @@ class HandDriver {
   virtual std::string name() const = 0;
   // The latched fault, if any (a simulation has none).
   virtual HandFault fault() const { return {}; }
+  // How long after a target is posted the hand is there [s]: what a tactile frame taken now
+  // shows is the result of the targets posted this long before (0 for the simulation, whose
+  // servo and pads are read in the same step).
+  virtual double actuation_lag_s() const { return 0.0; }
+  // The driver's own figures for the run's summary (counters, latencies); off the loop thread.
+  virtual JsonObject summary() const { return {}; }
 };
 
 }  // namespace telemanip::devices

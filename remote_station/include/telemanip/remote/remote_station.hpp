@@ -9,11 +9,12 @@
 //                            stale_frame_s; a slot missed by a stall is skipped, not caught up
 // A fault the hand's driver latches (a pulled cable, a silent hand) is B = 1 both ways with the
 // hand-fault flag in the feedback; nothing is decided or moved until the driver has re-armed,
-// and then the measured joints become the setpoint, so the fingers do not jump.
+// and then the last setpoint is posted again, so the fingers neither jump nor let go.
 // Grasp acquisition (seed 004 stages a2-a3) before commands are accepted: close until both
 // pads report contact, raise the force to f_d, record q(0), then hold and follow gamma^l.
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/csv_recorder.hpp"
@@ -135,6 +136,7 @@ class RemoteStation {
   void compare_with_truth(const std::array<ContactEstimate, 2>& sensed);
   void watch_for_slip(const GraspGeometry& grasp, CheckerInput& in, std::int64_t now_ns);
   void supervise_hand(std::int64_t now_ns);
+  void record_fault_row(std::int64_t now_ns);
 
   RemoteStationConfig cfg_;
   HandDriver& hand_;
@@ -146,7 +148,8 @@ class RemoteStation {
   HandJoints q_d_{};
   std::int64_t start_ns_ = -1;
   PeriodicTrigger channel_schedule_{s_to_ns(cfg_.channel_period_s), PeriodicTrigger::AfterStall::kCatchUp};  // Delta_r3
-  PeriodicTrigger checker_schedule_{s_to_ns(cfg_.checker_period_s), PeriodicTrigger::AfterStall::kReanchor};  // Delta_r2
+  PeriodicTrigger checker_schedule_{s_to_ns(cfg_.checker_period_s),
+                                    PeriodicTrigger::AfterStall::kReanchor};  // Delta_r2
   RemotePort port_;  // the scheme's remote half: the Checker's target, the feedback's port value
   bool have_command_ = false;
   double gamma_l_rad_ = 0.0;
@@ -162,6 +165,17 @@ class RemoteStation {
   std::int64_t observed_stamp_ns_ = -1;  // the newest frame the detector has seen
   std::uint64_t decided_sequence_ = 0;   // the tactile frame the Checker decided on last
   std::uint64_t frames_reused_ = 0;
+  std::vector<double> fault_latched_s_, fault_cleared_s_;  // on the station clock (the summary)
+  // The rotation steps commanded per Checker iteration, newest last: a real hand's tactile
+  // frame shows the steps of actuation_lag_s() before it was taken (the slip detector's
+  // reference). A fixed ring: no allocation.
+  struct StepsAt {
+    std::int64_t t_ns;
+    double steps_rad;
+  };
+  std::array<StepsAt, 128> steps_history_{};
+  std::size_t steps_count_ = 0;
+  double steps_at(std::int64_t t_ns) const;
   // Summary counters (the holding figures: holding_stats_).
   std::uint64_t checker_iterations_ = 0;
   std::uint64_t watchdog_events_ = 0;

@@ -8,9 +8,11 @@
 // vel (actual velocities); the axes outside the pinch stay where they were found, axis 0 at
 // the configured base angle. Every exchange has a timeout and a resync; repeated failures, a
 // closed line or an axis that does not follow latch a fault. Re-arm after a reconnect: the
-// actual angles become the targets, the currents ramp back, and the control side's targets
-// are followed again only once it has posted new ones. Never power=0 while holding: on the
-// real hand that drops the object.
+// hand's own held targets are kept where it kept its power (the grip is their offset into the
+// object: the actual angles as targets would let go of it); where it lost power, the actual
+// angles become the targets and the currents ramp back. The control side's targets are
+// followed again only once it has posted new ones. Never power=0 while holding: on the real
+// hand that drops the object.
 #include <atomic>
 #include <memory>
 #include <mutex>
@@ -45,11 +47,19 @@ class Sdh2Hand final : public HandDriver {
   HandStatus activate() override;
   HandStatus deactivate() override;
   HandStatus set_joint_targets(const HandJoints& q_d) override;
+  // The measured angles moved on by the targets posted since the ones the hand was following
+  // when they were read: one exchange cycle (~30 ms at 115200 baud) would otherwise reach
+  // the Checker as a lag, and its incremental IK would count the last step twice.
   HandStatus read_joints(HandJoints& q) override;
   HandStatus read_tactile(TactileFrame& left, TactileFrame& right) override;
   HandStatus cycle(std::int64_t now_ns) override;
   std::string name() const override;
   HandFault fault() const override;
+  JsonObject summary() const override;
+  // From a target's post to its tpap leaving, plus one exchange cycle (the move), smoothed.
+  double actuation_lag_s() const override {
+    return static_cast<double>(actuation_lag_ns_.load(std::memory_order_relaxed)) * 1e-9;
+  }
 
   const Sdh2Counters& counters() const { return counters_; }
   const DsaReader& tactile() const { return dsa_; }
@@ -62,9 +72,12 @@ class Sdh2Hand final : public HandDriver {
     HandJoints q{};
     std::uint64_t sequence = 0;
     std::int64_t frame_arrival_ns = 0;  // the frame the Checker decided on
+    std::int64_t posted_ns = 0;
   };
   struct Measured {
     HandJoints q{}, qdot{};
+    HandJoints in_effect{};                // the targets the hand was following when q was read
+    std::uint64_t in_effect_sequence = 0;  // their sequence (0: the hand's own held targets)
     std::int64_t stamp_ns = 0;
     std::uint64_t sequence = 0;
   };
@@ -87,8 +100,11 @@ class Sdh2Hand final : public HandDriver {
   DsaReader dsa_;
   std::unique_ptr<ByteStream> line_;
   sdh2::LineAssembler lines_;
-  sdh2::AxisValues hold_{};          // the axes outside the pinch, as found
+  sdh2::AxisValues hold_{};  // the axes outside the pinch, as found
   sdh2::AxisValues last_actual_{};
+  sdh2::AxisValues held_target_{};  // what the hand holds until the control side posts again
+  sdh2::AxisValues sent_target_{};  // the targets of the last tpap (followed since its m)
+  std::uint64_t sent_target_sequence_ = 0;
   std::uint64_t followed_sequence_ = 0;  // targets at or below this were posted before the re-arm
   std::int64_t not_following_since_ns_ = -1;
   int failures_ = 0;
@@ -98,13 +114,16 @@ class Sdh2Hand final : public HandDriver {
 
   Snapshot<Targets> targets_;
   Snapshot<Measured> measured_;
-  std::uint64_t posted_ = 0;                  // control thread only
-  std::int64_t decided_frame_arrival_ns_ = 0; // control thread only
+  std::uint64_t posted_ = 0;                   // control thread only
+  std::int64_t decided_frame_arrival_ns_ = 0;  // control thread only
   LineHealth health_;
   Sdh2Counters counters_;
   mutable std::mutex latency_mutex_;  // the SDH2 thread records, the summary reads (never the loop)
-  LatencyHistogram latency_{10'000};   // 10 us bins: up to 200 ms
+  LatencyHistogram latency_{10'000};  // 10 us bins: up to 200 ms
   std::atomic<bool> stop_{false}, active_{false};
+  std::atomic<std::int64_t> actuation_lag_ns_{0};
+  double post_to_send_ns_ = 0.0, cycle_ns_ = 0.0;  // SDH2 thread: smoothed (1/8 per sample)
+  std::int64_t last_cycle_ns_ = 0;
   std::atomic<const char*> start_error_{"not started"};
   bool trace_ = false;  // TELEMANIP_SDH2_TRACE=1: every line both ways on stderr (the I/O thread)
   std::thread thread_;

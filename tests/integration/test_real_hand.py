@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+"""Integration: the code a lab runs on a real SDH2. local_station <-> remote_station --hand sdh2
+<-> hand_emulator (the SDH2's ASCII protocol and the DSACON32m's binary one at 115200 baud,
+backed by the MuJoCo hand), in the paper scenario, judged by the emulator's truth. Over ptys
+with the cable pulled while holding and 10 % corrupted tactile frames, and over TCP with the
+tactile line pulled. Figures from tools/real_hand_run.py (the same the README quotes)."""
+import os
+import sys
+import tempfile
+import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "tools"))
+import testmain  # noqa: E402
+import real_hand_run  # noqa: E402
+
+
+class RealHand(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_real_hand_")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def check_paper_bars(self, f):
+        # The bars --hand sim meets today (tests/integration/test_contact_truth.py).
+        self.assertGreaterEqual(f["grip_in_band"], 0.98, "true grip outside f_d +- 1.5 N too often")
+        self.assertEqual(f["b_episodes_per_push"], 1.0, "B episodes per push beyond reach")
+        for e in f["hold_end_errors_deg"]:
+            self.assertLess(abs(e), 1.0, f"gamma^r {e:+.2f} deg from gamma^l at the end of a hold")
+        self.assertFalse(f["dropped"], "object dropped (emulator truth)")
+        self.assertEqual(f["tactile_frames_stale"], 0)
+        self.assertEqual(f["local_rc"], 0)
+        self.assertEqual(f["remote_rc"], 0)
+
+    def check_fault_recovered(self, fault):
+        self.assertIsNotNone(fault["latched_after_s"], f"{fault}: never latched")
+        self.assertLessEqual(fault["latched_after_s"], 0.1, "fault latched later than 100 ms")
+        # One round trip (loopback, no delay) plus 100 ms.
+        self.assertLessEqual(fault["operator_saw_after_s"], 0.15, "the operator's status did not show the fault")
+        self.assertIsNotNone(fault["rearmed_after_s"], "never re-armed after the reconnect")
+        self.assertLess(fault["joint_jump_at_rearm_deg"], 1.0, "the fingers jumped at the re-arm")
+        self.assertLess(fault["true_angle_jump_at_rearm_deg"], 1.0, "the object jumped at the re-arm")
+
+    def test_paper_scenario_over_ptys_with_a_pulled_cable_and_corrupted_frames(self):
+        out = os.path.join(self.tmp.name, "pty")
+        # Emulator time: the local starts ~5 s in; the cable is pulled in the hold at 8 deg,
+        # 10 % of the tactile frames are corrupted (CRC) during the first push.
+        r = real_hand_run.run(out, "pty", faults=("14:sdh2:close:1.5", "20:dsa:crc:6:0.1"))
+        f = real_hand_run.figures(out)
+        f.update(r)
+        self.check_paper_bars(f)
+        pulled = [x for x in f["faults"] if x["kind"] == "close"]
+        self.assertEqual(len(pulled), 1)
+        self.check_fault_recovered(pulled[0])
+        dsa = f["driver"]["dsa"]
+        self.assertGreater(dsa["crc_errors"] + dsa["frame_errors"], 10, "the corrupted frames were not counted")
+        self.assertEqual(f["checker_slots_without_new_frame"] + f["checker_iterations"] > 0, True)
+        self.assertLessEqual(f["checker_iterations"], dsa["frames"], "more Checker decisions than tactile frames")
+
+    def test_paper_scenario_over_tcp_with_the_tactile_line_pulled(self):
+        out = os.path.join(self.tmp.name, "tcp")
+        r = real_hand_run.run(out, "tcp", faults=("16:dsa:close:1.5",))
+        f = real_hand_run.figures(out)
+        f.update(r)
+        self.check_paper_bars(f)
+        pulled = [x for x in f["faults"] if x["kind"] == "close"]
+        self.assertEqual(len(pulled), 1)
+        self.check_fault_recovered(pulled[0])
+
+
+if __name__ == "__main__":
+    testmain.main()
