@@ -15,7 +15,12 @@ target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_mai
 add_executable(device_tests
   devices/dsa_protocol_test.cpp
   devices/sdh2_protocol_test.cpp
-  devices/byte_stream_test.cpp)
+  devices/byte_stream_test.cpp
+  devices/device_clock_test.cpp
+  devices/sdh2_config_test.cpp
+  devices/emulator_firmware_test.cpp
+  ${CMAKE_SOURCE_DIR}/sim/emulator/sdh2_firmware.cpp
+  ${CMAKE_SOURCE_DIR}/sim/emulator/dsa_firmware.cpp)
 target_link_libraries(device_tests PRIVATE telemanip_devices GTest::gtest_main)
 gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 30)
 

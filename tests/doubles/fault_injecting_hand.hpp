@@ -1,6 +1,7 @@
 #pragma once
 // Test double at the hand seam: forwards every call to a real driver (the MuJoCo hand) and
 // returns kFault from the calls a test switches off, recording how often each was made.
+#include <array>
 #include <string>
 
 #include "telemanip/remote/hand_driver.hpp"
@@ -12,7 +13,11 @@ class FaultInjectingHand final : public remote::HandDriver {
   explicit FaultInjectingHand(remote::HandDriver& real) : real_(real) {}
 
   bool fail_tactile = false, fail_joints = false, fail_targets = false, fail_cycle = false;
-  bool blank_right_pad = false;  // the right pad reads nothing (it lost the object)
+  bool blank_right_pad = false;     // the right pad reads nothing (it lost the object)
+  bool freeze_tactile = false;      // the same frame (same sequence) comes back every time
+  std::int64_t tactile_age_ns = 0;  // frames are stamped this much older than they are
+  bool latched_fault = false;       // fault() reports a latched fault
+  int fault_queries = 0;
   int target_writes = 0, target_writes_refused = 0;
 
   remote::HandStatus configure(double dt) override { return real_.configure(dt); }
@@ -31,7 +36,15 @@ class FaultInjectingHand final : public remote::HandDriver {
   }
   remote::HandStatus read_tactile(remote::TactileFrame& l, remote::TactileFrame& r) override {
     if (fail_tactile) return remote::HandStatus::kFault;
+    if (freeze_tactile && frozen_[0].sequence > 0) {
+      l = frozen_[0];
+      r = frozen_[1];
+      return remote::HandStatus::kOk;
+    }
     const auto s = real_.read_tactile(l, r);
+    l.stamp_ns -= tactile_age_ns;
+    r.stamp_ns -= tactile_age_ns;
+    frozen_ = {l, r};
     if (blank_right_pad) r.raw.fill(0);
     return s;
   }
@@ -40,9 +53,16 @@ class FaultInjectingHand final : public remote::HandDriver {
     return fail_cycle ? remote::HandStatus::kFault : s;
   }
   std::string name() const override { return "fault-injecting " + real_.name(); }
+  remote::HandFault fault() const override {
+    remote::HandFault f;
+    f.active = latched_fault;
+    f.reason = latched_fault ? "test: cable pulled" : "";
+    return f;
+  }
 
  private:
   remote::HandDriver& real_;
+  std::array<remote::TactileFrame, 2> frozen_{};
 };
 
 }  // namespace telemanip::test

@@ -51,6 +51,14 @@ TEST(WallSpring, WithoutADirectionFromTheRemoteItTakesTheSideOfTheOperator) {
   EXPECT_NEAR(w.torque(-0.30, true, -0.20, 0.0), 10.0 * 0.10, 1e-12);
 }
 
+TEST(WallSpring, AFaultedHandHoldsTheOperatorFromBothSides) {
+  WallSpring w(10.0);
+  EXPECT_NEAR(w.torque(0.25, true, 0.20, 0.0, true), -10.0 * 0.05, 1e-12);
+  EXPECT_NEAR(w.torque(0.15, true, 0.20, 0.0, true), +10.0 * 0.05, 1e-12);  // back past the anchor: still held
+  EXPECT_NEAR(w.torque(0.10, true, 0.20, 0.0, true), +10.0 * 0.10, 1e-12);
+  EXPECT_DOUBLE_EQ(w.torque(0.10, false, 0.20, 0.0, false), 0.0);  // re-armed: B falls, no force
+}
+
 TEST(WallSpring, ZeroStiffnessIsThePapersBareCoupling) {
   WallSpring w(0.0);
   EXPECT_EQ(w.torque(0.5, true, 0.1, 1.0), 0.0);

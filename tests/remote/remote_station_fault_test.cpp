@@ -99,3 +99,59 @@ TEST(RemoteStationFaults, APadThatLosesTheObjectLeavesHoldingWithinTwoHundredMil
   r.run_for(0.3);
   EXPECT_EQ(r.station->status().grasp, protocol::GraspState::kHolding) << "back once both pads touch again";
 }
+
+// Issue #25: one Checker decision per tactile frame, none on a stale one, and a latched hand
+// fault that the operator sees and that moves nothing until the driver re-arms.
+TEST(RemoteStationFaults, TheCheckerNeverDecidesTwiceOnOneFrame) {
+  Rig r;
+  r.run_for(1.0);
+  const auto writes = r.hand.target_writes;
+  const auto reused = r.station->frames_reused();
+  r.hand.freeze_tactile = true;  // a driver whose frames stopped, while it still answers
+  r.run_for(0.5);
+  EXPECT_EQ(r.hand.target_writes, writes) << "a second decision on the same frame";
+  EXPECT_GE(r.station->frames_reused() - reused, 9u);
+  r.hand.freeze_tactile = false;
+  r.run_for(0.2);
+  EXPECT_GT(r.hand.target_writes, writes);
+}
+
+TEST(RemoteStationFaults, AFrameOlderThanTheBoundIsNotDecidedOn) {
+  Rig r;
+  r.run_for(1.0);
+  const auto writes = r.hand.target_writes;
+  r.hand.tactile_age_ns = 150 * kNsPerMs;  // frames arrive 150 ms late (bound 100 ms)
+  r.run_for(0.5);
+  EXPECT_EQ(r.hand.target_writes, writes);
+  EXPECT_GE(r.station->status().stale_frames, 9u);
+  r.hand.tactile_age_ns = 20 * kNsPerMs;
+  r.run_for(0.2);
+  EXPECT_GT(r.hand.target_writes, writes);
+}
+
+TEST(RemoteStationFaults, ALatchedHandFaultIsBothWaysBAndTheOperatorSeesIt) {
+  Rig r;
+  r.run_for(3.0);  // grasp acquired
+  ASSERT_EQ(r.station->status().grasp, protocol::GraspState::kHolding);
+  const auto writes = r.hand.target_writes;
+  const auto errors = r.station->hand_errors();
+  r.hand.latched_fault = true;
+  r.run_for(0.011);  // one channel period
+  r.local.service(r.now_ns);
+  const auto& fb = r.local.receiver().newest();
+  EXPECT_TRUE(fb.flags & protocol::kFlagHandFault) << "the feedback does not carry the fault";
+  EXPECT_EQ(fb.b, 1);
+  EXPECT_FALSE(fb.flags & (protocol::kFlagRefusedPositive | protocol::kFlagRefusedNegative)) << "a one-sided wall";
+  EXPECT_STREQ(protocol::b_cause_name(fb.flags), "hand_fault");
+  r.run_for(1.0);
+  EXPECT_EQ(r.hand.target_writes, writes) << "the station moved the hand while it was faulted";
+  EXPECT_EQ(r.station->hand_errors(), errors) << "a latched fault counted as per-cycle errors";
+  EXPECT_EQ(r.station->status().hand_faults, 1u);
+  r.hand.latched_fault = false;  // the driver re-armed
+  r.run_for(0.011);
+  EXPECT_EQ(r.hand.target_writes, writes + 1) << "the last setpoint is posted again on the re-arm";
+  r.local.service(r.now_ns);
+  EXPECT_FALSE(r.local.receiver().newest().flags & protocol::kFlagHandFault);
+  r.run_for(0.5);
+  EXPECT_GT(r.hand.target_writes, writes + 1) << "the Checker did not resume";
+}
