@@ -18,8 +18,9 @@ ctest --test-dir build --output-on-failure -j "$jobs" --timeout 600
 # libraries they use, all instrumented). Each target starts from its kept corpus.
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DTELEMANIP_FUZZ=ON -DTELEMANIP_BENCH=OFF >/dev/null
-cmake --build build-fuzz -j "$jobs" --target fuzz_verify_decode fuzz_session_sequence fuzz_handshake
-for target in verify_decode session_sequence handshake; do
+cmake --build build-fuzz -j "$jobs" --target fuzz_verify_decode fuzz_session_sequence fuzz_handshake fuzz_dsa_frames \
+  fuzz_sdh2_replies
+for target in verify_decode session_sequence handshake dsa_frames sdh2_replies; do
   corpus=$(mktemp -d)
   cp tests/fuzz/corpus_${target}/* "$corpus"/
   log=$(mktemp)

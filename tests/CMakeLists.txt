@@ -48,6 +48,15 @@ if(TELEMANIP_FUZZ)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(${target} PRIVATE telemanip_protocol)
   endforeach()
+  # The device parsers: DSACON32m packets and frames, SDH2 reply lines (and the emulator's
+  # firmware on the same bytes).
+  add_executable(fuzz_dsa_frames fuzz/fuzz_dsa_frames.cpp)
+  add_executable(fuzz_sdh2_replies fuzz/fuzz_sdh2_replies.cpp ${CMAKE_SOURCE_DIR}/sim/emulator/sdh2_firmware.cpp)
+  foreach(target fuzz_dsa_frames fuzz_sdh2_replies)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${target} PRIVATE telemanip_devices)
+  endforeach()
 endif()
 
 add_executable(local_tests

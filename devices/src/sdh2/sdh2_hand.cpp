@@ -278,10 +278,7 @@ bool Sdh2Hand::connect() {
   const std::int64_t end = clock_.now_ns() + 100'000'000;
   while (line_ && clock_.now_ns() < end) line_->read_some(buf, 10);
   if (!line_) return false;
-  // "ver" has its own, longer timeout: the first exchange after power-up.
-  Reply r;
-  const double saved = cfg_.reply_timeout_ms;
-  cfg_.reply_timeout_ms = 1000.0;
+  // "ver" has its own, longer timeout (1 s): the first exchange after power-up.
   bool ok = false;
   for (int attempt = 0; attempt < 3 && !ok && line_; ++attempt) {
     char line[16];
@@ -296,7 +293,6 @@ bool Sdh2Hand::connect() {
                   [&](std::string_view l, bool) { ok = ok || l.rfind("VER=", 0) == 0; });
     }
   }
-  cfg_.reply_timeout_ms = saved;
   if (!ok) {
     start_error_ = "hand: the SDH2 does not answer 'ver'";
     line_.reset();
