@@ -22,6 +22,7 @@ add_executable(device_tests
   ${CMAKE_SOURCE_DIR}/sim/emulator/sdh2_firmware.cpp
   ${CMAKE_SOURCE_DIR}/sim/emulator/dsa_firmware.cpp)
 target_link_libraries(device_tests PRIVATE telemanip_devices GTest::gtest_main)
+target_compile_definitions(device_tests PRIVATE SHIPPED_SDH2_CONFIG="${CMAKE_SOURCE_DIR}/remote_station/hands/sdh2.toml")
 gtest_discover_tests(device_tests DISCOVERY_TIMEOUT 30)
 
 add_executable(console_tests console/console_test.cpp)

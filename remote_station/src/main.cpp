@@ -104,7 +104,7 @@ struct Reporters {
       spdlog::error("HAND FAULT: {}; the fingers hold where they are (never power off while holding)",
                     v.status.hand_fault_reason);
     } else if (!v.status.hand_fault && seen.status.hand_fault) {
-      spdlog::info("hand re-armed: the measured joints are the setpoint again; resuming");
+      spdlog::info("hand re-armed: the last setpoint is posted again; resuming");
     }
     if (v.status.stale_frames != seen.status.stale_frames) {
       spdlog::warn("tactile frame older than the bound: the Checker did not decide on it ({} so far)",

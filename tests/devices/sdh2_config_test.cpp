@@ -17,6 +17,18 @@ TEST(Sdh2HandConfig, AnEmptyFileIsTheSdh2sDefaults) {
   EXPECT_EQ(c.right_matrix, 5);
 }
 
+TEST(Sdh2HandConfig, TheShippedFileSaysWhatTheDefaultsAre) {
+  const Sdh2HandConfig file = load_sdh2_hand_config(SHIPPED_SDH2_CONFIG), d;
+  EXPECT_EQ(file.sdh2_port, d.sdh2_port);
+  EXPECT_EQ(file.dsa_port, d.dsa_port);
+  EXPECT_EQ(file.velocity_deg_s, d.velocity_deg_s);
+  EXPECT_EQ(file.current_limit_a, d.current_limit_a);
+  EXPECT_EQ(file.hold_current_a, d.hold_current_a);
+  EXPECT_DOUBLE_EQ(file.newton_per_count, d.newton_per_count);
+  EXPECT_DOUBLE_EQ(file.frame_timeout_ms, d.frame_timeout_ms);
+  EXPECT_EQ(file.tare_frames, d.tare_frames);
+}
+
 TEST(Sdh2HandConfig, ValuesAreReadAndChecked) {
   const Sdh2HandConfig c = parse_sdh2_hand_config(
       "[sdh2]\nport = \"tcp:192.168.1.42:23\"\nleft_axes = [5, 6]\nright_axes = [1, 2]\nleft_sign = [-1, 1]\n"
