@@ -67,17 +67,18 @@ struct LoopView {
 // both off the loop thread.
 struct Reporters {
   Reporters(const Snapshot<LoopView>& snapshot, double duration_s)
-      : status_line(std::chrono::milliseconds(1000),
-                    [&snapshot, duration_s] {
-                      const auto s = snapshot.read().status;
-                      spdlog::info(
-                          "[local] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  B {}{}  tau {:+.3f} "
-                          "Nm  RTT {:.3f} s  link {}  grasp {}{}",
-                          s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.b ? 1 : 0,
-                          s.b ? fmt::format(" ({})", protocol::b_cause_name(s.remote_flags)) : "", s.tau_device_nm,
-                          s.rtt_s, local::to_string(s.link), protocol::to_string(s.grasp_state),
-                          (s.remote_flags & protocol::kFlagHandFault) ? "  HAND FAULT: the remote hand moves nothing" : "");
-                    }),
+      : status_line(
+            std::chrono::milliseconds(1000),
+            [&snapshot, duration_s] {
+              const auto s = snapshot.read().status;
+              spdlog::info(
+                  "[local] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  B {}{}  tau {:+.3f} "
+                  "Nm  RTT {:.3f} s  link {}  grasp {}{}",
+                  s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.b ? 1 : 0,
+                  s.b ? fmt::format(" ({})", protocol::b_cause_name(s.remote_flags)) : "", s.tau_device_nm, s.rtt_s,
+                  local::to_string(s.link), protocol::to_string(s.grasp_state),
+                  (s.remote_flags & protocol::kFlagHandFault) ? "  HAND FAULT: the remote hand moves nothing" : "");
+            }),
         event_log(std::chrono::milliseconds(20), [this, &snapshot] { log_changes(snapshot.read()); }) {}
 
   void log_changes(const LoopView& v) {

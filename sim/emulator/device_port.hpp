@@ -59,7 +59,7 @@ class DevicePort {
   std::int64_t down_until_ns_ = -1;
   std::deque<std::uint8_t> rx_, tx_;
   std::int64_t rx_clock_ns_ = 0, tx_clock_ns_ = 0;  // when the last byte queued is carried
-  std::int64_t now_ns_ = 0;                          // the newest service() time
+  std::int64_t now_ns_ = 0;                         // the newest service() time
   std::size_t rx_ready_ = 0;                        // bytes of rx_ that have arrived
   bool reconnected_ = false;
   std::uint64_t connections_ = 0;

@@ -1,10 +1,10 @@
 #include "telemanip/devices/sdh2/sdh2_hand_config.hpp"
 
+#include <toml++/toml.h>
 #include <fstream>
 #include <numbers>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "telemanip/common/config_error.hpp"
 
@@ -45,17 +45,21 @@ class Reader {
   void integer(const toml::table* s, const char* sec, const char* key, int& out, int lo, int hi) {
     if (!s || !(*s)[key]) return;
     const auto v = (*s)[key].value<std::int64_t>();
-    if (!v || *v < lo || *v > hi) fail(std::string(sec) + "." + key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    if (!v || *v < lo || *v > hi)
+      fail(std::string(sec) + "." + key,
+           "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     out = static_cast<int>(*v);
   }
   template <std::size_t N>
-  void numbers(const toml::table* s, const char* sec, const char* key, std::array<double, N>& out, double lo, double hi) {
+  void numbers(const toml::table* s, const char* sec, const char* key, std::array<double, N>& out, double lo,
+               double hi) {
     if (!s || !(*s)[key]) return;
     const auto* a = (*s)[key].as_array();
     if (!a || a->size() != N) fail(std::string(sec) + "." + key, "expected " + std::to_string(N) + " numbers");
     for (std::size_t i = 0; i < N; ++i) {
       const auto v = (*a)[i].value<double>();
-      if (!v || !(*v >= lo && *v <= hi)) fail(std::string(sec) + "." + key, "values must be in [" + num(lo) + ", " + num(hi) + "]");
+      if (!v || !(*v >= lo && *v <= hi))
+        fail(std::string(sec) + "." + key, "values must be in [" + num(lo) + ", " + num(hi) + "]");
       out[i] = *v;
     }
   }
@@ -85,15 +89,16 @@ Sdh2HandConfig parse_sdh2_hand_config(const std::string& text, const std::string
     throw ConfigError(source + ": " + std::string(e.description()));
   }
   for (const auto& [k, v] : t) {
-    if (k.str() != "sdh2" && k.str() != "dsa") throw ConfigError(source + ": " + std::string(k.str()) + ": unknown section (sdh2, dsa)");
+    if (k.str() != "sdh2" && k.str() != "dsa")
+      throw ConfigError(source + ": " + std::string(k.str()) + ": unknown section (sdh2, dsa)");
   }
   Sdh2HandConfig c;
   Reader r(t, source);
-  const auto* h = r.section("sdh2", {"port", "base_deg", "left_axes", "right_axes", "left_sign", "right_sign",
-                                     "velocity_deg_s", "current_limit_a", "grip_current_a", "hold_current_a",
-                                     "pregrasp_proximal_deg", "pregrasp_distal_deg", "reply_timeout_ms",
-                                     "failures_to_fault", "follow_error_deg", "follow_time_s", "current_ramp_s",
-                                     "reconnect_period_s"});
+  const auto* h =
+      r.section("sdh2", {"port", "base_deg", "left_axes", "right_axes", "left_sign", "right_sign", "velocity_deg_s",
+                         "current_limit_a", "grip_current_a", "hold_current_a", "pregrasp_proximal_deg",
+                         "pregrasp_distal_deg", "reply_timeout_ms", "failures_to_fault", "follow_error_deg",
+                         "follow_time_s", "current_ramp_s", "reconnect_period_s"});
   r.text(h, "port", c.sdh2_port);
   r.number(h, "sdh2", "base_deg", c.base_deg, 0, 90);
   std::array<double, 2> axes[2] = {{1, 2}, {5, 6}};
@@ -126,9 +131,9 @@ Sdh2HandConfig parse_sdh2_hand_config(const std::string& text, const std::string
   r.number(h, "sdh2", "current_ramp_s", c.current_ramp_s, 0, 10);
   r.number(h, "sdh2", "reconnect_period_s", c.reconnect_period_s, 0.05, 60);
 
-  const auto* d = r.section("dsa", {"port", "left_matrix", "right_matrix", "mirror_columns", "newton_per_count",
-                                    "threshold_counts", "sensitivity", "tare_frames", "frame_timeout_ms",
-                                    "boot_wait_s", "errors_to_reopen"});
+  const auto* d =
+      r.section("dsa", {"port", "left_matrix", "right_matrix", "mirror_columns", "newton_per_count", "threshold_counts",
+                        "sensitivity", "tare_frames", "frame_timeout_ms", "boot_wait_s", "errors_to_reopen"});
   r.text(d, "port", c.dsa_port);
   r.integer(d, "dsa", "left_matrix", c.left_matrix, 0, 5);
   r.integer(d, "dsa", "right_matrix", c.right_matrix, 0, 5);

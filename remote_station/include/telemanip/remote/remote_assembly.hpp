@@ -17,10 +17,10 @@ namespace telemanip::remote {
 inline constexpr double kServoPeriodS = 0.001;  // Delta_r1: the hand's servo and physics tick [s]
 
 struct RemoteParts {
-  ObjectSpec object;                    // a real hand's object is unknown: name "unknown", no shape
-  RemoteStationConfig config;           // the options resolved; pregrasp from the hand
-  std::unique_ptr<MujocoHand> hand;     // the simulated hand (configured and active), or null
-  std::unique_ptr<HandDriver> driver;   // a real hand's driver (active), or null
+  ObjectSpec object;                   // a real hand's object is unknown: name "unknown", no shape
+  RemoteStationConfig config;          // the options resolved; pregrasp from the hand
+  std::unique_ptr<MujocoHand> hand;    // the simulated hand (configured and active), or null
+  std::unique_ptr<HandDriver> driver;  // a real hand's driver (active), or null
   HandDriver& active_hand() { return driver ? *driver : *hand; }
 };
 

@@ -22,25 +22,25 @@ struct Sdh2HandConfig {
   std::string sdh2_port = "/dev/ttyUSB0";  // or tcp:HOST:PORT (the hand: tcp:192.168.1.42:23)
   std::string dsa_port = "/dev/ttyUSB1";   // or tcp:HOST:13000
   // Hand
-  double base_deg = 90.0;                     // axis 0: fingers 0 and 2 face each other
+  double base_deg = 90.0;                                                  // axis 0: fingers 0 and 2 face each other
   std::array<PinchFinger, 2> pinch{{{{1, 2}, {1, 1}}, {{5, 6}, {1, 1}}}};  // left = finger 0, right = finger 2
-  sdh2::AxisValues velocity_deg_s{20, 60, 60, 60, 60, 60, 60};  // pose-mode move velocity per axis
-  sdh2::AxisValues current_limit_a{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};  // ilim: during moves
-  sdh2::AxisValues grip_current_a{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};   // igrip
-  sdh2::AxisValues hold_current_a{0.1, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3};   // ihold
+  sdh2::AxisValues velocity_deg_s{20, 60, 60, 60, 60, 60, 60};             // pose-mode move velocity per axis
+  sdh2::AxisValues current_limit_a{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};     // ilim: during moves
+  sdh2::AxisValues grip_current_a{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};      // igrip
+  sdh2::AxisValues hold_current_a{0.1, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3};      // ihold
   double pregrasp_proximal_deg = -14.0, pregrasp_distal_deg = 24.0;
-  double reply_timeout_ms = 100.0;   // one exchange; then a resync (" \r\n" and a drain)
-  int failures_to_fault = 3;         // consecutive failed exchanges that latch a fault
-  double follow_error_deg = 10.0;    // an axis this far from its target ...
-  double follow_time_s = 0.5;        // ... for this long does not follow: a fault
-  double current_ramp_s = 0.5;       // re-arm: currents ramp back over this long
-  double reconnect_period_s = 0.5;   // how often a lost line is tried again
+  double reply_timeout_ms = 100.0;  // one exchange; then a resync (" \r\n" and a drain)
+  int failures_to_fault = 3;        // consecutive failed exchanges that latch a fault
+  double follow_error_deg = 10.0;   // an axis this far from its target ...
+  double follow_time_s = 0.5;       // ... for this long does not follow: a fault
+  double current_ramp_s = 0.5;      // re-arm: currents ramp back over this long
+  double reconnect_period_s = 0.5;  // how often a lost line is tried again
   // DSACON32m
   int left_matrix = 1, right_matrix = 5;  // the distal matrices (finger * 2 + 1)
   bool mirror_columns = false;
   double newton_per_count = kTexelFullScale_N / kTexelMaxRaw;  // calibrate per pad set: see README
-  int threshold_counts = 10;        // the controller zeroes texels below this
-  double sensitivity = 0.5;         // 0..1 (factory 0.5); not persistent
+  int threshold_counts = 10;                                   // the controller zeroes texels below this
+  double sensitivity = 0.5;                                    // 0..1 (factory 0.5); not persistent
   int tare_frames = 10;             // frames averaged at start (fingers open) for each texel's offset
   double frame_timeout_ms = 250.0;  // no good frame for this long: a fault
   double boot_wait_s = 12.0;        // the controller is silent ~8 s after power-up
