@@ -15,6 +15,7 @@
 #include "telemanip/common/units.hpp"
 #include "telemanip/remote/hand_driver.hpp"
 #include "telemanip/remote/object_spec.hpp"
+#include "telemanip/remote/sdh2_geometry.hpp"
 #include "telemanip/remote/tactile_pad.hpp"
 
 namespace telemanip::remote {
@@ -22,11 +23,11 @@ namespace telemanip::remote {
 struct MujocoHandParams {
   double servo_kp_nm_per_rad = 20.0;
   double servo_kv_nms_per_rad = 0.4;
-  double proximal_max_velocity_rad_s = 200.0 * kDegToRad;
-  double distal_max_velocity_rad_s = 158.0 * kDegToRad;
+  double proximal_max_velocity_rad_s = sdh2::kProximalMaxVelocity_rad_s;
+  double distal_max_velocity_rad_s = sdh2::kDistalMaxVelocity_rad_s;
   double tactile_rate_hz = 30.0;                // SDH2 DSA controller: at most 30 frames/s
-  double pregrasp_tilt_rad = 10.0 * kDegToRad;  // distal inward tilt (q1 + q2)
-  double pregrasp_proximal_rad = -14.0 * kDegToRad;
+  double pregrasp_tilt_rad = sdh2::kPregraspTilt_rad;  // distal inward tilt (q1 + q2)
+  double pregrasp_proximal_rad = sdh2::kPregraspProximal_rad;
   int noslip_iterations = 8;
   // Texel noise 4 raw (1 mN, 0.1 % of full scale) by default: the SDH's own contact threshold
   // of 10 raw sits at 2.5 standard deviations, where the DSA firmware is set to reject its

@@ -29,6 +29,7 @@
 #include "telemanip/remote/hand_driver.hpp"
 #include "telemanip/remote/holding_statistics.hpp"
 #include "telemanip/remote/remote_port.hpp"
+#include "telemanip/remote/sdh2_geometry.hpp"
 #include "telemanip/remote/slip_detector.hpp"
 #include "telemanip/remote/slip_statistics.hpp"
 
@@ -54,7 +55,7 @@ struct RemoteStationConfig {
                                      // neither learns nor re-bases: the behaviour before #24)
   HandJoints pregrasp{};             // open pose to close from
   protocol::SchemePortParams ports;  // wave, tdpa: the port parameters (equal to the local's)
-  double pregrasp_tilt_rad = 10.0 * kDegToRad;
+  double pregrasp_tilt_rad = sdh2::kPregraspTilt_rad;
 };
 
 struct RemoteStatus {

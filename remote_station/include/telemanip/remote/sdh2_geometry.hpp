@@ -21,6 +21,10 @@ constexpr double kJointMin_rad = -90.0 * kDegToRad;  // axes 1, 2, 5, 6
 constexpr double kJointMax_rad = 90.0 * kDegToRad;
 constexpr double kProximalMaxVelocity_rad_s = 200.0 * kDegToRad;  // firmware limits
 constexpr double kDistalMaxVelocity_rad_s = 158.0 * kDegToRad;
+// The open pose the grasp closes from: a constant distal inward tilt (q1 + q2) and the
+// proximal angle it starts at (the MuJoCo hand's and the SDH2 configuration's defaults).
+constexpr double kPregraspTilt_rad = 10.0 * kDegToRad;
+constexpr double kPregraspProximal_rad = -14.0 * kDegToRad;
 
 // Distal tactile pad (DSA 9205), in the distal link frame: a = inward (toward the other
 // finger) from the link axis, b = along the link from the distal joint. Rows 1-5 are planar
