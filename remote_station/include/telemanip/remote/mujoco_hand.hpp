@@ -25,7 +25,7 @@ struct MujocoHandParams {
   double servo_kv_nms_per_rad = 0.4;
   double proximal_max_velocity_rad_s = sdh2::kProximalMaxVelocity_rad_s;
   double distal_max_velocity_rad_s = sdh2::kDistalMaxVelocity_rad_s;
-  double tactile_rate_hz = 30.0;                // SDH2 DSA controller: at most 30 frames/s
+  double tactile_rate_hz = 30.0;                       // SDH2 DSA controller: at most 30 frames/s
   double pregrasp_tilt_rad = sdh2::kPregraspTilt_rad;  // distal inward tilt (q1 + q2)
   double pregrasp_proximal_rad = sdh2::kPregraspProximal_rad;
   int noslip_iterations = 8;
