@@ -131,6 +131,31 @@ def run(out, transport="pty", operator="paper", duration_s=PAPER_DURATION_S, obj
             "remote_rc": remote.returncode if remote else None, "rss_kb": rss}
 
 
+def run_sim_pair(out, operator="paper", duration_s=PAPER_DURATION_S, obj="box40"):
+    """The same stations with the simulated hand (MuJoCo inside the remote's loop), for the
+    side-by-side loop lateness; returns the remote summary's loop block."""
+    os.makedirs(out, exist_ok=True)
+    key = os.path.join(out, "psk.key")
+    subprocess.run([LOCAL, "--keygen", key], check=True, stdout=subprocess.DEVNULL)
+    rlog_path = os.path.join(out, "remote.log")
+    with open(rlog_path, "w") as rlog:
+        remote = subprocess.Popen([REMOTE, "--object", obj, "--key-file", key, "--bind", "127.0.0.1:0",
+                                   "--duration", "0", "--log-dir", os.path.join(out, "run")],
+                                  stdout=rlog, stderr=subprocess.STDOUT)
+    try:
+        port = int(wait_for(rlog_path, r"listening on [^ ,]+:(\d+)", remote, 30).group(1))
+        wait_for(rlog_path, r"grasp -> holding", remote, 30)
+        with open(os.path.join(out, "local.log"), "w") as llog:
+            subprocess.run([LOCAL, "--key-file", key, "--remote", f"127.0.0.1:{port}", "--operator", operator,
+                            "--duration", str(duration_s), "--log-dir", os.path.join(out, "run")],
+                           stdout=llog, stderr=subprocess.STDOUT, timeout=duration_s + 60)
+    finally:
+        remote.send_signal(2)
+        remote.wait(timeout=20)
+    _, remote_side = telemetry.load_run(os.path.join(out, "run"))
+    return remote_side.summary["loop"]
+
+
 def value_at(times, rows, t, key):
     i = bisect.bisect_left(times, t)
     i = min(max(i, 0), len(rows) - 1)
@@ -216,11 +241,15 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--compare-sim", action="store_true",
+                    help="then the same stations with --hand sim, for the loop lateness side by side")
     a = ap.parse_args()
     out = a.out or tempfile.mkdtemp(prefix="telemanip_real_hand_")
     r = run(out, a.transport, a.operator, a.duration, a.object, a.fault, a.seed)
     f = figures(out)
     f.update(r)
+    if a.compare_sim:
+        f["sim_hand_loop"] = run_sim_pair(os.path.join(out, "sim_hand"), a.operator, a.duration, a.object)
     print(json.dumps(f, indent=2) if a.json else "\n".join(f"{k}: {v}" for k, v in f.items()))
 
 

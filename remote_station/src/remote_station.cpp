@@ -87,17 +87,18 @@ void RemoteStation::step(std::int64_t now_ns) {
   if (hand_.cycle(now_ns) != HandStatus::kOk && !status_.hand_fault) ++hand_errors_;
   if (checker_schedule_.due(now_ns)) {
     if (status_.hand_fault) {
-      record_fault_row(now_ns);
+      record_held_row(now_ns, true);
     } else {
       checker_tick(now_ns);
     }
   }
 }
 
-// While the hand is faulted the CSV keeps its rate: the held setpoint, B = 1 (hand_fault).
-void RemoteStation::record_fault_row(std::int64_t now_ns) {
+// A slot without a decision (the hand faulted, no new or only a stale tactile frame) keeps the
+// CSV's rate: the held setpoint and the last decision (B = 1 while faulted).
+void RemoteStation::record_held_row(std::int64_t now_ns, bool faulted) {
   CheckerOutput out = last_out_;
-  out.b = true;
+  if (faulted) out.b = true;
   record(now_ns, &out, reading_.q);
 }
 
@@ -174,10 +175,12 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   // frame older than the bound is not decided on (the contacts it shows are history).
   if (frames[0].sequence == 0 || frames[0].sequence == decided_sequence_) {
     ++frames_reused_;
+    record_held_row(now_ns, false);
     return;
   }
   if (now_ns - frames[0].stamp_ns > s_to_ns(cfg_.stale_frame_s)) {
     ++status_.stale_frames;
+    record_held_row(now_ns, false);
     return;
   }
   decided_sequence_ = frames[0].sequence;

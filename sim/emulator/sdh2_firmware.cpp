@@ -190,8 +190,10 @@ std::string Sdh2Firmware::handle(std::string_view raw, bool overlong) {
   }
   if (name == "con") {
     if (set) {
+      // The range is checked on the double: a huge value must not reach the int conversion
+      // (fuzz_sdh2_replies found con=1e13).
+      if (nargs != 1 || !(args[0] == 0.0 || args[0] == 1.0 || args[0] == 2.0)) return error(kErrRange);
       const int mode = static_cast<int>(args[0]);
-      if (nargs != 1 || mode < 0 || mode > 2 || args[0] != mode) return error(kErrRange);
       if (mode != con_) {  // switching resets the targets (fw >= 0.0.2.7)
         target_.fill(0.0);
         velocity_.fill(mode == 0 ? 40.0 : 0.0);

@@ -125,6 +125,9 @@ void DsaReader::on_frame(std::span<const std::uint8_t> payload, std::int64_t arr
     return;
   }
   error_score_ = std::max(0, error_score_ - 1);
+  // A frame still pushed while the line is being configured (left from before a reconnect)
+  // is no sign that the line works: only frames after push mode was granted count.
+  if (!streaming_) return;
   last_good_frame_ns_ = arrival_ns;
   ++counters_.frames;
   const std::uint64_t restarts = device_clock_.restarts();
@@ -181,6 +184,7 @@ bool DsaReader::open_and_configure() {
     return false;
   }
   parser_.reset();
+  streaming_ = false;
   std::uint8_t r[kMaxPayload];
   std::size_t len = 0;
   auto fail = [&](const char* reason) {
@@ -232,6 +236,7 @@ bool DsaReader::open_and_configure() {
   }
   last_good_frame_ns_ = clock_.now_ns();
   error_score_ = 0;
+  streaming_ = true;
   return true;
 }
 

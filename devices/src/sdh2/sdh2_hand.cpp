@@ -14,6 +14,11 @@ using namespace sdh2;
 namespace {
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
+// The firmware's velocity limits (vlim) and what an encoder may step beyond them between two
+// readings [deg/s, deg].
+constexpr AxisValues kMaxAxisSpeed_deg_s{85.7, 200.0, 157.8, 200.0, 157.8, 200.0, 157.8};
+constexpr double kAngleSlack_deg = 1.0;
+
 void sleep_s(double s) {
   std::this_thread::sleep_for(std::chrono::duration<double>(s));
 }
@@ -352,6 +357,7 @@ bool Sdh2Hand::rearm() {
   }
   if (!exchange_set("igrip", cfg_.grip_current_a, r) || !exchange_set("ihold", cfg_.hold_current_a, r)) return false;
   last_actual_ = actual;
+  last_actual_ns_ = clock_.now_ns();
   held_target_ = target;
   sent_target_ = target;
   sent_target_sequence_ = 0;
@@ -410,6 +416,16 @@ bool Sdh2Hand::cycle_once() {
   last_sent_sequence_ = t.sequence;
   AxisValues actual{};
   for (int a = 0; a < kAxes; ++a) actual[a] = r.values[a];
+  // The ASCII protocol has no checksum: a byte that a noisy line turned into a digit parses.
+  // An angle that moved faster than the axis can is such a reply, not a measurement.
+  const double dt_s = ns_to_s(sent_ns - last_actual_ns_);
+  for (int a = 0; a < kAxes; ++a) {
+    if (std::abs(actual[a] - last_actual_[a]) > kMaxAxisSpeed_deg_s[a] * dt_s + kAngleSlack_deg) {
+      ++counters_.malformed;
+      return false;
+    }
+  }
+  last_actual_ns_ = sent_ns;
   if (!exchange_query("m", r)) return false;
   sent_target_ = target;
   sent_target_sequence_ = fresh ? t.sequence : 0;

@@ -137,7 +137,7 @@ class RemoteStation {
   void compare_with_truth(const std::array<ContactEstimate, 2>& sensed);
   void watch_for_slip(const GraspGeometry& grasp, CheckerInput& in, std::int64_t now_ns);
   void supervise_hand(std::int64_t now_ns);
-  void record_fault_row(std::int64_t now_ns);
+  void record_held_row(std::int64_t now_ns, bool faulted);
 
   RemoteStationConfig cfg_;
   HandDriver& hand_;

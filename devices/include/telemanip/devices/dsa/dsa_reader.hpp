@@ -76,6 +76,7 @@ class DsaReader {
   int tare_count_ = 0;
   bool tared_ = false;
   int error_score_ = 0;
+  bool streaming_ = false;  // configured and pushing: only then are frames published
   std::int64_t last_good_frame_ns_ = 0;
   std::uint64_t sequence_ = 0;
   // A command's reply, caught by on_packet while command() waits.
