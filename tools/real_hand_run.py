@@ -20,6 +20,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import docs_meta  # noqa: E402
 import telemetry  # noqa: E402
 from telemetry import RAD_TO_DEG  # noqa: E402
 
@@ -231,6 +232,54 @@ def figures(out, hold_ends_s=PAPER_HOLD_ENDS_S, pushes=PAPER_PUSHES):
     return f
 
 
+# The README's runs: the test's two scenarios (tests/integration/test_real_hand.py).
+README_RUNS = (
+    ("ptys: cable pulled in a hold, 10 % corrupted frames in a push", "pty", ("14:sdh2:close:1.5", "20:dsa:crc:6:0.1")),
+    ("TCP: tactile line pulled", "tcp", ("16:dsa:close:1.5",)),
+)
+
+
+def measure_for_readme(out, json_path):
+    data = {"meta": docs_meta.collect(f"tools/real_hand_run.py --figures {os.path.relpath(json_path, ROOT)}"), "runs": []}
+    for i, (label, transport, faults) in enumerate(README_RUNS):
+        d = os.path.join(out, transport)
+        r = run(d, transport, faults=faults)
+        f = figures(d)
+        f.update(r)
+        f["label"] = label
+        if i == 0:
+            f["sim_hand_loop"] = run_sim_pair(os.path.join(out, "sim_hand"))
+        f.pop("rss_kb", None)
+        data["runs"].append(f)
+    docs_meta.write_json(json_path, data)
+
+
+def render(data):
+    """The README's table of the real-hand runs (tools/refresh_docs.py --real-hand)."""
+    lines = ["| run | true grip in f_d ± 1.5 N | B episodes per push | worst hold-end error (station) | dropped "
+             "| fault latched after | operator saw it after | re-armed after | jump at re-arm (object, fingers) "
+             "| frame to targets p50 / p99 | remote loop lateness p99 |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for f in data["runs"]:
+        x = next((y for y in f["faults"] if y["kind"] == "close"), {})
+        d = f["driver"]
+        jump = (f"{x.get('true_angle_jump_at_rearm_deg', float('nan')):.2f} / {x.get('joint_jump_at_rearm_deg', float('nan')):.2f} deg"
+                if x else "-")
+        lines.append(f"| {f['label']} | {100 * f['grip_in_band']:.1f} % | {f['b_episodes_per_push']:g} "
+                     f"| {max(abs(e) for e in f['hold_end_errors_deg']):.2f} deg | {'yes' if f['dropped'] else 'no'} "
+                     f"| {1e3 * x['latched_after_s']:.0f} ms | {1e3 * x['operator_saw_after_s']:.0f} ms "
+                     f"| {x['rearmed_after_s']:.2f} s | {jump} "
+                     f"| {d['frame_to_targets_p50_ms']:.0f} / {d['frame_to_targets_p99_ms']:.0f} ms | {f['remote_loop_p99_us']:.0f} us |")
+    f0 = data["runs"][0]
+    sim = f0["sim_hand_loop"]
+    dsa = f0["driver"]["dsa"]
+    lines += ["", f"Corrupted frames in the first run: {dsa['crc_errors']} CRC errors and {dsa['frame_errors']} bad frames "
+              f"counted and dropped, {f0['checker_iterations']} Checker decisions on {dsa['frames']} frames (never two on one), "
+              f"{f0['tactile_frames_stale']} refused as stale. The 1 kHz loop with `--hand sim` in the same run, the "
+              f"same scenario: lateness p99 {sim['lateness_p99_us']:.0f} us against {f0['remote_loop_p99_us']:.0f} us with "
+              f"`--hand sdh2` (the emulator's MuJoCo then runs beside it on the same two cores)."]
+    return "\n".join(lines)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--transport", choices=("pty", "tcp"), default="pty")
@@ -241,10 +290,14 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--figures", metavar="JSON", help="run the README's scenarios and write their figures here")
     ap.add_argument("--compare-sim", action="store_true",
                     help="then the same stations with --hand sim, for the loop lateness side by side")
     a = ap.parse_args()
     out = a.out or tempfile.mkdtemp(prefix="telemanip_real_hand_")
+    if a.figures:
+        measure_for_readme(out, a.figures)
+        return
     r = run(out, a.transport, a.operator, a.duration, a.object, a.fault, a.seed)
     f = figures(out)
     f.update(r)
