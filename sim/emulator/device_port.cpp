@@ -1,6 +1,8 @@
 #include "device_port.hpp"
 
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -102,6 +104,9 @@ void DevicePort::service(std::int64_t now_ns) {
   if (listen_fd_ >= 0 && peer_fd_ < 0) {
     peer_fd_ = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (peer_fd_ >= 0) {
+      // A device answers at once: no Nagle delay on its replies (the driver sets the same).
+      const int one = 1;
+      ::setsockopt(peer_fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
       reconnected_ = true;
       ++connections_;
     }
