@@ -103,8 +103,8 @@ class Sdh2Hand final : public HandDriver {
   sdh2::AxisValues hold_{};  // the axes outside the pinch, as found
   sdh2::AxisValues last_actual_{};
   std::int64_t last_actual_ns_ = 0;  // when last_actual_ was read
-  sdh2::AxisValues held_target_{};  // what the hand holds until the control side posts again
-  sdh2::AxisValues sent_target_{};  // the targets of the last tpap (followed since its m)
+  sdh2::AxisValues held_target_{};   // what the hand holds until the control side posts again
+  sdh2::AxisValues sent_target_{};   // the targets of the last tpap (followed since its m)
   std::uint64_t sent_target_sequence_ = 0;
   std::uint64_t followed_sequence_ = 0;  // targets at or below this were posted before the re-arm
   std::int64_t not_following_since_ns_ = -1;
