@@ -112,5 +112,7 @@ endforeach()
 # The flood test asserts loop lateness and the relay test its delay distribution: nothing else
 # runs beside them.
 set_tests_properties(integration_attacks integration_relay PROPERTIES RUN_SERIAL TRUE)
+# Three real-time 1 kHz processes (the emulator runs MuJoCo): alone, like a lab's machines.
+set_tests_properties(integration_real_hand PROPERTIES RUN_SERIAL TRUE)
 # Both use the fixed namespace names tm_local/tm_remote.
 set_tests_properties(integration_netem_scripts integration_netns PROPERTIES RESOURCE_LOCK netns)
