@@ -84,7 +84,8 @@ void RemoteStation::step(std::int64_t now_ns) {
   // The physics step comes after the feedback is sent: nothing in the feedback depends on it,
   // and the datagram leaves without waiting for the ~30-60 us MuJoCo step.
   // While a fault is latched the driver says so every cycle: that is one fault, not errors.
-  if (hand_.cycle(now_ns) != HandStatus::kOk && !status_.hand_fault) ++hand_errors_;
+  // (A fault that the driver latched since supervise_hand() above is that fault too.)
+  if (hand_.cycle(now_ns) != HandStatus::kOk && !status_.hand_fault && !hand_.fault().active) ++hand_errors_;
   if (checker_schedule_.due(now_ns)) {
     if (status_.hand_fault) {
       record_held_row(now_ns, true);

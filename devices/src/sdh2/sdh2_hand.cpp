@@ -319,17 +319,30 @@ bool Sdh2Hand::rearm() {
   AxisValues actual{};
   for (int a = 0; a < kAxes; ++a) actual[a] = clip_to_range(a, r.values[a]);
   if (!ever_armed_) hold_ = actual;  // the axes outside the pinch stay where they were found
-  bool powered = exchange_query("power", r) && r.count == kAxes;
+  // A query that failed (a noisy line) is asked again; it never decides the grip: only a hand
+  // that reports its motors off re-arms from its actual angles.
+  const auto ask = [&](std::string_view what) {
+    for (int attempt = 0; attempt < 5; ++attempt) {
+      if (exchange_query(what, r) && r.count == kAxes) return true;
+      if (!line_) return false;
+    }
+    return false;
+  };
+  if (!ask("power")) {
+    start_error_ = "hand: the SDH2 does not report its motors' power";
+    return false;
+  }
+  bool powered = true;
   for (const auto& f : cfg_.pinch) {
     for (const int axis : f.axes) powered = powered && r.values[axis] > 0.0;
   }
   AxisValues target = actual;
-  if (powered && exchange_query("p", r) && r.count == kAxes) {
-    bool near = true;
-    for (int a = 0; a < kAxes; ++a) near = near && std::abs(r.values[a] - actual[a]) <= cfg_.follow_error_deg;
-    if (near) {
-      for (int a = 0; a < kAxes; ++a) target[a] = clip_to_range(a, r.values[a]);
+  if (powered) {
+    if (!ask("p")) {
+      start_error_ = "hand: the SDH2 does not report its targets";
+      return false;
     }
+    for (int a = 0; a < kAxes; ++a) target[a] = clip_to_range(a, r.values[a]);
   }
   // Switching the mode resets the targets to 0 (fw >= 0.0.2.7): switch only if needed, and
   // set the targets right after, before any move.
