@@ -144,7 +144,7 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
       (have_command_ ? 0 : protocol::kFlagNoCommandYet) |
       (status_.b && status_.b_direction > 0.0 ? protocol::kFlagRefusedPositive : 0) |
       (status_.b && status_.b_direction < 0.0 ? protocol::kFlagRefusedNegative : 0) |
-      (status_.b ? cause_flag(status_.b_cause) : 0) | (status_.hand_fault ? protocol::kFlagHandFault : 0));
+      (status_.b ? cause_flag(status_.b_cause) : 0));  // a latched hand fault is B with cause hand_fault
   protocol::FeedbackMsg fb;
   fb.gamma_r_rad = status_.gamma_r_rad;
   fb.b = status_.b ? 1 : 0;

@@ -40,9 +40,6 @@ class Sdh2Firmware {
   std::uint64_t commands() const { return commands_; }
   std::uint64_t errors_replied() const { return errors_; }
 
-  static constexpr AxisValues kVelocityLimit_deg_s{85.7, 200.0, 157.8, 200.0, 157.8, 200.0, 157.8};
-  static constexpr AxisValues kAccelerationLimit_deg_s2{5000.0, 400.0, 1500.0, 400.0, 1500.0, 400.0, 1500.0};
-
  private:
   std::string error(int code);
   std::string values_reply(std::string_view echo, const AxisValues& v, int count = kAxes);

@@ -177,21 +177,17 @@ bool DsaReader::command(std::uint8_t id, std::span<const std::uint8_t> payload, 
 
 bool DsaReader::open_and_configure() {
   std::string why;
-  line_ = open_byte_stream(cfg_.dsa_port, why);
-  if (!line_) {
-    last_error_ = "tactile: cannot open the DSA line";
-    if (health_.state() == LineState::kOk) health_.set(LineState::kFault, "tactile: cannot open the DSA line");
-    return false;
-  }
-  parser_.reset();
-  streaming_ = false;
-  std::uint8_t r[kMaxPayload];
-  std::size_t len = 0;
   auto fail = [&](const char* reason) {
     last_error_ = reason;
     if (health_.state() == LineState::kOk) health_.set(LineState::kFault, reason);
     return false;
   };
+  line_ = open_byte_stream(cfg_.dsa_port, why);
+  if (!line_) return fail("tactile: cannot open the DSA line");
+  parser_.reset();
+  streaming_ = false;
+  std::uint8_t r[kMaxPayload];
+  std::size_t len = 0;
   // Stop any push left from an earlier program, waiting out the boot (silent ~8 s, then it
   // answers): tries of 3 s, like SDHLib, within boot_wait_s.
   const std::uint8_t stop_payload[3] = {0, 0, 0};

@@ -14,9 +14,7 @@ using namespace sdh2;
 namespace {
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
-// The firmware's velocity limits (vlim) and what an encoder may step beyond them between two
-// readings [deg/s, deg].
-constexpr AxisValues kMaxAxisSpeed_deg_s{85.7, 200.0, 157.8, 200.0, 157.8, 200.0, 157.8};
+// What an encoder may step beyond the firmware's velocity limits between two readings [deg].
 constexpr double kAngleSlack_deg = 1.0;
 
 void sleep_s(double s) {
@@ -433,7 +431,7 @@ bool Sdh2Hand::cycle_once() {
   // An angle that moved faster than the axis can is such a reply, not a measurement.
   const double dt_s = ns_to_s(sent_ns - last_actual_ns_);
   for (int a = 0; a < kAxes; ++a) {
-    if (std::abs(actual[a] - last_actual_[a]) > kMaxAxisSpeed_deg_s[a] * dt_s + kAngleSlack_deg) {
+    if (std::abs(actual[a] - last_actual_[a]) > kVelocityLimit_deg_s[a] * dt_s + kAngleSlack_deg) {
       ++counters_.malformed;
       return false;
     }

@@ -15,6 +15,9 @@ namespace telemanip::devices::sdh2 {
 
 constexpr int kAxes = 7;
 using AxisValues = std::array<double, kAxes>;
+// The firmware's default limits per axis (vlim / alim, SDHLib sdh.cpp), when the hand is not asked.
+constexpr AxisValues kVelocityLimit_deg_s{85.7, 200.0, 157.8, 200.0, 157.8, 200.0, 157.8};
+constexpr AxisValues kAccelerationLimit_deg_s2{5000.0, 400.0, 1500.0, 400.0, 1500.0, 400.0, 1500.0};
 constexpr int kMaxValues = 9;          // "temp": seven motors, the FPGA and the PCB
 constexpr std::size_t kMaxLine = 256;  // longer lines are a framing error (the emulator: E32)
 
