@@ -14,6 +14,7 @@ option(TELEMANIP_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(TELEMANIP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(TELEMANIP_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
 option(TELEMANIP_BENCH "Build Google Benchmark targets" ON)
+option(TELEMANIP_REMOTE_SIM_HAND "remote_station offers --hand sim (links the MuJoCo hand)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(TELEMANIP_WERROR)

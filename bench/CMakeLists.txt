@@ -1,7 +1,7 @@
 find_package(benchmark REQUIRED)
 # The counting operator new/delete pair trips GCC's mismatched-new-delete heuristic.
 add_executable(bench_components bench_components.cpp)
-target_link_libraries(bench_components PRIVATE telemanip_local telemanip_remote benchmark::benchmark)
+target_link_libraries(bench_components PRIVATE telemanip_local telemanip_sim_hand benchmark::benchmark)
 target_compile_options(bench_components PRIVATE -Wno-mismatched-new-delete)
 
 add_executable(bench_loop bench_loop.cpp)
@@ -10,4 +10,4 @@ add_executable(bench_udp_pingpong bench_udp_pingpong.cpp)
 target_link_libraries(bench_udp_pingpong PRIVATE telemanip_common)
 # One remote servo tick with the object held (the harness of the remote closed-loop tests).
 add_executable(bench_remote_tick bench_remote_tick.cpp)
-target_link_libraries(bench_remote_tick PRIVATE telemanip_remote)
+target_link_libraries(bench_remote_tick PRIVATE telemanip_sim_hand)

@@ -17,10 +17,11 @@
 #include "telemanip/protocol/message_sender.hpp"
 #include "telemanip/protocol/secure_channel.hpp"
 #include "telemanip/remote/checker.hpp"
-#include "telemanip/remote/mujoco_hand.hpp"
+#include "telemanip/remote/contact_estimator.hpp"
 #include "telemanip/remote/remote_console.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
-#include "telemanip/remote/tactile_pad.hpp"
+#include "telemanip/sim/mujoco_hand.hpp"
+#include "telemanip/sim/tactile_synthesizer.hpp"
 
 namespace {
 std::atomic<std::uint64_t> g_allocations{0};
@@ -228,9 +229,9 @@ void BM_CheckerStep(benchmark::State& state) {
 BENCHMARK(BM_CheckerStep);
 
 void BM_TactileSynthesisAndEstimate(benchmark::State& state) {
-  remote::TactileSynthesizer synth(remote::PatchModel{0.0035, 2.0});
+  sim::TactileSynthesizer synth(sim::PatchModel{0.0035, 2.0});
   remote::TactileFrame frame;
-  const remote::PadContact c{{0.027, 0.0004}, 5.0};
+  const sim::PadContact c{{0.027, 0.0004}, 5.0};
   measured(state, [&] {
     synth.synthesize({&c, 1}, frame);
     benchmark::DoNotOptimize(remote::estimate_contact(frame));
@@ -239,13 +240,13 @@ void BM_TactileSynthesisAndEstimate(benchmark::State& state) {
 BENCHMARK(BM_TactileSynthesisAndEstimate);
 
 void BM_MujocoHandStep(benchmark::State& state) {
-  remote::MujocoHand hand(remote::load_object("box40"));
+  sim::MujocoHand hand(sim::load_object("box40"));
   hand.configure(0.001);
   hand.activate();
   auto q = hand.pregrasp_pose();
   hand.set_joint_targets(q);
   std::int64_t now = 0;
-  measured(state, [&] { hand.cycle(now += 1'000'000); });
+  measured(state, [&] { hand.step(now += 1'000'000); });
 }
 BENCHMARK(BM_MujocoHandStep);
 

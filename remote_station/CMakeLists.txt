@@ -1,11 +1,9 @@
 add_library(telemanip_remote
   src/finger_kinematics.cpp
-  src/tactile_pad.cpp
+  src/tactile_layout.cpp
+  src/contact_estimator.cpp
   src/checker.cpp
   src/gamma_estimator.cpp
-  src/object_spec.cpp
-  src/mujoco_model_xml.cpp
-  src/mujoco_hand.cpp
   src/remote_station.cpp
   src/remote_port.cpp
   src/remote_telemetry.cpp
@@ -18,8 +16,14 @@ add_library(telemanip_remote
   src/remote_options.cpp
   src/remote_console.cpp)
 target_include_directories(telemanip_remote PUBLIC include)
-target_link_libraries(telemanip_remote PUBLIC telemanip_protocol telemanip_devices Eigen3::Eigen PRIVATE mujoco_debian tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
-target_compile_definitions(telemanip_remote PRIVATE TELEMANIP_OBJECTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/objects")
+# The station's code for any hand: no MuJoCo (the simulated hand is sim/hand).
+target_link_libraries(telemanip_remote PUBLIC telemanip_protocol telemanip_devices Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(remote_station src/main.cpp)
 target_link_libraries(remote_station PRIVATE telemanip_remote telemanip_console)
+# --hand sim links the simulated hand (and MuJoCo); OFF builds a remote_station for real hands
+# only, with no MuJoCo in it.
+if(TELEMANIP_REMOTE_SIM_HAND)
+  target_link_libraries(remote_station PRIVATE telemanip_sim_hand)
+  target_compile_definitions(remote_station PRIVATE TELEMANIP_WITH_SIM_HAND=1)
+endif()

@@ -1,5 +1,7 @@
+add_subdirectory(hand)
+
 add_executable(telemanip_sim src/main.cpp)
-target_link_libraries(telemanip_sim PRIVATE telemanip_local telemanip_remote telemanip_console)
+target_link_libraries(telemanip_sim PRIVATE telemanip_local telemanip_sim_hand telemanip_console)
 
 # The SDH2 + DSACON32m emulator: both wire protocols on ptys or TCP, backed by the MuJoCo hand.
 add_executable(hand_emulator
@@ -8,4 +10,4 @@ add_executable(hand_emulator
   emulator/sdh2_firmware.cpp
   emulator/dsa_firmware.cpp
   emulator/fault_plan.cpp)
-target_link_libraries(hand_emulator PRIVATE telemanip_remote telemanip_devices)
+target_link_libraries(hand_emulator PRIVATE telemanip_sim_hand telemanip_devices)

@@ -84,7 +84,7 @@ add_executable(remote_tests
   remote/slip_detector_test.cpp
   remote/slip_truth_test.cpp
   remote/checker_slip_test.cpp)
-target_link_libraries(remote_tests PRIVATE telemanip_remote GTest::gtest_main)
+target_link_libraries(remote_tests PRIVATE telemanip_sim_hand GTest::gtest_main)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 30)
 
 # The wire format's test vectors recomputed by an independent implementation (Python).

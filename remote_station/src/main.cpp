@@ -1,6 +1,6 @@
-// remote_station: the robot's side. Parses options, builds the simulated SDH2 hand with its
-// object, the Checker and the link, runs the 1 kHz servo loop until --duration or
-// SIGINT/SIGTERM, writes remote.csv and remote_summary.json.
+// remote_station: the robot's side. Parses options, builds the hand (the simulated SDH2 with
+// its object, or a real SDH2 with its DSACON32m), the Checker and the link, runs the 1 kHz
+// servo loop until --duration or SIGINT/SIGTERM, writes remote.csv and remote_summary.json.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -28,6 +28,9 @@
 #include "telemanip/remote/remote_console.hpp"
 #include "telemanip/remote/remote_options.hpp"
 #include "telemanip/remote/remote_telemetry.hpp"
+#if TELEMANIP_WITH_SIM_HAND
+#include "telemanip/sim/simulated_remote.hpp"
+#endif
 
 using namespace telemanip;
 
@@ -42,6 +45,9 @@ struct Options {
   remote::RemoteControlOptions ctl;
   console::ConsoleCli console;
   remote::RealHandOptions real;
+#if TELEMANIP_WITH_SIM_HAND
+  sim::SimulatedHandOptions sim;
+#endif
 };
 
 void add_options(OptionTable& t, Options& o) {
@@ -64,7 +70,21 @@ void add_options(OptionTable& t, Options& o) {
          "the SDH2's line (overrides the file; e.g. /dev/ttyUSB0)");
   t.text("--dsa-port", o.real.dsa_port, "DEV|tcp:HOST:PORT",
          "the DSACON32m's line (overrides the file; e.g. /dev/ttyUSB1)");
+#if TELEMANIP_WITH_SIM_HAND
+  sim::add_simulated_hand_options(t, o.sim);
+#endif
   console::add_console_options(t, o.console);
+}
+
+// The hand the options name; a build without the simulated hand says so in one line.
+remote::RemoteParts prepare_hand(const Options& o) {
+  if (o.real.kind != "sim") return remote::prepare_real_remote(o.ctl, o.real);
+#if TELEMANIP_WITH_SIM_HAND
+  return sim::prepare_simulated_remote(o.ctl, o.sim);
+#else
+  throw ConfigError(
+      "--hand sim: this remote_station was built without the simulated hand (TELEMANIP_REMOTE_SIM_HAND=OFF)");
+#endif
 }
 
 // The loop publishes this every tick and never logs; the helper threads read it.
@@ -158,7 +178,7 @@ RunResult loop_until_done(const Options& o, remote::RemoteParts& parts, protocol
   realtime.run(
       [&](std::int64_t now) { return link.receive_on_wakeup(now); },
       [&](std::int64_t tick_ns, std::int64_t now_ns) {
-        station.step(now_ns);
+        remote::step_remote(parts, station, now_ns);
         snapshot.publish(LoopView{station.status(), station.safe_stops(), link.receiver().counters().sessions_adopted,
                                   link.receiver().session_id(), transport.peer_address()});
         console.publish([&] {
@@ -172,7 +192,7 @@ RunResult loop_until_done(const Options& o, remote::RemoteParts& parts, protocol
         });
       });
   reporters.stop();
-  parts.active_hand().deactivate();
+  parts.hand->deactivate();
   JsonObject summary = station.summary(realtime.lateness(), realtime.overruns(), realtime.ran_s());
   console.add_summary_to(summary);
   return {std::move(summary), outcome_of(station), realtime.ran_s(), realtime.lateness().percentile_us(0.99)};
@@ -181,7 +201,7 @@ RunResult loop_until_done(const Options& o, remote::RemoteParts& parts, protocol
 // Assembly: everything is checked before anything is created, so a bad start leaves nothing
 // behind; then the loop until --duration or a signal; then the summary.
 int run(int argc, char** argv) {
-  CLI::App app{"remote_station: Checker + simulated SDH2 hand (robot side)", "remote_station"};
+  CLI::App app{"remote_station: Checker + SDH2 hand, simulated or real (robot side)", "remote_station"};
   enable_config_file(app);
   Options o;
   OptionTable table;
@@ -196,8 +216,7 @@ int run(int argc, char** argv) {
   const auto delay_spec = protocol::parse_channel_spec(o.run.delay);
   check_delay_bounds({{"delay", protocol::ChannelModel(delay_spec, 2).max_delay_s(), "tbar-r", o.tbar_r_s}},
                      o.allow_unsafe_gains);
-  remote::RemoteParts parts = remote::prepare_remote(o.ctl, o.real);
-  const auto& object = parts.object;
+  remote::RemoteParts parts = prepare_hand(o);
   auto key = protocol::resolve_key(o.sec, "remote_station");
   const auto console_options =
       console::finish_console_options(o.console, key ? key->data() : nullptr, key ? key->size() : 0);
@@ -213,17 +232,14 @@ int run(int argc, char** argv) {
   auto station_ptr = remote::make_remote(parts, link, &recorder);
   remote::RemoteStation& station = *station_ptr;
   write_telemetry_schema<remote::RemoteRow>(files.schema, files.csv,
-                                            remote::remote_schema_context(station, object.name));
-  spdlog::info("remote_station: {} with {}, listening on {}, delay '{}', estimator {}, {}", parts.active_hand().name(),
-               parts.driver ? std::string("an unknown object")
-                            : fmt::format("'{}' ({}, {:.0f} g, mu {})", object.name, object.shape, object.mass_kg * 1e3,
-                                          object.friction),
-               Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.run.delay,
+                                            remote::remote_schema_context(station, parts.object_name));
+  spdlog::info("remote_station: {} with {}, listening on {}, delay '{}', estimator {}, {}", parts.hand->name(),
+               parts.object_description, Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.run.delay,
                remote::to_string(o.ctl.station.estimator),
                auth.secure() ? "sealed (PSK handshake, ChaCha20-Poly1305)" : "INSECURE");
 
   RemoteConsole console(console_options,
-                        {object.name, station.f_d_n(), station.force_band_n(), station.alpha_rad(), o.tbar_r_s},
+                        {parts.object_name, station.f_d_n(), station.force_band_n(), station.alpha_rad(), o.tbar_r_s},
                         remote::remote_console_hello, remote::remote_console_frame);
   return finish_run("remote_station", files, recorder, loop_until_done(o, parts, link, transport, station, console));
 }

@@ -7,7 +7,7 @@
 #include "telemanip/protocol/codec.hpp"
 #include "telemanip/remote/finger_kinematics.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
-#include "telemanip/remote/tactile_pad.hpp"
+#include "telemanip/remote/tactile_layout.hpp"
 
 namespace telemanip::remote {
 namespace {

@@ -14,7 +14,6 @@ void add_remote_control_options(OptionTable& t, RemoteControlOptions& o) {
   auto& c = o.station.checker;
   auto& st = o.station;
   t.group("control (remote; the runner takes the same)");
-  t.text("--object", o.object, "NAME|FILE.toml", "shipped object NAME (remote_station/objects) or FILE.toml");
   t.number("--fd", c.f_d_n, "N", Range::open_closed(0, 20),
            "desired grasp force f_d (the texels saturate at 3 N each)");
   t.number("--lambda", c.lambda_mm_per_n, "mm/N", Range::positive(), "eq. (13) gain lambda");
@@ -37,20 +36,10 @@ void add_remote_control_options(OptionTable& t, RemoteControlOptions& o) {
            "command: at 1 kHz commands, 1000 feedback datagrams/s instead of 100)");
   t.number("--watchdog-timeout", st.watchdog_timeout_s, "s", Range::positive(),
            "no valid command for this long -> flag");
-  t.number("--servo-kp", o.hand.servo_kp_nm_per_rad, "Nm/rad", Range::positive(),
-           "simulated hand position servo stiffness");
-  t.number("--servo-kv", o.hand.servo_kv_nms_per_rad, "Nm s/rad", Range::positive(),
-           "simulated hand position servo damping");
   t.choice("--slip-response", st.slip_response, {{"on", true}, {"off", false}},
            "on: a detected slip is B = 1 (slip), teaches the cone and re-bases gamma^r | off: detect and log only");
   t.number("--slip-threshold-deg", st.slip.fast_threshold_rad, "deg", Range::open_closed(0, 10),
            "slip detector: residual change within its window that is a slip", kDegToRad);
-  t.number("--tactile-noise", o.hand.patch.noise_raw, "raw of 4095", Range::at_least(0),
-           "texel noise, standard deviation");
-}
-
-void finish_remote_control_options(RemoteControlOptions& o) {
-  o.station.pregrasp_tilt_rad = o.hand.pregrasp_tilt_rad;
 }
 
 }  // namespace telemanip::remote

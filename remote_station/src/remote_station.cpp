@@ -37,11 +37,12 @@ double RemoteStation::force_band_n() const {
   return kForceBand_n;
 }
 
-RemoteStation::RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, SimulationTruth* truth,
-                             protocol::RemoteLink& link, CsvRecorder* recorder)
+RemoteStation::RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, const SimulationTruth* truth,
+                             GraspObserver* grasp_observer, protocol::RemoteLink& link, CsvRecorder* recorder)
     : cfg_(cfg),
       hand_(hand),
       truth_(truth),
+      grasp_observer_(grasp_observer),
       link_(link),
       recorder_(recorder),
       checker_(cfg.checker),
@@ -72,7 +73,9 @@ void RemoteStation::step(std::int64_t now_ns) {
     channel_schedule_.start(now_ns);
     checker_schedule_.start(now_ns);
     apply(cfg_.pregrasp);
+    const GraspState before = sequencer_.state();
     sequencer_.start();
+    tell_grasp_observer(before);
     status_.grasp = sequencer_.state();
   }
   // The socket is drained every servo tick so that a burst (or a flood) never overflows the
@@ -81,8 +84,6 @@ void RemoteStation::step(std::int64_t now_ns) {
   supervise_hand(now_ns);
   const bool periodic_due = channel_schedule_.due(now_ns);
   if (periodic_due || (cfg_.feedback_on_command && link_.receiver().is_fresh())) channel_tick(now_ns);
-  // The physics step comes after the feedback is sent: nothing in the feedback depends on it,
-  // and the datagram leaves without waiting for the ~30-60 us MuJoCo step.
   // While a fault is latched the driver says so every cycle: that is one fault, not errors.
   // (A fault that the driver latched since supervise_hand() above is that fault too.)
   if (hand_.cycle(now_ns) != HandStatus::kOk && !status_.hand_fault && !hand_.fault().active) ++hand_errors_;
@@ -199,6 +200,7 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   out.diag.f_k_n = 0.5 * (out.diag.f1_n + out.diag.f2_n);
   out.diag.alpha_rad = checker_.alpha_rad();
 
+  const GraspState state_before = sequencer_.state();
   switch (sequencer_.state()) {
     case GraspState::kIdle:
     case GraspState::kClosing:
@@ -215,9 +217,14 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
       out.b = true;
       break;
   }
+  tell_grasp_observer(state_before);
   last_out_ = out;
   publish_status(out, now_ns);
   record(now_ns, &out, q);
+}
+
+void RemoteStation::tell_grasp_observer(GraspState before) {
+  if (grasp_observer_ && sequencer_.state() != before) grasp_observer_->grasp_state_changed(before, sequencer_.state());
 }
 
 // a2: each finger closes (constant distal tilt) until its pad reports contact.
@@ -246,10 +253,6 @@ CheckerOutput RemoteStation::raise_force(CheckerInput& in, const HandJoints& q, 
     checker_.new_grasp();
     slip_detector_ = SlipDetector(cfg_.slip);
     steps_count_ = 0;
-    if (truth_) {
-      truth_->mark_reference_orientation();
-      truth_->release_fixture();
-    }
     grasp_time_s_ = ns_to_s(now_ns - start_ns_);
   }
   out.b = false;

@@ -27,8 +27,8 @@
 #include "telemanip/common/stop_signal.hpp"
 #include "telemanip/common/units.hpp"
 #include "telemanip/devices/sdh2/sdh2_protocol.hpp"
-#include "telemanip/remote/mujoco_hand.hpp"
-#include "telemanip/remote/object_spec.hpp"
+#include "telemanip/sim/mujoco_hand.hpp"
+#include "telemanip/sim/object_spec.hpp"
 
 using namespace telemanip;
 using namespace telemanip::emulator;
@@ -88,7 +88,7 @@ struct PendingReply {
 
 class Emulator {
  public:
-  Emulator(const Options& o, const remote::ObjectSpec& object, std::int64_t now_ns)
+  Emulator(const Options& o, const sim::ObjectSpec& object, std::int64_t now_ns)
       : o_(o),
         hand_(object, hand_params(o)),
         sdh2_port_(o.sdh2, kByteNs115200, o.seed * 7 + 1),
@@ -162,8 +162,8 @@ class Emulator {
   }
 
  private:
-  static remote::MujocoHandParams hand_params(const Options& o) {
-    remote::MujocoHandParams p;
+  static sim::MujocoHandParams hand_params(const Options& o) {
+    sim::MujocoHandParams p;
     p.seed = o.seed;
     p.patch.noise_raw = o.tactile_noise_raw;
     p.tactile_rate_hz = 100.0;  // images fresh at the controller's frame instants
@@ -218,7 +218,7 @@ class Emulator {
     q_d[0] = {sp[1] * kDegToRad, sp[2] * kDegToRad};
     q_d[1] = {sp[5] * kDegToRad, sp[6] * kDegToRad};
     hand_.set_joint_targets(q_d);
-    hand_.cycle(t_ns);
+    hand_.step(t_ns);
     remote::HandJoints q{};
     hand_.read_joints(q);
     AxisValues pos = sp, vel{};  // the axes outside the pinch follow their setpoints exactly
@@ -329,7 +329,7 @@ class Emulator {
   }
 
   Options o_;
-  remote::MujocoHand hand_;
+  sim::MujocoHand hand_;
   DevicePort sdh2_port_, dsa_port_;
   Sdh2Firmware firmware_;
   DsaFirmware dsa_;
@@ -359,7 +359,7 @@ int run(int argc, char** argv) {
                  "inject a fault: T:DEVICE:KIND[:DURATION[:RATE]] (repeatable; see fault_plan.hpp)");
   if (int rc = parse_options(app, table, argc, argv); rc >= 0) return rc;
   for (const auto& f : o.faults) parse_fault(f);  // a bad spec stops here, before any file
-  const auto object = remote::load_object(o.object);
+  const auto object = sim::load_object(o.object);
   install_stop_signal_handlers();
   MonotonicClock clock;
   Emulator emu(o, object, clock.now_ns());

@@ -26,6 +26,7 @@
 #include "telemanip/remote/remote_assembly.hpp"
 #include "telemanip/remote/remote_console.hpp"
 #include "telemanip/remote/remote_telemetry.hpp"
+#include "telemanip/sim/simulated_remote.hpp"
 
 using namespace telemanip;
 
@@ -38,6 +39,7 @@ struct Options {
   bool quiet = false, realtime = false;
   local::LocalControlOptions lctl;
   remote::RemoteControlOptions rctl;
+  sim::SimulatedHandOptions hand;
   console::ConsoleCli console;
 };
 
@@ -52,6 +54,7 @@ void add_options(OptionTable& t, Options& o) {
   t.flag("--realtime", o.realtime, "pace the virtual clock at 1x real time (for --console: watch a run as it happens)");
   local::add_local_control_options(t, o.lctl);
   remote::add_remote_control_options(t, o.rctl);
+  sim::add_simulated_hand_options(t, o.hand);
   protocol::add_scheme_port_options(t, o.lctl.station.controller.ports);  // once: both halves take it
   console::add_console_options(t, o.console);
 }
@@ -81,7 +84,7 @@ struct Stations {
     write_telemetry_schema<local::LocalRow>(o.out_dir + "/local_schema.json", local_csv.path(),
                                             local::local_schema_context(local_parts.config, o.lctl.rate_hz));
     write_telemetry_schema<remote::RemoteRow>(o.out_dir + "/remote_schema.json", remote_csv.path(),
-                                              remote::remote_schema_context(*remote_station, remote_parts.object.name));
+                                              remote::remote_schema_context(*remote_station, remote_parts.object_name));
   }
   // The link code path is the real one, AEAD included, with a fixed key.
   static protocol::Key fixed_key() {
@@ -107,7 +110,7 @@ struct BothConsoles {
   BothConsoles(const console::ConsoleOptions& options, const Options& o, const Stations& s, std::int64_t start_ns)
       : local_config{s.local_parts.config.controller, s.local_parts.config.tbar_l_s, s.local_parts.config.tbar_r_s,
                      o.lctl.rate_hz},
-        remote_config{s.remote_parts.object.name, s.remote_station->f_d_n(), s.remote_station->force_band_n(),
+        remote_config{s.remote_parts.object_name, s.remote_station->f_d_n(), s.remote_station->force_band_n(),
                       s.remote_station->alpha_rad(), s.local_parts.config.tbar_r_s},
         unix_offset_ns(realtime_now_ns() - start_ns),
         server(options,
@@ -164,7 +167,8 @@ double run_virtual_time(const Options& o, Stations& s, BothConsoles* consoles, s
       if (consoles) consoles->publish_local(now, s);
     }
     if (now == next_servo) {
-      s.remote_station->step(now);
+      // The simulated hand's physics first, then the station (remote::step_remote).
+      remote::step_remote(s.remote_parts, *s.remote_station, now);
       next_servo += servo_period;
       progress_s.store(ns_to_s(now - start));
       if (consoles) consoles->publish_remote(now, s);
@@ -206,10 +210,10 @@ int run(int argc, char** argv) {
   check_delay_bounds({{"delay-l2r", l2r.max_delay_s(), "tbar-l", o.lctl.station.tbar_l_s},
                       {"delay-r2l", r2l.max_delay_s(), "tbar-r", o.lctl.station.tbar_r_s}},
                      o.lctl.allow_unsafe_gains);
-  o.rctl.hand.seed = o.seed;
+  o.hand.params.seed = o.seed;
   o.rctl.station.ports = o.lctl.station.controller.ports;
   auto local_parts = local::prepare_local(o.lctl);
-  auto remote_parts = remote::prepare_remote(o.rctl);
+  auto remote_parts = sim::prepare_simulated_remote(o.rctl, o.hand);
   // No key is configured for the runner: its console is loopback-only and needs no token.
   const auto console_options = console::finish_console_options(o.console, nullptr, 0);
   if (console_options && !o.realtime)
@@ -227,7 +231,7 @@ int run(int argc, char** argv) {
   consoles.reset();
   write_summaries(o, stations, wall_s, console_summary);
   spdlog::info("telemanip_sim: {:.0f} s of '{}' with '{}' in {:.2f} s wall ({:.0f}x real time) -> {}", o.duration_s,
-               o.lctl.operator_profile, stations.remote_parts.object.name, wall_s, o.duration_s / wall_s, o.out_dir);
+               o.lctl.operator_profile, stations.remote_parts.object_name, wall_s, o.duration_s / wall_s, o.out_dir);
   return 0;
 }
 

@@ -49,7 +49,7 @@ class FaultInjectingHand final : public remote::HandDriver {
     return s;
   }
   remote::HandStatus cycle(std::int64_t now_ns) override {
-    const auto s = real_.cycle(now_ns);  // the physics goes on whatever the driver reports
+    const auto s = real_.cycle(now_ns);
     return fail_cycle ? remote::HandStatus::kFault : s;
   }
   std::string name() const override { return "fault-injecting " + real_.name(); }

@@ -4,13 +4,15 @@
 #include <gtest/gtest.h>
 
 #include "telemanip/common/units.hpp"
+#include "telemanip/remote/contact_estimator.hpp"
 #include "telemanip/remote/finger_kinematics.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
-#include "telemanip/remote/tactile_pad.hpp"
+#include "telemanip/sim/tactile_synthesizer.hpp"
 
 using telemanip::kDegToRad;
 
 using namespace telemanip::remote;
+using namespace telemanip::sim;
 using Eigen::Vector2d;
 
 namespace {}

@@ -1,12 +1,13 @@
-#include "telemanip/remote/object_spec.hpp"
+#include "telemanip/sim/object_spec.hpp"
 
 #include <gtest/gtest.h>
 
 #include "telemanip/common/config_error.hpp"
-#include "telemanip/remote/mujoco_hand.hpp"
+#include "telemanip/sim/mujoco_hand.hpp"
 
 using namespace telemanip;
 using namespace telemanip::remote;
+using namespace telemanip::sim;
 
 TEST(ObjectSpec, AtLeastSixShippedObjectsCoverTheRanges) {
   const auto names = shipped_object_names();

@@ -11,6 +11,7 @@
 #include "telemanip/protocol/memory_transport.hpp"
 #include "telemanip/remote/remote_assembly.hpp"
 #include "telemanip/remote/remote_station.hpp"
+#include "telemanip/sim/simulated_remote.hpp"
 
 namespace telemanip::test {
 
@@ -22,8 +23,8 @@ struct RemoteSample {
 class RemoteHarness {
  public:
   explicit RemoteHarness(const std::string& object, remote::RemoteStationConfig cfg = {},
-                         const remote::MujocoHandParams& hand_params = {})
-      : parts_(remote::prepare_remote(remote::load_object(object), cfg, hand_params)),
+                         const sim::MujocoHandParams& hand_params = {})
+      : parts_(sim::prepare_simulated_remote(sim::load_object(object), cfg, hand_params)),
         auth_(std::nullopt),
         local_link_(auth_, 1, protocol::ChannelModel(protocol::parse_channel_spec("none")), pipe_.a(), false),
         remote_link_(auth_, 2, protocol::ChannelModel(protocol::parse_channel_spec("none")), pipe_.b(), true) {
@@ -34,7 +35,7 @@ class RemoteHarness {
   void run_until(double t_end_s, const std::function<double(double)>& gamma_l_of_t) {
     while (now_ns_ <= s_to_ns(t_end_s)) {
       command(gamma_l_of_t);
-      station_->step(now_ns_);
+      remote::step_remote(parts_, *station_, now_ns_);
       if (now_ns_ % (50 * kNsPerMs) == 0) samples.push_back({ns_to_s(now_ns_), station_->status()});
       now_ns_ += kNsPerMs;
     }
@@ -51,7 +52,7 @@ class RemoteHarness {
     local_link_.service(now_ns_);
   }
   void station_tick() {
-    station_->step(now_ns_);
+    remote::step_remote(parts_, *station_, now_ns_);
     now_ns_ += kNsPerMs;
   }
   // Holds until the grasp is acquired (or t_max), commanding nothing.
@@ -63,7 +64,7 @@ class RemoteHarness {
   }
   double now_s() const { return ns_to_s(now_ns_); }
   const remote::RemoteStatus& status() const { return station_->status(); }
-  remote::MujocoHand& hand() { return *parts_.hand; }
+  sim::MujocoHand& hand() { return static_cast<sim::MujocoHand&>(*parts_.hand); }
 
   std::vector<RemoteSample> samples;
   std::int64_t command_period_ms = 10;  // how often run_until() commands

@@ -7,14 +7,14 @@
 #include "telemanip/common/clock.hpp"
 #include "telemanip/protocol/link.hpp"
 #include "telemanip/protocol/memory_transport.hpp"
-#include "telemanip/remote/mujoco_hand.hpp"
 #include "telemanip/remote/remote_station.hpp"
+#include "telemanip/sim/mujoco_hand.hpp"
 
 using namespace telemanip;
 
 namespace {
 struct Rig {
-  remote::MujocoHand real{remote::load_object("box40"), remote::MujocoHandParams{}};
+  sim::MujocoHand real{sim::load_object("box40"), sim::MujocoHandParams{}};
   test::FaultInjectingHand hand{real};
   protocol::Authenticator auth{std::nullopt};
   protocol::MemoryPipe pipe;
@@ -28,12 +28,13 @@ struct Rig {
     cfg.pregrasp = real.pregrasp_pose();
     hand.configure(0.001);
     hand.activate();
-    station = std::make_unique<remote::RemoteStation>(cfg, hand, &real, link, nullptr);
+    station = std::make_unique<remote::RemoteStation>(cfg, hand, &real, &real, link, nullptr);
   }
   void run_for(double seconds) {
     for (const std::int64_t end = now_ns + s_to_ns(seconds); now_ns < end; now_ns += kNsPerMs) {
       local.send(protocol::CommandMsg{}, now_ns);
       local.service(now_ns);
+      real.step(now_ns);  // the world goes on whatever the driver reports
       station->step(now_ns);
     }
   }

@@ -42,8 +42,8 @@
 #include <Eigen/Core>
 
 #include "telemanip/common/units.hpp"
+#include "telemanip/remote/contact_estimator.hpp"
 #include "telemanip/remote/finger_kinematics.hpp"
-#include "telemanip/remote/tactile_pad.hpp"
 
 namespace telemanip::remote {
 

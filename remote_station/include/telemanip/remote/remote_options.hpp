@@ -5,15 +5,13 @@
 
 #include "telemanip/common/option_table.hpp"
 
-#include "telemanip/remote/mujoco_hand.hpp"
 #include "telemanip/remote/remote_station.hpp"
 
 namespace telemanip::remote {
 
+// The station's own options, for any hand (the simulated hand's: sim/simulated_remote.hpp).
 struct RemoteControlOptions {
   RemoteStationConfig station;
-  MujocoHandParams hand;
-  std::string object = "box40";
 };
 
 // Each option's name, unit, range, conversion and help (Delta_gamma and the joint margin are

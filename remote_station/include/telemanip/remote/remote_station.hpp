@@ -1,7 +1,8 @@
 #pragma once
 // One servo tick of the robot's station, the same code in remote_station and in the
 // virtual-time runner. Multi-rate, as in the paper's Fig. 1:
-//   every Delta_r1 (1 ms):   the hand's servo / physics (HandDriver::cycle)
+//   every Delta_r1 (1 ms):   the hand driver's cycle (a simulated world is stepped by the
+//                            loop's owner before this step, never from here)
 //   every Delta_r3 (10 ms):  take the newest command, watchdog, send feedback (the socket itself
 //                            is drained every servo tick)
 //   every Delta_r2 (50 ms):  tactile frame -> contacts -> grasp sequencer / Checker -> setpoint,
@@ -24,9 +25,11 @@
 #include "telemanip/common/units.hpp"
 #include "telemanip/protocol/link.hpp"
 #include "telemanip/remote/checker.hpp"
+#include "telemanip/remote/contact_estimator.hpp"
 #include "telemanip/remote/gamma_estimator.hpp"
 #include "telemanip/remote/grasp_sequencer.hpp"
 #include "telemanip/remote/hand_driver.hpp"
+#include "telemanip/remote/hand_simulation.hpp"
 #include "telemanip/remote/holding_statistics.hpp"
 #include "telemanip/remote/remote_port.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
@@ -101,9 +104,10 @@ struct HandReading {
 
 class RemoteStation {
  public:
-  // truth may be null (a real hand); it is used for telemetry and the fixture only.
-  RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, SimulationTruth* truth, protocol::RemoteLink& link,
-                CsvRecorder* recorder);
+  // truth and grasp_observer are null for a real hand; the truth is read for telemetry only,
+  // and the observer is told each change of the grasp state (a simulator's fixture).
+  RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, const SimulationTruth* truth,
+                GraspObserver* grasp_observer, protocol::RemoteLink& link, CsvRecorder* recorder);
 
   // One servo period at now_ns.
   void step(std::int64_t now_ns);
@@ -132,6 +136,7 @@ class RemoteStation {
   CheckerOutput hold(CheckerInput& in, const HandJoints& q, std::int64_t now_ns);
   void accumulate_holding(const CheckerInput& in, const CheckerOutput& out, std::int64_t now_ns);
   void publish_status(const CheckerOutput& out, std::int64_t now_ns);
+  void tell_grasp_observer(protocol::GraspState before);
   void apply(const HandJoints& q_d);
   void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q);
   void compare_with_truth(const std::array<ContactEstimate, 2>& sensed);
@@ -141,7 +146,8 @@ class RemoteStation {
 
   RemoteStationConfig cfg_;
   HandDriver& hand_;
-  SimulationTruth* truth_;
+  const SimulationTruth* truth_;
+  GraspObserver* grasp_observer_;
   protocol::RemoteLink& link_;
   CsvRecorder* recorder_;
   Checker checker_;

@@ -1,4 +1,4 @@
-#include "telemanip/remote/object_spec.hpp"
+#include "telemanip/sim/object_spec.hpp"
 
 #include "telemanip/common/data_dir.hpp"
 
@@ -16,7 +16,7 @@
 #define TELEMANIP_OBJECTS_DIR "remote_station/objects"
 #endif
 
-namespace telemanip::remote {
+namespace telemanip::sim {
 
 std::string shipped_objects_dir() {
   return shipped_data_dir("TELEMANIP_OBJECTS_DIR", "objects", TELEMANIP_OBJECTS_DIR);
@@ -132,4 +132,4 @@ ObjectSpec load_object(const std::string& name_or_path) {
   return parse_object_toml(ss.str(), path);
 }
 
-}  // namespace telemanip::remote
+}  // namespace telemanip::sim

@@ -1,9 +1,9 @@
 #pragma once
 #include <string>
 
-#include "telemanip/remote/mujoco_hand.hpp"
+#include "telemanip/sim/mujoco_hand.hpp"
 
-namespace telemanip::remote {
+namespace telemanip::sim {
 
 // Pad collision pieces are named "<L|R>" kPadGeomInfix "<column>", e.g. "L_pad0".
 inline constexpr const char* kPadGeomInfix = "_pad";
@@ -11,4 +11,4 @@ inline constexpr const char* kPadGeomInfix = "_pad";
 // MJCF of the pinch with the object centred at (0, object_y_m, 0).
 std::string make_hand_xml(const ObjectSpec& object, const MujocoHandParams& params, double object_y_m);
 
-}  // namespace telemanip::remote
+}  // namespace telemanip::sim

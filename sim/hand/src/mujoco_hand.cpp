@@ -1,4 +1,4 @@
-#include "telemanip/remote/mujoco_hand.hpp"
+#include "telemanip/sim/mujoco_hand.hpp"
 #include "telemanip/common/units.hpp"
 
 #include <mujoco/mujoco.h>
@@ -15,9 +15,10 @@
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
 
-namespace telemanip::remote {
+namespace telemanip::sim {
 
-using namespace sdh2;
+using namespace remote::sdh2;
+using namespace remote;  // the hand's kinematics and types
 
 namespace {
 constexpr int kMaxPadContacts = 32;  // per pad and step: 6 pieces, one contact each for convex pairs
@@ -36,6 +37,8 @@ struct MujocoHand::Impl {
   HandJoints target{};
   double ctrl[2][2] = {{0, 0}, {0, 0}};
   bool active = false;
+  bool diverged = false;  // the last step left a non-finite state
+  bool fixture_released = false;
   double dt_s = 0.001;
   TactileSynthesizer synth[2];
   TactileFrame frame[2];
@@ -302,9 +305,14 @@ std::array<PadTruth, 2> MujocoHand::pads_at_last_frame() const {
   return impl_->truth_at_frame;
 }
 
-HandStatus MujocoHand::cycle(std::int64_t now_ns) {
+HandStatus MujocoHand::cycle(std::int64_t /*now_ns*/) {
+  if (!impl_->active) return HandStatus::kNotActive;
+  return impl_->diverged ? HandStatus::kFault : HandStatus::kOk;
+}
+
+void MujocoHand::step(std::int64_t now_ns) {
   auto& I = *impl_;
-  if (!I.active) return HandStatus::kNotActive;
+  if (!I.active) return;
   // The hand's servo: targets approach the commanded ones at the SDH2 joint velocity limits.
   const double vmax[2] = {I.params.proximal_max_velocity_rad_s, I.params.distal_max_velocity_rad_s};
   for (int f = 0; f < 2; ++f) {
@@ -316,9 +324,11 @@ HandStatus MujocoHand::cycle(std::int64_t now_ns) {
     }
   }
   mj_step(I.m, I.d);
+  I.diverged = false;
   for (int k = 0; k < I.m->nq; ++k) {
-    if (!std::isfinite(I.d->qpos[k])) return HandStatus::kFault;
+    if (!std::isfinite(I.d->qpos[k])) I.diverged = true;
   }
+  if (I.diverged) return;
   I.slip.step(now_ns, I.dt_s, I.pad_slip_speeds_mm_s(), object_angle_rad());
   if (now_ns >= I.next_frame_ns) {
     I.next_frame_ns = now_ns + static_cast<std::int64_t>(1e9 / I.params.tactile_rate_hz);
@@ -331,7 +341,12 @@ HandStatus MujocoHand::cycle(std::int64_t now_ns) {
       ++I.frame[pad].sequence;
     }
   }
-  return HandStatus::kOk;
+}
+
+void MujocoHand::grasp_state_changed(protocol::GraspState from, protocol::GraspState to) {
+  if (from != protocol::GraspState::kRaisingForce || to != protocol::GraspState::kHolding) return;
+  mark_reference_orientation();
+  release_fixture();
 }
 
 double MujocoHand::object_angle_rad() const {
@@ -360,4 +375,4 @@ double MujocoHand::sim_time_s() const {
   return impl_->d->time;
 }
 
-}  // namespace telemanip::remote
+}  // namespace telemanip::sim

@@ -11,9 +11,10 @@
 #include "telemanip/remote/finger_kinematics.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
 
-namespace telemanip::remote {
+namespace telemanip::sim {
 
-using namespace sdh2;
+using namespace remote::sdh2;
+using namespace remote;
 
 namespace {
 
@@ -181,4 +182,4 @@ std::string make_hand_xml(const ObjectSpec& o, const MujocoHandParams& p, double
                      fmt::arg("a4", actuator("R_q2", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)));
 }
 
-}  // namespace telemanip::remote
+}  // namespace telemanip::sim

@@ -1,5 +1,8 @@
 #pragma once
-// The default HandDriver: a MuJoCo 2.2.2 simulation of the SDH2 tip pinch.
+// The simulated hand: a MuJoCo 2.2.2 simulation of the SDH2 tip pinch. It is the station's
+// HandDriver (targets in, joints and tactile frames out, like the real hand) and a passive
+// HandSimulation: its physics advances only in step(), which the program that owns it calls
+// once per servo period; the driver calls never move the world.
 //
 // Orientation: the palm is vertical and the pinch plane horizontal, so gravity acts along
 // -z, the rotation axis: the object's weight is carried by friction at the pads and never
@@ -14,11 +17,19 @@
 
 #include "telemanip/common/units.hpp"
 #include "telemanip/remote/hand_driver.hpp"
-#include "telemanip/remote/object_spec.hpp"
+#include "telemanip/remote/hand_simulation.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
-#include "telemanip/remote/tactile_pad.hpp"
+#include "telemanip/sim/object_spec.hpp"
+#include "telemanip/sim/tactile_synthesizer.hpp"
 
-namespace telemanip::remote {
+namespace telemanip::sim {
+
+namespace sdh2 = remote::sdh2;
+using remote::HandJoints;
+using remote::HandStatus;
+using remote::PadTruth;
+using remote::SlipTruthMonitor;
+using remote::TactileFrame;
 
 struct MujocoHandParams {
   double servo_kp_nm_per_rad = 20.0;
@@ -36,7 +47,7 @@ struct MujocoHandParams {
   std::uint64_t seed = 1;
 };
 
-class MujocoHand final : public HandDriver, public SimulationTruth {
+class MujocoHand final : public remote::HandDriver, public remote::HandSimulation {
  public:
   // Builds the model; throws ConfigError if MuJoCo rejects it.
   MujocoHand(const ObjectSpec& object, const MujocoHandParams& params = {});
@@ -48,16 +59,28 @@ class MujocoHand final : public HandDriver, public SimulationTruth {
   HandStatus set_joint_targets(const HandJoints& q_d) override;
   HandStatus read_joints(HandJoints& q) override;
   HandStatus read_tactile(TactileFrame& left, TactileFrame& right) override;
+  // The driver's per-tick call: no physics here (step() does it); kFault once the
+  // simulation has diverged (a non-finite state), kNotActive when not active.
   HandStatus cycle(std::int64_t now_ns) override;
   std::string name() const override;
 
+  // One physics step of the servo period at now_ns (the hand's servo, contacts, the slip
+  // truth, a tactile frame every 1 / tactile_rate_hz); nothing while not active.
+  void step(std::int64_t now_ns) override;
+  // The station's grasp has been acquired (raising-force -> holding): the object's angle is
+  // measured from here and its fixture (gravity off) is removed.
+  void grasp_state_changed(protocol::GraspState from, protocol::GraspState to) override;
+
   double object_angle_rad() const override;
   bool object_dropped() const override;
-  void release_fixture() override;
-  void mark_reference_orientation() override;
   std::array<PadTruth, 2> pads_now() const override;
   std::array<PadTruth, 2> pads_at_last_frame() const override;
   const SlipTruthMonitor& slip() const override;
+
+  // For the world's owner only (the emulator, which sees the pads press instead of a grasp
+  // state): the object's angle is measured from its orientation now; gravity is turned on.
+  void mark_reference_orientation();
+  void release_fixture();
 
   // The pose the hand starts in (open, pre-grasp).
   HandJoints pregrasp_pose() const;
@@ -71,4 +94,4 @@ class MujocoHand final : public HandDriver, public SimulationTruth {
   std::string xml_;
 };
 
-}  // namespace telemanip::remote
+}  // namespace telemanip::sim

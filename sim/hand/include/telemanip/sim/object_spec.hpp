@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-namespace telemanip::remote {
+namespace telemanip::sim {
 
 struct ObjectSpec {
   std::string name;
@@ -31,4 +31,4 @@ ObjectSpec parse_object_toml(const std::string& text, const std::string& source_
 std::vector<std::string> shipped_object_names();
 std::string shipped_objects_dir();
 
-}  // namespace telemanip::remote
+}  // namespace telemanip::sim

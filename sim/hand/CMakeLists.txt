@@ -1,0 +1,11 @@
+# The simulated hand: the MuJoCo SDH2 pinch with its objects and synthesised tactile pads, and
+# the remote side's assembly around it. The only library that links MuJoCo.
+add_library(telemanip_sim_hand
+  src/object_spec.cpp
+  src/mujoco_model_xml.cpp
+  src/mujoco_hand.cpp
+  src/tactile_synthesizer.cpp
+  src/simulated_remote.cpp)
+target_include_directories(telemanip_sim_hand PUBLIC include)
+target_link_libraries(telemanip_sim_hand PUBLIC telemanip_remote PRIVATE mujoco_debian tomlplusplus::tomlplusplus)
+target_compile_definitions(telemanip_sim_hand PRIVATE TELEMANIP_OBJECTS_DIR="${PROJECT_SOURCE_DIR}/remote_station/objects")

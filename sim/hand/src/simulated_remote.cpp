@@ -1,0 +1,43 @@
+#include "telemanip/sim/simulated_remote.hpp"
+
+#include <fmt/format.h>
+
+#include "telemanip/common/config_error.hpp"
+
+namespace telemanip::sim {
+
+void add_simulated_hand_options(OptionTable& t, SimulatedHandOptions& o) {
+  t.group("simulated hand (--hand sim; the runner)");
+  t.text("--object", o.object, "NAME|FILE.toml", "shipped object NAME (remote_station/objects) or FILE.toml");
+  t.number("--servo-kp", o.params.servo_kp_nm_per_rad, "Nm/rad", Range::positive(),
+           "simulated hand position servo stiffness");
+  t.number("--servo-kv", o.params.servo_kv_nms_per_rad, "Nm s/rad", Range::positive(),
+           "simulated hand position servo damping");
+  t.number("--tactile-noise", o.params.patch.noise_raw, "raw of 4095", Range::at_least(0),
+           "texel noise, standard deviation");
+}
+
+remote::RemoteParts prepare_simulated_remote(const remote::RemoteControlOptions& control,
+                                             const SimulatedHandOptions& sim) {
+  return prepare_simulated_remote(load_object(sim.object), control.station, sim.params);
+}
+
+remote::RemoteParts prepare_simulated_remote(const ObjectSpec& object, remote::RemoteStationConfig config,
+                                             const MujocoHandParams& params) {
+  auto hand = std::make_unique<MujocoHand>(object, params);
+  if (hand->configure(remote::kServoPeriodS) != HandStatus::kOk || hand->activate() != HandStatus::kOk) {
+    throw ConfigError("hand '" + hand->name() + "' failed to configure/activate");
+  }
+  remote::RemoteParts parts;
+  parts.object_name = object.name;
+  parts.object_description =
+      fmt::format("'{}' ({}, {:.0f} g, mu {})", object.name, object.shape, object.mass_kg * 1e3, object.friction);
+  parts.config = config;
+  parts.config.pregrasp = hand->pregrasp_pose();
+  parts.config.pregrasp_tilt_rad = params.pregrasp_tilt_rad;
+  parts.simulation = hand.get();
+  parts.hand = std::move(hand);
+  return parts;
+}
+
+}  // namespace telemanip::sim
