@@ -5,7 +5,7 @@ target_link_libraries(bench_components PRIVATE telemanip_local telemanip_sim_han
 target_compile_options(bench_components PRIVATE -Wno-mismatched-new-delete)
 
 add_executable(bench_loop bench_loop.cpp)
-target_link_libraries(bench_loop PRIVATE telemanip_local)
+target_link_libraries(bench_loop PRIVATE telemanip_sim_haptic)
 add_executable(bench_udp_pingpong bench_udp_pingpong.cpp)
 target_link_libraries(bench_udp_pingpong PRIVATE telemanip_common)
 # One remote servo tick with the object held (the harness of the remote closed-loop tests).

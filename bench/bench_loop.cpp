@@ -20,6 +20,7 @@
 #include "telemanip/local/local_assembly.hpp"
 #include "telemanip/local/local_telemetry.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
+#include "telemanip/sim/simulated_local.hpp"
 
 using namespace telemanip;
 
@@ -86,7 +87,7 @@ int main(int argc, char** argv) {
     protocol::establish_in_process(link.channel(), absent_remote, 0);  // every command is sealed, as in a session
     local::LocalControlOptions options;
     options.operator_profile = "sine";
-    local::LocalParts parts = local::prepare_local(options);
+    local::LocalParts parts = sim::prepare_simulated_local(options);
     CsvRecorder recorder("/dev/null", column_names<local::LocalRow>());
     auto station_ptr = local::make_local(parts, link, &recorder);
     local::LocalStation& station = *station_ptr;
@@ -97,7 +98,7 @@ int main(int argc, char** argv) {
     const std::int64_t n = static_cast<std::int64_t>(seconds * 1000);
     for (std::int64_t i = 0; i < n; ++i) {
       loop.wait_next(socket_waiter, [&](std::int64_t now) { return link.receive_on_wakeup(now); });
-      station.step(clock.now_ns(), 0.001);
+      local::step_local(parts, station, clock.now_ns());
     }
     station_hist = loop.lateness();
   });

@@ -1,6 +1,5 @@
 add_library(telemanip_local
-  src/operator_profile.cpp
-  src/simulated_haptic_device.cpp
+  src/haptic_device.cpp
   src/teleoperation_controller.cpp
   src/pd_controller.cpp
   src/pd_damping_controller.cpp
@@ -19,4 +18,4 @@ target_include_directories(telemanip_local PUBLIC include)
 target_link_libraries(telemanip_local PUBLIC telemanip_protocol PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(local_station src/main.cpp)
-target_link_libraries(local_station PRIVATE telemanip_local telemanip_console)
+target_link_libraries(local_station PRIVATE telemanip_sim_haptic telemanip_console)

@@ -68,7 +68,7 @@ add_executable(local_tests
   local/wall_spring_test.cpp
   local/local_station_test.cpp
   local/stability_metrics_test.cpp)
-target_link_libraries(local_tests PRIVATE telemanip_local GTest::gtest_main)
+target_link_libraries(local_tests PRIVATE telemanip_sim_haptic GTest::gtest_main)
 gtest_discover_tests(local_tests DISCOVERY_TIMEOUT 30)
 
 add_executable(remote_tests
@@ -83,7 +83,8 @@ add_executable(remote_tests
   remote/remote_port_test.cpp
   remote/slip_detector_test.cpp
   remote/slip_truth_test.cpp
-  remote/checker_slip_test.cpp)
+  remote/checker_slip_test.cpp
+  remote/simulated_hand_test.cpp)
 target_link_libraries(remote_tests PRIVATE telemanip_sim_hand GTest::gtest_main)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 30)
 

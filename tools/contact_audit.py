@@ -19,7 +19,7 @@ import telemetry  # noqa: E402
 from telemetry import RAD_TO_DEG  # noqa: E402
 
 ROOT = docs_meta.ROOT
-# The `reach` profile (local_station/src/operator_profile.cpp): holds inside every object's
+# The `reach` profile (sim/haptic/src/operator_profile.cpp): holds inside every object's
 # reach end at these times [s], and it pushes beyond reach twice.
 REACH_HOLD_ENDS_S = (16.0, 39.0, 62.0, 70.0)
 REACH_PUSHES = 2

@@ -30,7 +30,7 @@ EMULATOR = os.path.join(BUILD, "sim", "hand_emulator")
 LOCAL = os.path.join(BUILD, "local_station", "local_station")
 REMOTE = os.path.join(BUILD, "remote_station", "remote_station")
 
-# The `paper` profile (local_station/src/operator_profile.cpp): holds inside the reach end at
+# The `paper` profile (sim/haptic/src/operator_profile.cpp): holds inside the reach end at
 # these times [s] from the local's start, and it pushes beyond reach three times.
 PAPER_HOLD_ENDS_S = (12.0, 26.0, 41.0, 59.5)
 PAPER_PUSHES = 3

@@ -4,14 +4,13 @@
 
 namespace telemanip::local {
 
-LocalParts prepare_local(LocalControlOptions options) {
+LocalParts prepare_local(LocalControlOptions options, std::unique_ptr<HapticDevice> device) {
   validate_local_control_options(options);
   LocalParts parts;
   parts.rate_hz = options.rate_hz;
   parts.dt_s = 1.0 / options.rate_hz;
   parts.operator_profile = options.operator_profile;
-  parts.device = std::make_unique<SimulatedHapticDevice>(OperatorProfile::from_name_or_file(options.operator_profile),
-                                                         options.station.controller.fk_scale);  // a real driver here
+  parts.device = std::move(device);
   validate_wall_passivity(options, *parts.device, parts.dt_s);
   if (parts.device->configure(parts.dt_s) != DeviceStatus::kOk || parts.device->activate() != DeviceStatus::kOk) {
     throw ConfigError("haptic device '" + parts.device->name() + "' failed to configure/activate");

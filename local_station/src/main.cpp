@@ -30,6 +30,7 @@
 #include "telemanip/protocol/scheme_ports.hpp"
 #include "telemanip/protocol/security_options.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
+#include "telemanip/sim/simulated_local.hpp"
 
 using namespace telemanip;
 
@@ -155,7 +156,7 @@ RunResult loop_until_done(const Options& o, local::LocalParts& parts, protocol::
   Reporters reporters(snapshot, o.run.duration_s);
   realtime.run([&](std::int64_t now) { return link.receive_on_wakeup(now); },
                [&](std::int64_t tick_ns, std::int64_t now_ns) {
-                 station.step(now_ns, parts.dt_s);
+                 local::step_local(parts, station, now_ns);
                  snapshot.publish(LoopView{station.status(), station.controller_faults(),
                                            link.receiver().counters().sessions_adopted, link.receiver().session_id(),
                                            link.channel().counters().hellos_sent});
@@ -194,7 +195,7 @@ int run(int argc, char** argv) {
   const Endpoint bind_ep = parse_endpoint(o.bind, true);
   protocol::ChannelModel outgoing(protocol::parse_channel_spec(o.run.delay), 1);
   check_delay_bounds({{"delay", outgoing.max_delay_s(), "tbar-l", o.ctl.station.tbar_l_s}}, o.ctl.allow_unsafe_gains);
-  local::LocalParts parts = local::prepare_local(o.ctl);
+  local::LocalParts parts = sim::prepare_simulated_local(o.ctl);  // a real device's driver here (#26)
   const std::size_t shim_slots = protocol::shim_capacity_for(o.ctl.rate_hz, outgoing);
   auto key = protocol::resolve_key(o.sec, "local_station");
   const auto console_options =

@@ -26,6 +26,7 @@
 #include "telemanip/remote/remote_assembly.hpp"
 #include "telemanip/remote/remote_console.hpp"
 #include "telemanip/remote/remote_telemetry.hpp"
+#include "telemanip/sim/simulated_local.hpp"
 #include "telemanip/sim/simulated_remote.hpp"
 
 using namespace telemanip;
@@ -162,7 +163,7 @@ double run_virtual_time(const Options& o, Stations& s, BothConsoles* consoles, s
     if (now >= end) break;
     if (o.realtime) std::this_thread::sleep_until(wall_start + std::chrono::nanoseconds(now - start));
     if (now == next_local) {
-      s.local_station->step(now, s.local_parts.dt_s);
+      local::step_local(s.local_parts, *s.local_station, now);  // the tick, then the device's period
       next_local += local_period;
       if (consoles) consoles->publish_local(now, s);
     }
@@ -212,7 +213,7 @@ int run(int argc, char** argv) {
                      o.lctl.allow_unsafe_gains);
   o.hand.params.seed = o.seed;
   o.rctl.station.ports = o.lctl.station.controller.ports;
-  auto local_parts = local::prepare_local(o.lctl);
+  auto local_parts = sim::prepare_simulated_local(o.lctl);
   auto remote_parts = sim::prepare_simulated_remote(o.rctl, o.hand);
   // No key is configured for the runner: its console is loopback-only and needs no token.
   const auto console_options = console::finish_console_options(o.console, nullptr, 0);

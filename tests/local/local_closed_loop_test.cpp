@@ -10,13 +10,14 @@
 #include "telemanip/common/units.hpp"
 #include "telemanip/local/local_options.hpp"
 #include "telemanip/local/pd_controller.hpp"
-#include "telemanip/local/simulated_haptic_device.hpp"
 #include "telemanip/protocol/delay_shim.hpp"
+#include "telemanip/sim/simulated_haptic_device.hpp"
 
 using telemanip::kDegToRad;
 
 using namespace telemanip;
 using namespace telemanip::local;
+using namespace telemanip::sim;
 using namespace telemanip::protocol;
 
 namespace {
@@ -71,6 +72,7 @@ LoopResult run_against_ideal_remote(const std::string& spec_l2r, const std::stri
     in.gamma_r_rad = gamma_r_held;
     const auto out = controller.step(in, dt);
     device.write(out.tau_device_nm);
+    device.step();
     gamma_l = out.gamma_l_rad;
     max_abs = std::max(max_abs, std::abs(gamma_l));
     std::uint8_t buf[16];
@@ -135,9 +137,34 @@ TEST(SimulatedDevice, OperatorLagsAndTorqueGrowsAgainstAWall) {
   for (int i = 0; i < 3000; ++i) {
     device.read(q);
     device.write(-0.3 - 4.0 * q);  // a spring wall pushing back
+    device.step();
   }
   const double q_target = 20 * kDegToRad / 0.4;
   EXPECT_LT(q, 0.5 * q_target);
   EXPECT_NEAR(device.operator_torque_nm(), 0.3 + 4.0 * q, 0.02);  // at rest: torques balance
   EXPECT_EQ(device.write(NAN), DeviceStatus::kInvalidInput);
+}
+
+TEST(SimulatedDevice, OnlyItsOwnStepMovesIt) {
+  // Control code reads and writes; the world moves when its owner steps it, once per period,
+  // however many writes came before (an extra write(0) on an error path moves nothing).
+  auto profile = OperatorProfile::from_points("push", {{0, 0}, {1, 20 * kDegToRad}});
+  SimulatedHapticDevice device(profile, 0.4);
+  device.configure(0.001);
+  device.activate();
+  for (int i = 0; i < 500; ++i) device.step();  // the operator has started to push
+  double q0 = 0, q = 0;
+  device.read(q0);
+  const double t0 = device.time_s();
+  for (int i = 0; i < 10; ++i) {
+    device.write(0.0);
+    device.write(1.0);
+    device.read(q);
+  }
+  EXPECT_EQ(q, q0);
+  EXPECT_EQ(device.time_s(), t0);
+  device.step();
+  device.read(q);
+  EXPECT_GT(q, q0);  // the operator and the 1 Nm written last push it the same way
+  EXPECT_NEAR(device.time_s(), t0 + 0.001, 1e-12);
 }

@@ -1,4 +1,4 @@
-#include "telemanip/local/operator_profile.hpp"
+#include "telemanip/sim/operator_profile.hpp"
 #include "telemanip/common/units.hpp"
 
 #include <filesystem>
@@ -11,7 +11,7 @@
 using telemanip::kDegToRad;
 
 using namespace telemanip;
-using namespace telemanip::local;
+using namespace telemanip::sim;
 
 namespace {
 std::string write_temp(const std::string& name, const std::string& text) {

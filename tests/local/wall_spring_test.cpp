@@ -8,10 +8,11 @@
 
 #include <gtest/gtest.h>
 
-#include "telemanip/local/operator_profile.hpp"
-#include "telemanip/local/simulated_haptic_device.hpp"
+#include "telemanip/sim/operator_profile.hpp"
+#include "telemanip/sim/simulated_haptic_device.hpp"
 
 using namespace telemanip::local;
+using namespace telemanip::sim;
 
 TEST(WallSpring, AnchorsOnceAtTheGammaRWhereTheRemoteFroze) {
   WallSpring w(10.0);
@@ -91,6 +92,7 @@ double energy_out_over_in(double stiffness, double sample_s) {
   for (int i = 0; i < 200'000; ++i) {
     device.read(q);
     device.write(std::clamp(-20.0 * (q - q0) - 1.0 * device.velocity_rad_s(), -1.8, 1.8));
+    device.step();
   }
   const double e_in = 0.5 * kFk * kFk * stiffness * (q - 0.0) * (q - 0.0);
   WallSpring wall(stiffness);
@@ -100,6 +102,7 @@ double energy_out_over_in(double stiffness, double sample_s) {
     device.read(q);
     if (i % hold == 0) tau_device = kFk * wall.torque(kFk * q, true, 0.0, +1.0);
     device.write(tau_device);
+    device.step();
     if (q < 0.0 && i % hold == 0) break;  // the station sees it out of the wall
   }
   return 0.5 * rotor.inertia_kgm2 * device.velocity_rad_s() * device.velocity_rad_s() / e_in;

@@ -361,6 +361,11 @@ bool MujocoHand::object_dropped() const {
 
 void MujocoHand::release_fixture() {
   impl_->m->opt.gravity[2] = -9.81;
+  impl_->fixture_released = true;
+}
+
+bool MujocoHand::fixture_released() const {
+  return impl_->fixture_released;
 }
 
 void MujocoHand::mark_reference_orientation() {

@@ -38,11 +38,21 @@ class HapticDevice {
 };
 
 // Extra telemetry a simulated device offers (the operator's intent); a real driver has none.
+// Read by the station in its tick, after its write: both describe the period that follows.
 class SimulatedTelemetry {
  public:
   virtual ~SimulatedTelemetry() = default;
   virtual double gamma_target_rad() const = 0;
   virtual double operator_torque_nm() const = 0;
+};
+
+// A simulated device's own clock: one loop period of its physics under the torque written
+// last. Called by the program that runs the loop, after the station's tick; never by control
+// code (a read or a write never moves a simulated device, as it would not move a real one).
+class HapticSimulation {
+ public:
+  virtual ~HapticSimulation() = default;
+  virtual void step() = 0;
 };
 
 }  // namespace telemanip::local

@@ -81,6 +81,7 @@ class MujocoHand final : public remote::HandDriver, public remote::HandSimulatio
   // state): the object's angle is measured from its orientation now; gravity is turned on.
   void mark_reference_orientation();
   void release_fixture();
+  bool fixture_released() const;
 
   // The pose the hand starts in (open, pre-grasp).
   HandJoints pregrasp_pose() const;

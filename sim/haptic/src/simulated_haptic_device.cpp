@@ -1,23 +1,9 @@
-#include "telemanip/local/simulated_haptic_device.hpp"
+#include "telemanip/sim/simulated_haptic_device.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace telemanip::local {
-
-const char* to_string(DeviceStatus s) {
-  switch (s) {
-    case DeviceStatus::kOk:
-      return "ok";
-    case DeviceStatus::kNotActive:
-      return "not_active";
-    case DeviceStatus::kFault:
-      return "fault";
-    case DeviceStatus::kInvalidInput:
-      return "invalid_input";
-  }
-  return "unknown";
-}
+namespace telemanip::sim {
 
 SimulatedHapticDevice::SimulatedHapticDevice(OperatorProfile profile, double fk_scale, RotorParams rotor,
                                              OperatorParams op)
@@ -55,16 +41,27 @@ DeviceStatus SimulatedHapticDevice::read(double& q_rad) {
 
 DeviceStatus SimulatedHapticDevice::write(double torque_nm) {
   if (!active_) return DeviceStatus::kNotActive;
-  if (!std::isfinite(torque_nm)) return DeviceStatus::kInvalidInput;
-  const double motor = std::clamp(torque_nm, -rotor_.max_torque_nm, rotor_.max_torque_nm);
-  operator_torque_nm_ = std::clamp(op_.stiffness_nm_per_rad * (q_target_rad() - q_) - op_.damping_nms_per_rad * qd_,
-                                   -op_.max_torque_nm, op_.max_torque_nm);
-  const double friction = rotor_.viscous_nms_per_rad * qd_ + rotor_.coulomb_nm * std::tanh(qd_ / 0.01);
-  // Semi-implicit Euler: velocity first, then position with the new velocity.
-  qd_ += dt_s_ * (motor + operator_torque_nm_ - friction) / rotor_.inertia_kgm2;
-  q_ += dt_s_ * qd_;
-  t_s_ += dt_s_;
+  if (!std::isfinite(torque_nm)) {
+    motor_torque_nm_ = 0.0;
+    return DeviceStatus::kInvalidInput;
+  }
+  motor_torque_nm_ = std::clamp(torque_nm, -rotor_.max_torque_nm, rotor_.max_torque_nm);
   return DeviceStatus::kOk;
 }
 
-}  // namespace telemanip::local
+double SimulatedHapticDevice::operator_torque_nm() const {
+  return std::clamp(op_.stiffness_nm_per_rad * (q_target_rad() - q_) - op_.damping_nms_per_rad * qd_,
+                    -op_.max_torque_nm, op_.max_torque_nm);
+}
+
+void SimulatedHapticDevice::step() {
+  if (!active_) return;
+  const double op = operator_torque_nm();
+  const double friction = rotor_.viscous_nms_per_rad * qd_ + rotor_.coulomb_nm * std::tanh(qd_ / 0.01);
+  // Semi-implicit Euler: velocity first, then position with the new velocity.
+  qd_ += dt_s_ * (motor_torque_nm_ + op - friction) / rotor_.inertia_kgm2;
+  q_ += dt_s_ * qd_;
+  t_s_ += dt_s_;
+}
+
+}  // namespace telemanip::sim

@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-namespace telemanip::local {
+namespace telemanip::sim {
 
 class OperatorProfile {
  public:
@@ -24,4 +24,4 @@ class OperatorProfile {
   std::vector<std::pair<double, double>> points_;  // (t_s, gamma_rad), t strictly increasing
 };
 
-}  // namespace telemanip::local
+}  // namespace telemanip::sim

@@ -1,4 +1,4 @@
-#include "telemanip/local/operator_profile.hpp"
+#include "telemanip/sim/operator_profile.hpp"
 #include "telemanip/common/units.hpp"
 
 #include <algorithm>
@@ -9,7 +9,7 @@
 
 #include "telemanip/common/config_error.hpp"
 
-namespace telemanip::local {
+namespace telemanip::sim {
 namespace {
 
 // Keyframes (t_s, gamma_deg) joined by straight lines.
@@ -152,4 +152,4 @@ double OperatorProfile::gamma_target_rad(double t_s) const {
   return a.second + (b.second - a.second) * (t_s - a.first) / (b.first - a.first);
 }
 
-}  // namespace telemanip::local
+}  // namespace telemanip::sim
