@@ -9,6 +9,7 @@ add_library(telemanip_remote
   src/remote_telemetry.cpp
   src/remote_assembly.cpp
   src/grasp_sequencer.cpp
+  src/grasp_controller.cpp
   src/holding_statistics.cpp
   src/slip_truth.cpp
   src/slip_detector.cpp

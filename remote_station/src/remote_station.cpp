@@ -45,9 +45,8 @@ RemoteStation::RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, c
       grasp_observer_(grasp_observer),
       link_(link),
       recorder_(recorder),
-      checker_(cfg.checker),
+      grasp_(cfg_),
       port_(cfg.ports),
-      sequencer_({cfg.checker.f_d_n, cfg.settle_band_n, cfg.settle_iterations, cfg.contact_loss_s}),
       holding_stats_(cfg.checker.f_d_n, kForceBand_n, cfg.checker_period_s) {
   q_d_ = cfg.pregrasp;
   fault_latched_s_.reserve(kFaultTimesKept);
@@ -73,10 +72,10 @@ void RemoteStation::step(std::int64_t now_ns) {
     channel_schedule_.start(now_ns);
     checker_schedule_.start(now_ns);
     apply(cfg_.pregrasp);
-    const GraspState before = sequencer_.state();
-    sequencer_.start();
+    const GraspState before = grasp_.state();
+    grasp_.start();
     tell_grasp_observer(before);
-    status_.grasp = sequencer_.state();
+    status_.grasp = grasp_.state();
   }
   // The socket is drained every servo tick so that a burst (or a flood) never overflows the
   // kernel's receive buffer; the Checker still uses the newest command at its own rate.
@@ -154,7 +153,7 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
   fb.f_k_n = last_out_.diag.f_k_n;
   fb.beta1_rad = last_out_.diag.beta1_rad;
   fb.beta2_rad = last_out_.diag.beta2_rad;
-  fb.alpha_rad = checker_.alpha_rad();
+  fb.alpha_rad = grasp_.checker().alpha_rad();
   fb.d_k_mm = last_out_.diag.d_k_mm;
   fb.port_value = port_.feedback_value();
   if (rx.has_message()) {
@@ -186,146 +185,37 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
     return;
   }
   decided_sequence_ = frames[0].sequence;
-  CheckerInput in;
+  GraspInput in;
   in.contact = {estimate_contact(frames[0]), estimate_contact(frames[1])};
   in.q = q;
-  reading_ = HandReading{{frames[0], frames[1]}, q, in.contact};
-  frame_stamp_ns_ = frames[0].stamp_ns;
   in.q_d = q_d_;
+  in.frame_stamp_ns = frames[0].stamp_ns;
+  in.now_ns = now_ns;
+  in.have_command = have_command_;
+  in.command_stale = (status_.flags & protocol::kFlagCommandTimeout) != 0;
+  in.actuation_lag_s = hand_.actuation_lag_s();
+  reading_ = HandReading{{frames[0], frames[1]}, q, in.contact};
   ++checker_iterations_;
-  CheckerOutput out;
-  out.q_d = q_d_;
-  out.diag.f1_n = in.contact[0].force_n;
-  out.diag.f2_n = in.contact[1].force_n;
-  out.diag.f_k_n = 0.5 * (out.diag.f1_n + out.diag.f2_n);
-  out.diag.alpha_rad = checker_.alpha_rad();
-
-  const GraspState state_before = sequencer_.state();
-  switch (sequencer_.state()) {
-    case GraspState::kIdle:
-    case GraspState::kClosing:
-      close_fingers(in);
-      break;
-    case GraspState::kRaisingForce:
-      out = raise_force(in, q, now_ns);
-      break;
-    case GraspState::kHolding:
-    case GraspState::kLost:
-      out = hold(in, q, now_ns);
-      break;
-    case GraspState::kCount:
-      out.b = true;
-      break;
+  const GraspState state_before = grasp_.state();
+  const GraspDecision d = grasp_.decide(in, port_);
+  if (d.post_targets) apply(d.targets);
+  if (d.acquired) grasp_time_s_ = ns_to_s(now_ns - start_ns_);
+  if (d.holding_stage) {
+    status_.slip_alarm = d.slip_alarm;
+    status_.psi_rad[0] = d.psi_rad[0];
+    status_.psi_rad[1] = d.psi_rad[1];
+    if (d.slip_observed) status_.slip_residual_rad = d.slip_residual_rad;
+    if (d.slip_alarm) slip_stats_.alarm(now_ns);
+    accumulate_holding(d.checker_input, d.out, now_ns);
   }
   tell_grasp_observer(state_before);
-  last_out_ = out;
-  publish_status(out, now_ns);
-  record(now_ns, &out, q);
+  last_out_ = d.out;
+  publish_status(d.out, now_ns);
+  record(now_ns, &d.out, q);
 }
 
 void RemoteStation::tell_grasp_observer(GraspState before) {
-  if (grasp_observer_ && sequencer_.state() != before) grasp_observer_->grasp_state_changed(before, sequencer_.state());
-}
-
-// a2: each finger closes (constant distal tilt) until its pad reports contact.
-void RemoteStation::close_fingers(const CheckerInput& in) {
-  HandJoints target = q_d_;
-  int touching = 0;
-  for (int f = 0; f < 2; ++f) {
-    if (in.contact[f].force_n >= cfg_.contact_force_n) {
-      ++touching;
-      continue;
-    }
-    target[f].proximal_rad += cfg_.close_rate_rad_s * cfg_.checker_period_s;
-    target[f].distal_rad = cfg_.pregrasp_tilt_rad - target[f].proximal_rad;
-  }
-  apply(target);
-  sequencer_.closed(touching);
-}
-
-// a3: the Checker's force regulation alone (no rotation) up to f_d; settled -> holding.
-CheckerOutput RemoteStation::raise_force(CheckerInput& in, const HandJoints& q, std::int64_t now_ns) {
-  in.allow_rotation = false;
-  CheckerOutput out = checker_.step(in);
-  if (out.moved) apply(out.q_d);
-  if (sequencer_.force_raised(out.diag.f_k_n)) {
-    estimator_.reset(q);
-    checker_.new_grasp();
-    slip_detector_ = SlipDetector(cfg_.slip);
-    steps_count_ = 0;
-    grasp_time_s_ = ns_to_s(now_ns - start_ns_);
-  }
-  out.b = false;
-  return out;
-}
-
-// a4: the paper's loop. LOST = a pad below contact_force_n for longer than contact_loss_s:
-// B = 1 (no_contact) and no rotation; the force-only step still runs, so an object still
-// between the pads is squeezed back to f_d, and nothing closes on a pad that touches nothing.
-// The state returns to HOLDING as soon as both pads report contact again.
-CheckerOutput RemoteStation::hold(CheckerInput& in, const HandJoints& q, std::int64_t now_ns) {
-  const GraspGeometry grasp = measure_grasp(in.contact, q);
-  estimator_.observe(q, grasp.valid ? grasp.d_k_mm : last_out_.diag.d_k_mm);
-  watch_for_slip(grasp, in, now_ns);
-  in.gamma_r_rad = estimator_.value(cfg_.estimator);
-  const bool stale = (status_.flags & protocol::kFlagCommandTimeout) != 0;
-  in.gamma_l_rad = have_command_ ? port_.target(in.gamma_r_rad, cfg_.checker_period_s, stale) : 0.0;
-  const bool both_touching =
-      in.contact[0].force_n >= cfg_.contact_force_n && in.contact[1].force_n >= cfg_.contact_force_n;
-  sequencer_.held(both_touching, now_ns);
-  const bool lost = sequencer_.state() == GraspState::kLost;
-  in.allow_rotation = have_command_ && !lost;
-  CheckerOutput out = checker_.step(in);
-  if (lost) {
-    out.b = true;
-    out.cause = BCause::kNoContact;
-    out.refused_direction = 0.0;
-  }
-  if (out.moved) apply(out.q_d);
-  estimator_.add_step(out.applied_rotation_rad);
-  steps_history_[steps_count_++ % steps_history_.size()] = {now_ns, estimator_.steps_rad()};
-  accumulate_holding(in, out, now_ns);
-  return out;
-}
-
-// The slip detector on each new tactile frame (never twice on one). With slip_response, a
-// slip re-bases gamma^r by the angle the object lost and tells the Checker.
-void RemoteStation::watch_for_slip(const GraspGeometry& grasp, CheckerInput& in, std::int64_t now_ns) {
-  status_.slip_alarm = false;
-  status_.psi_rad[0] = status_.psi_rad[1] = NAN;
-  if (!grasp.valid) return;
-  const auto psi = contact_normal_directions(grasp);
-  status_.psi_rad[0] = psi[0];
-  status_.psi_rad[1] = psi[1];
-  if (frame_stamp_ns_ == observed_stamp_ns_) return;
-  observed_stamp_ns_ = frame_stamp_ns_;
-  const auto beta = contact_betas(grasp);
-  // The normals in this frame turned with the steps the hand had made when it was taken.
-  const double lag_s = hand_.actuation_lag_s();
-  const double steps = lag_s > 0.0 ? steps_at(frame_stamp_ns_ - s_to_ns(lag_s)) : estimator_.steps_rad();
-  const SlipVerdict v = slip_detector_.observe(frame_stamp_ns_, psi, std::max(beta[0], beta[1]), steps);
-  status_.slip_residual_rad = v.residual_rad;
-  if (!v.slip) return;
-  status_.slip_alarm = true;
-  slip_stats_.alarm(now_ns);
-  if (!cfg_.slip_response) return;
-  estimator_.rebase(v.lost_rad);
-  slip_detector_.steps_moved(v.lost_rad);
-  for (auto& s : steps_history_) s.steps_rad += v.lost_rad;  // the same basis as the estimator's
-  in.slip = true;
-  // The object fell behind the command (residual < 0): the positive push is what slipped.
-  in.slip_direction = -v.direction;
-}
-
-// The steps as they were at t_ns (the newest entry at or before it; the oldest kept if none).
-double RemoteStation::steps_at(std::int64_t t_ns) const {
-  const std::size_t n = std::min(steps_count_, steps_history_.size());
-  if (n == 0) return estimator_.steps_rad();
-  for (std::size_t k = 0; k < n; ++k) {
-    const StepsAt& s = steps_history_[(steps_count_ - 1 - k) % steps_history_.size()];
-    if (s.t_ns <= t_ns) return s.steps_rad;
-  }
-  return steps_history_[(steps_count_ - n) % steps_history_.size()].steps_rad;
+  if (grasp_observer_ && grasp_.state() != before) grasp_observer_->grasp_state_changed(before, grasp_.state());
 }
 
 // The run statistics of the summary, over the holding iterations.
@@ -340,29 +230,29 @@ void RemoteStation::accumulate_holding(const CheckerInput& in, const CheckerOutp
     compare_with_truth(in.contact);
     s.has_truth = true;
     s.gamma_true_rad = truth_->object_angle_rad();
-    s.eq15_rad = estimator_.eq15_rad();
-    s.steps_rad = estimator_.steps_rad();
+    s.eq15_rad = grasp_.estimator().eq15_rad();
+    s.steps_rad = grasp_.estimator().steps_rad();
     s.grip_true_n = 0.5 * (status_.f1_true_n + status_.f2_true_n);
     s.pad_force_error_n = {status_.f1_error_n, status_.f2_error_n};
     s.contact_point_error_mm = {status_.p1_error_mm, status_.p2_error_mm};
   }
   holding_stats_.add(s);
-  slip_stats_.sample(now_ns, truth_ ? &truth_->slip() : nullptr, checker_.last_rotation_sign());
+  slip_stats_.sample(now_ns, truth_ ? &truth_->slip() : nullptr, grasp_.checker().last_rotation_sign());
 }
 
 void RemoteStation::publish_status(const CheckerOutput& out, std::int64_t now_ns) {
   status_.t_s = ns_to_s(now_ns - start_ns_);
-  status_.grasp = sequencer_.state();
+  status_.grasp = grasp_.state();
   status_.gamma_l_rad = gamma_l_rad_;
-  status_.gamma_r_rad = sequencer_.holding_or_lost() ? estimator_.value(cfg_.estimator) : 0.0;
+  status_.gamma_r_rad = grasp_.gamma_r_rad();
   status_.b = out.b;
   status_.f_k_n = out.diag.f_k_n;
   status_.d_k_mm = out.diag.d_k_mm;
   status_.gamma_true_rad = truth_ ? truth_->object_angle_rad() : NAN;
   status_.dropped = truth_ ? truth_->object_dropped() : false;
   status_.s_r = out.diag.s_r;
-  status_.gamma_steps_rad = estimator_.steps_rad();
-  status_.gamma_eq15_rad = estimator_.eq15_rad();
+  status_.gamma_steps_rad = grasp_.estimator().steps_rad();
+  status_.gamma_eq15_rad = grasp_.estimator().eq15_rad();
   status_.beta1_rad = out.diag.beta1_rad;
   status_.beta2_rad = out.diag.beta2_rad;
   status_.b_cause = out.b ? out.cause : BCause::kNone;
@@ -401,8 +291,8 @@ void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const 
                                  .gamma_l_rx_rad = status_.gamma_l_rad,
                                  .gamma_r_rad = status_.gamma_r_rad,
                                  .gamma_true_rad = status_.gamma_true_rad,
-                                 .gamma_steps_rad = estimator_.steps_rad(),
-                                 .gamma_eq15_rad = estimator_.eq15_rad(),
+                                 .gamma_steps_rad = grasp_.estimator().steps_rad(),
+                                 .gamma_eq15_rad = grasp_.estimator().eq15_rad(),
                                  .b = out->b,
                                  .f1_n = d.f1_n,
                                  .f2_n = d.f2_n,
@@ -452,7 +342,7 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("final_state", static_cast<int>(status_.grasp))
       .add("object_dropped", status_.dropped);
   holding_stats_.add_to(grasp, truth_ != nullptr);
-  slip_stats_.add_to(grasp, checker_.mu_hat(), truth_ != nullptr);
+  slip_stats_.add_to(grasp, grasp_.checker().mu_hat(), truth_ != nullptr);
   JsonObject o;
   o.add("station", "remote")
       .add("duration_s", duration_s)

@@ -27,39 +27,18 @@
 #include "telemanip/remote/checker.hpp"
 #include "telemanip/remote/contact_estimator.hpp"
 #include "telemanip/remote/gamma_estimator.hpp"
+#include "telemanip/remote/grasp_controller.hpp"
 #include "telemanip/remote/grasp_sequencer.hpp"
 #include "telemanip/remote/hand_driver.hpp"
 #include "telemanip/remote/hand_simulation.hpp"
 #include "telemanip/remote/holding_statistics.hpp"
 #include "telemanip/remote/remote_port.hpp"
+#include "telemanip/remote/remote_station_config.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
 #include "telemanip/remote/slip_detector.hpp"
 #include "telemanip/remote/slip_statistics.hpp"
 
 namespace telemanip::remote {
-
-struct RemoteStationConfig {
-  CheckerParams checker;
-  EstimatorKind estimator = EstimatorKind::kEq15;
-  double checker_period_s = 0.05;  // Delta_r2 (SDH2 tactile delivers <= 30 frames/s)
-  double channel_period_s = 0.01;  // Delta_r3
-  // true: a fresh command is also answered at once (the next servo tick) with feedback; the
-  // Delta_r3 schedule still runs, so feedback never stops when commands do (--feedback).
-  bool feedback_on_command = false;
-  double watchdog_timeout_s = 1.0;  // no valid command for longer -> flag, keep last target
-  double close_rate_rad_s = 0.17;   // proximal closing speed while acquiring the grasp (~10 deg/s)
-  double contact_force_n = 0.3;     // a pad is "in contact" above this
-  double settle_band_n = 0.5;       // force within f_d +- this for settle_iterations -> holding
-  int settle_iterations = 5;
-  double contact_loss_s = 0.06;      // a pad below contact_force_n for longer -> LOST
-  double stale_frame_s = 0.1;        // the Checker refuses to decide on an older tactile frame
-  SlipDetectorParams slip;           // the tactile slip detector
-  bool slip_response = true;         // false: slips are detected and logged only (the Checker
-                                     // neither learns nor re-bases: the behaviour before #24)
-  HandJoints pregrasp{};             // open pose to close from
-  protocol::SchemePortParams ports;  // wave, tdpa: the port parameters (equal to the local's)
-  double pregrasp_tilt_rad = sdh2::kPregraspTilt_rad;
-};
 
 struct RemoteStatus {
   double t_s = 0.0;
@@ -119,7 +98,7 @@ class RemoteStation {
   double f_d_n() const { return cfg_.checker.f_d_n; }
   const RemoteStationConfig& config() const { return cfg_; }
   double force_band_n() const;
-  double alpha_rad() const { return checker_.alpha_rad(); }
+  double alpha_rad() const { return grasp_.checker().alpha_rad(); }
   // Setpoints refused because they were not finite (the hand keeps the last finite one).
   std::uint64_t safe_stops() const { return safe_stops_; }
   std::uint64_t hand_errors() const { return hand_errors_; }
@@ -131,16 +110,12 @@ class RemoteStation {
  private:
   void channel_tick(std::int64_t now_ns);
   void checker_tick(std::int64_t now_ns);
-  void close_fingers(const CheckerInput& in);
-  CheckerOutput raise_force(CheckerInput& in, const HandJoints& q, std::int64_t now_ns);
-  CheckerOutput hold(CheckerInput& in, const HandJoints& q, std::int64_t now_ns);
   void accumulate_holding(const CheckerInput& in, const CheckerOutput& out, std::int64_t now_ns);
   void publish_status(const CheckerOutput& out, std::int64_t now_ns);
   void tell_grasp_observer(protocol::GraspState before);
   void apply(const HandJoints& q_d);
   void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q);
   void compare_with_truth(const std::array<ContactEstimate, 2>& sensed);
-  void watch_for_slip(const GraspGeometry& grasp, CheckerInput& in, std::int64_t now_ns);
   void supervise_hand(std::int64_t now_ns);
   void record_held_row(std::int64_t now_ns, bool faulted);
 
@@ -150,8 +125,7 @@ class RemoteStation {
   GraspObserver* grasp_observer_;
   protocol::RemoteLink& link_;
   CsvRecorder* recorder_;
-  Checker checker_;
-  GammaEstimator estimator_;
+  GraspController grasp_;  // the stages, the Checker, the estimator, the slip detector
   HandJoints q_d_{};
   std::int64_t start_ns_ = -1;
   PeriodicTrigger channel_schedule_{s_to_ns(cfg_.channel_period_s), PeriodicTrigger::AfterStall::kCatchUp};  // Delta_r3
@@ -161,28 +135,14 @@ class RemoteStation {
   bool have_command_ = false;
   double gamma_l_rad_ = 0.0;
   std::int64_t last_command_rx_ns_ = 0;
-  GraspSequencer sequencer_;
   HoldingStatistics holding_stats_;
   SlipStatistics slip_stats_;
   RemoteStatus status_;
   HandReading reading_;
   CheckerOutput last_out_{};
-  SlipDetector slip_detector_{cfg_.slip};
-  std::int64_t frame_stamp_ns_ = -1;     // stamp of this iteration's tactile frame
-  std::int64_t observed_stamp_ns_ = -1;  // the newest frame the detector has seen
-  std::uint64_t decided_sequence_ = 0;   // the tactile frame the Checker decided on last
+  std::uint64_t decided_sequence_ = 0;  // the tactile frame the Checker decided on last
   std::uint64_t frames_reused_ = 0;
   std::vector<double> fault_latched_s_, fault_cleared_s_;  // on the station clock (the summary)
-  // The rotation steps commanded per Checker iteration, newest last: a real hand's tactile
-  // frame shows the steps of actuation_lag_s() before it was taken (the slip detector's
-  // reference). A fixed ring: no allocation.
-  struct StepsAt {
-    std::int64_t t_ns;
-    double steps_rad;
-  };
-  std::array<StepsAt, 128> steps_history_{};
-  std::size_t steps_count_ = 0;
-  double steps_at(std::int64_t t_ns) const;
   // Summary counters (the holding figures: holding_stats_).
   std::uint64_t checker_iterations_ = 0;
   std::uint64_t watchdog_events_ = 0;
