@@ -10,6 +10,7 @@ add_library(telemanip_remote
   src/remote_assembly.cpp
   src/grasp_sequencer.cpp
   src/grasp_controller.cpp
+  src/feedback_publisher.cpp
   src/holding_statistics.cpp
   src/slip_truth.cpp
   src/slip_detector.cpp

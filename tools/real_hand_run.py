@@ -79,7 +79,7 @@ def rss_kb(pid):
 
 
 def run(out, transport="pty", operator="paper", duration_s=PAPER_DURATION_S, obj="box40", faults=(), seed=1,
-        emulator_args=(), rss_every_s=10.0):
+        emulator_args=(), rss_every_s=10.0, station_args=()):
     """Runs the three programs; returns their exit codes and the remote's and the emulator's
     resident memory sampled while the operator ran ([t_s, remote_kb, emulator_kb] rows)."""
     os.makedirs(out, exist_ok=True)
@@ -103,12 +103,14 @@ def run(out, transport="pty", operator="paper", duration_s=PAPER_DURATION_S, obj
         with open(rlog_path, "w") as rlog:
             remote = subprocess.Popen([REMOTE, "--hand", "sdh2", "--sdh2-port", sdh2_addr, "--dsa-port", dsa_addr,
                                        "--key-file", key, "--bind", "127.0.0.1:0", "--duration", "0",
-                                       "--log-dir", os.path.join(out, "run")], stdout=rlog, stderr=subprocess.STDOUT)
+                                       "--log-dir", os.path.join(out, "run"), *station_args],
+                                      stdout=rlog, stderr=subprocess.STDOUT)
         port = int(wait_for(rlog_path, r"listening on [^ ,]+:(\d+)", remote, 30).group(1))
         wait_for(rlog_path, r"grasp -> holding", remote, 30)
         with open(llog_path, "w") as llog:
             local = subprocess.Popen([LOCAL, "--key-file", key, "--remote", f"127.0.0.1:{port}", "--operator", operator,
-                                      "--duration", str(duration_s), "--log-dir", os.path.join(out, "run")],
+                                      "--duration", str(duration_s), "--log-dir", os.path.join(out, "run"),
+                                      *station_args],
                                      stdout=llog, stderr=subprocess.STDOUT)
             t0 = time.monotonic()
             next_sample = t0
@@ -132,7 +134,7 @@ def run(out, transport="pty", operator="paper", duration_s=PAPER_DURATION_S, obj
             "remote_rc": remote.returncode if remote else None, "rss_kb": rss}
 
 
-def run_sim_pair(out, operator="paper", duration_s=PAPER_DURATION_S, obj="box40"):
+def run_sim_pair(out, operator="paper", duration_s=PAPER_DURATION_S, obj="box40", station_args=()):
     """The same stations with the simulated hand (MuJoCo inside the remote's loop), for the
     side-by-side loop lateness; returns the remote summary's loop block."""
     os.makedirs(out, exist_ok=True)
@@ -141,14 +143,14 @@ def run_sim_pair(out, operator="paper", duration_s=PAPER_DURATION_S, obj="box40"
     rlog_path = os.path.join(out, "remote.log")
     with open(rlog_path, "w") as rlog:
         remote = subprocess.Popen([REMOTE, "--object", obj, "--key-file", key, "--bind", "127.0.0.1:0",
-                                   "--duration", "0", "--log-dir", os.path.join(out, "run")],
+                                   "--duration", "0", "--log-dir", os.path.join(out, "run"), *station_args],
                                   stdout=rlog, stderr=subprocess.STDOUT)
     try:
         port = int(wait_for(rlog_path, r"listening on [^ ,]+:(\d+)", remote, 30).group(1))
         wait_for(rlog_path, r"grasp -> holding", remote, 30)
         with open(os.path.join(out, "local.log"), "w") as llog:
             subprocess.run([LOCAL, "--key-file", key, "--remote", f"127.0.0.1:{port}", "--operator", operator,
-                            "--duration", str(duration_s), "--log-dir", os.path.join(out, "run")],
+                            "--duration", str(duration_s), "--log-dir", os.path.join(out, "run"), *station_args],
                            stdout=llog, stderr=subprocess.STDOUT, timeout=duration_s + 60)
     finally:
         remote.send_signal(2)

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "telemanip/common/clock.hpp"
+#include "telemanip/remote/feedback_publisher.hpp"
 #include "telemanip/remote/remote_telemetry.hpp"
 
 namespace telemanip::remote {
@@ -14,23 +15,6 @@ namespace {
 constexpr double kForceBand_n = 1.5;         // "within f_d +- 1.5 N", the band the summaries report
 constexpr std::size_t kFaultTimesKept = 64;  // reserved at construction: latching never allocates
 
-std::uint16_t cause_flag(BCause c) {
-  switch (c) {
-    case BCause::kReach:
-      return protocol::kFlagCauseReach;
-    case BCause::kFrictionCone:
-      return protocol::kFlagCauseFrictionCone;
-    case BCause::kNoContact:
-      return protocol::kFlagCauseNoContact;
-    case BCause::kSlip:
-      return protocol::kFlagCauseSlip;
-    case BCause::kHandFault:
-      return protocol::kFlagHandFault;
-    case BCause::kNone:
-      break;
-  }
-  return 0;
-}
 }  // namespace
 
 double RemoteStation::force_band_n() const {
@@ -139,28 +123,9 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
   const bool timed_out = have_command_ && now_ns - last_command_rx_ns_ > s_to_ns(cfg_.watchdog_timeout_s);
   if (timed_out && !(status_.flags & protocol::kFlagCommandTimeout)) ++watchdog_events_;
   // The watchdog keeps the last gamma^l target and keeps regulating force: it only flags.
-  status_.flags = static_cast<std::uint16_t>(
-      (status_.flags & protocol::kFlagSafeStop) | (timed_out ? protocol::kFlagCommandTimeout : 0) |
-      (have_command_ ? 0 : protocol::kFlagNoCommandYet) |
-      (status_.b && status_.b_direction > 0.0 ? protocol::kFlagRefusedPositive : 0) |
-      (status_.b && status_.b_direction < 0.0 ? protocol::kFlagRefusedNegative : 0) |
-      (status_.b ? cause_flag(status_.b_cause) : 0));  // a latched hand fault is B with cause hand_fault
-  protocol::FeedbackMsg fb;
-  fb.gamma_r_rad = status_.gamma_r_rad;
-  fb.b = status_.b ? 1 : 0;
-  fb.grasp_state = status_.grasp;
-  fb.flags = status_.flags;
-  fb.f_k_n = last_out_.diag.f_k_n;
-  fb.beta1_rad = last_out_.diag.beta1_rad;
-  fb.beta2_rad = last_out_.diag.beta2_rad;
-  fb.alpha_rad = grasp_.checker().alpha_rad();
-  fb.d_k_mm = last_out_.diag.d_k_mm;
-  fb.port_value = port_.feedback_value();
-  if (rx.has_message()) {
-    fb.echo_sequence = rx.newest().header.sequence;
-    fb.echo_send_time_ns = rx.newest().header.send_time_ns;
-    fb.echo_hold_ns = now_ns - rx.newest_receive_ns();
-  }
+  status_.flags = feedback_flags(status_, timed_out, have_command_);
+  const protocol::FeedbackMsg fb =
+      make_feedback(status_, last_out_.diag, grasp_.checker().alpha_rad(), port_.feedback_value(), rx, now_ns);
   link_.send(fb, now_ns);
 }
 

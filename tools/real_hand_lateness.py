@@ -1,0 +1,81 @@
+#!/usr/bin/python3
+"""The remote's 1 kHz loop lateness with --hand sdh2 against --hand sim, side by side under the
+same machine load (a benchmark, not a test).
+
+Through the emulator three 1 kHz processes share the machine (the emulator's MuJoCo world, the
+remote, the local); with the simulated hand only two. So each --hand sim round runs beside an
+idle emulator (its MuJoCo world and its byte pacers running, nobody connected): the same three
+processes' load, and what is left to compare is the remote's own work (the MuJoCo step inside
+its loop against the driver threads beside it). Rounds alternate sdh2 / sim; the figures are
+the medians over the rounds of each run's remote loop lateness (p50, p99) and their ratio.
+
+Usage: tools/real_hand_lateness.py [--rounds 3] [--duration 60] [--rt] [--out DIR]"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import real_hand_run  # noqa: E402
+import telemetry  # noqa: E402
+
+
+def idle_emulator(out):
+    """An emulator with nobody connected: the load of the world the sdh2 runs talk to."""
+    os.makedirs(out, exist_ok=True)
+    log_path = os.path.join(out, "emulator.log")
+    log = open(log_path, "w")
+    emu = subprocess.Popen([real_hand_run.EMULATOR, "--sdh2", f"pty:{out}/sdh2", "--dsa", f"pty:{out}/dsa",
+                            "--out", os.path.join(out, "emulator")], stdout=log, stderr=subprocess.STDOUT)
+    real_hand_run.wait_for(log_path, r"SDH2 on", emu, 20)
+    return emu
+
+
+def remote_loop(out):
+    _, remote = telemetry.load_run(os.path.join(out, "run"))
+    return remote.summary["loop"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--duration", type=float, default=real_hand_run.PAPER_DURATION_S)
+    ap.add_argument("--rt", action="store_true", help="both stations with --rt (SCHED_FIFO + mlockall)")
+    ap.add_argument("--out")
+    a = ap.parse_args()
+    out = a.out or tempfile.mkdtemp(prefix="telemanip_lateness_")
+    station_args = ("--rt",) if a.rt else ()
+    rows = {"sdh2": [], "sim": []}
+    for k in range(a.rounds):
+        d = os.path.join(out, f"sdh2_{k}")
+        r = real_hand_run.run(d, "pty", duration_s=a.duration, station_args=station_args)
+        if r["remote_rc"] != 0 or r["local_rc"] != 0:
+            raise SystemExit(f"round {k}: --hand sdh2 exited {r['remote_rc']}/{r['local_rc']} ({d})")
+        rows["sdh2"].append(remote_loop(d))
+        emu = idle_emulator(os.path.join(out, f"load_{k}"))
+        try:
+            rows["sim"].append(real_hand_run.run_sim_pair(os.path.join(out, f"sim_{k}"), duration_s=a.duration,
+                                                          station_args=station_args))
+        finally:
+            emu.send_signal(2)
+            emu.wait(timeout=20)
+    med = {h: {q: statistics.median(x[f"lateness_{q}_us"] for x in rows[h]) for q in ("p50", "p99", "max")}
+           for h in rows}
+    figures = {
+        "rounds": a.rounds,
+        "duration_s": a.duration,
+        "rt": a.rt,
+        "median_over_rounds_us": med,
+        "p99_ratio_sdh2_over_sim": med["sdh2"]["p99"] / med["sim"]["p99"],
+        "p50_ratio_sdh2_over_sim": med["sdh2"]["p50"] / med["sim"]["p50"],
+        "per_round_p99_us": {h: [x["lateness_p99_us"] for x in rows[h]] for h in rows},
+        "out": out,
+    }
+    print(json.dumps(figures, indent=2))
+
+
+if __name__ == "__main__":
+    main()
