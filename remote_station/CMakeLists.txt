@@ -11,6 +11,7 @@ add_library(telemanip_remote
   src/grasp_sequencer.cpp
   src/grasp_controller.cpp
   src/feedback_publisher.cpp
+  src/telemetry_observer.cpp
   src/holding_statistics.cpp
   src/slip_truth.cpp
   src/slip_detector.cpp

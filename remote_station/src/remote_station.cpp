@@ -5,7 +5,6 @@
 
 #include "telemanip/common/clock.hpp"
 #include "telemanip/remote/feedback_publisher.hpp"
-#include "telemanip/remote/remote_telemetry.hpp"
 
 namespace telemanip::remote {
 
@@ -28,10 +27,9 @@ RemoteStation::RemoteStation(const RemoteStationConfig& cfg, HandDriver& hand, c
       truth_(truth),
       grasp_observer_(grasp_observer),
       link_(link),
-      recorder_(recorder),
       grasp_(cfg_),
       port_(cfg.ports),
-      holding_stats_(cfg.checker.f_d_n, kForceBand_n, cfg.checker_period_s) {
+      telemetry_(cfg.checker.f_d_n, kForceBand_n, cfg.checker_period_s, truth, recorder) {
   q_d_ = cfg.pregrasp;
   fault_latched_s_.reserve(kFaultTimesKept);
   fault_cleared_s_.reserve(kFaultTimesKept);
@@ -170,8 +168,9 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
     status_.psi_rad[0] = d.psi_rad[0];
     status_.psi_rad[1] = d.psi_rad[1];
     if (d.slip_observed) status_.slip_residual_rad = d.slip_residual_rad;
-    if (d.slip_alarm) slip_stats_.alarm(now_ns);
-    accumulate_holding(d.checker_input, d.out, now_ns);
+    if (d.slip_alarm) telemetry_.slip_alarm(now_ns);
+    telemetry_.holding_iteration(d.checker_input, d.out, now_ns, {have_command_, gamma_l_rad_}, grasp_.estimator(),
+                                 grasp_.checker().last_rotation_sign(), status_);
   }
   tell_grasp_observer(state_before);
   last_out_ = d.out;
@@ -184,27 +183,6 @@ void RemoteStation::tell_grasp_observer(GraspState before) {
 }
 
 // The run statistics of the summary, over the holding iterations.
-void RemoteStation::accumulate_holding(const CheckerInput& in, const CheckerOutput& out, std::int64_t now_ns) {
-  HoldingSample s;
-  s.now_ns = now_ns;
-  s.f_k_n = out.diag.f_k_n;
-  s.b = out.b;
-  s.commanded = have_command_;
-  s.gamma_l_rad = have_command_ ? gamma_l_rad_ : 0.0;  // the operator's command, not the port's target
-  if (truth_) {
-    compare_with_truth(in.contact);
-    s.has_truth = true;
-    s.gamma_true_rad = truth_->object_angle_rad();
-    s.eq15_rad = grasp_.estimator().eq15_rad();
-    s.steps_rad = grasp_.estimator().steps_rad();
-    s.grip_true_n = 0.5 * (status_.f1_true_n + status_.f2_true_n);
-    s.pad_force_error_n = {status_.f1_error_n, status_.f2_error_n};
-    s.contact_point_error_mm = {status_.p1_error_mm, status_.p2_error_mm};
-  }
-  holding_stats_.add(s);
-  slip_stats_.sample(now_ns, truth_ ? &truth_->slip() : nullptr, grasp_.checker().last_rotation_sign());
-}
-
 void RemoteStation::publish_status(const CheckerOutput& out, std::int64_t now_ns) {
   status_.t_s = ns_to_s(now_ns - start_ns_);
   status_.grasp = grasp_.state();
@@ -225,79 +203,6 @@ void RemoteStation::publish_status(const CheckerOutput& out, std::int64_t now_ns
   status_.mu_hat = out.diag.mu_hat;
 }
 
-// The reading against the simulator's truth, for the CSV row and the statistics.
-void RemoteStation::compare_with_truth(const std::array<ContactEstimate, 2>& sensed) {
-  const auto now = truth_->pads_now();
-  const auto at_frame = truth_->pads_at_last_frame();
-  status_.f1_true_n = now[0].normal_force_n;
-  status_.f2_true_n = now[1].normal_force_n;
-  double* force_err[2] = {&status_.f1_error_n, &status_.f2_error_n};
-  double* point_err[2] = {&status_.p1_error_mm, &status_.p2_error_mm};
-  for (int i = 0; i < 2; ++i) {
-    *force_err[i] = sensed[i].force_n - at_frame[i].normal_force_n;
-    *point_err[i] = NAN;
-    if (sensed[i].valid && at_frame[i].normal_force_n > 0.0) {
-      const double ds = sensed[i].at.s_m - at_frame[i].centre_of_pressure.s_m;
-      const double dw = sensed[i].at.w_m - at_frame[i].centre_of_pressure.w_m;
-      *point_err[i] = std::hypot(ds, dw) * 1e3;
-    }
-  }
-}
-
-void RemoteStation::record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q) {
-  if (!recorder_) return;
-  const auto& d = out->diag;
-  const auto& rx = link_.receiver();
-  std::int64_t age_ns = 0;  // the send time comes off the network: no overflow
-  const double cmd_age =
-      rx.has_message() && checked_sub_ns(now_ns, rx.newest().header.send_time_ns, age_ns) ? ns_to_s(age_ns) : NAN;
-  const IkStatus ik = std::max(d.ik_left, d.ik_right);  // the worse of the two (statuses grow worse)
-  push_row(*recorder_, RemoteRow{.t_s = ns_to_s(now_ns),
-                                 .gamma_l_rx_rad = status_.gamma_l_rad,
-                                 .gamma_r_rad = status_.gamma_r_rad,
-                                 .gamma_true_rad = status_.gamma_true_rad,
-                                 .gamma_steps_rad = grasp_.estimator().steps_rad(),
-                                 .gamma_eq15_rad = grasp_.estimator().eq15_rad(),
-                                 .b = out->b,
-                                 .f1_n = d.f1_n,
-                                 .f2_n = d.f2_n,
-                                 .fk_n = d.f_k_n,
-                                 .beta1_rad = d.beta1_rad,
-                                 .beta2_rad = d.beta2_rad,
-                                 .alpha_rad = d.alpha_rad,
-                                 .dk_mm = d.d_k_mm,
-                                 .grasp_state = status_.grasp,
-                                 .object_dropped = status_.dropped,
-                                 .s_r = d.s_r,
-                                 .beta1_pred_rad = d.beta1_pred_rad,
-                                 .beta2_pred_rad = d.beta2_pred_rad,
-                                 .p1x_mm = d.p1.x() * 1e3,
-                                 .p1y_mm = d.p1.y() * 1e3,
-                                 .p2x_mm = d.p2.x() * 1e3,
-                                 .p2y_mm = d.p2.y() * 1e3,
-                                 .q_l1_rad = q[0].proximal_rad,
-                                 .q_l2_rad = q[0].distal_rad,
-                                 .q_r1_rad = q[1].proximal_rad,
-                                 .q_r2_rad = q[1].distal_rad,
-                                 .watchdog = (status_.flags & protocol::kFlagCommandTimeout) != 0,
-                                 .command_age_s = cmd_age,
-                                 .ik_status = ik,
-                                 .b_cause = status_.b_cause,
-                                 .f1_true_n = status_.f1_true_n,
-                                 .f2_true_n = status_.f2_true_n,
-                                 .f1_error_n = status_.f1_error_n,
-                                 .f2_error_n = status_.f2_error_n,
-                                 .p1_error_mm = status_.p1_error_mm,
-                                 .p2_error_mm = status_.p2_error_mm,
-                                 .slip1_true_mm_s = truth_ ? truth_->slip().speed_mm_s()[0] : NAN,
-                                 .slip2_true_mm_s = truth_ ? truth_->slip().speed_mm_s()[1] : NAN,
-                                 .psi1_rad = status_.psi_rad[0],
-                                 .psi2_rad = status_.psi_rad[1],
-                                 .slip_alarm = status_.slip_alarm,
-                                 .slip_residual_rad = status_.slip_residual_rad,
-                                 .mu_hat = status_.mu_hat});
-}
-
 JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_t overruns, double duration_s) const {
   const JsonObject loop = loop_lateness_json(lateness, overruns);
   const auto& rc = link_.receiver().counters();
@@ -306,8 +211,7 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
   grasp.add("acquired_after_s", grasp_time_s_)
       .add("final_state", static_cast<int>(status_.grasp))
       .add("object_dropped", status_.dropped);
-  holding_stats_.add_to(grasp, truth_ != nullptr);
-  slip_stats_.add_to(grasp, grasp_.checker().mu_hat(), truth_ != nullptr);
+  telemetry_.add_to(grasp, grasp_.checker().mu_hat());
   JsonObject o;
   o.add("station", "remote")
       .add("duration_s", duration_s)

@@ -37,6 +37,7 @@
 #include "telemanip/remote/sdh2_geometry.hpp"
 #include "telemanip/remote/slip_detector.hpp"
 #include "telemanip/remote/slip_statistics.hpp"
+#include "telemanip/remote/telemetry_observer.hpp"
 
 namespace telemanip::remote {
 
@@ -110,12 +111,12 @@ class RemoteStation {
  private:
   void channel_tick(std::int64_t now_ns);
   void checker_tick(std::int64_t now_ns);
-  void accumulate_holding(const CheckerInput& in, const CheckerOutput& out, std::int64_t now_ns);
   void publish_status(const CheckerOutput& out, std::int64_t now_ns);
   void tell_grasp_observer(protocol::GraspState before);
   void apply(const HandJoints& q_d);
-  void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q);
-  void compare_with_truth(const std::array<ContactEstimate, 2>& sensed);
+  void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q) {
+    telemetry_.record(now_ns, *out, q, status_, grasp_.estimator(), link_.receiver());
+  }
   void supervise_hand(std::int64_t now_ns);
   void record_held_row(std::int64_t now_ns, bool faulted);
 
@@ -124,7 +125,6 @@ class RemoteStation {
   const SimulationTruth* truth_;
   GraspObserver* grasp_observer_;
   protocol::RemoteLink& link_;
-  CsvRecorder* recorder_;
   GraspController grasp_;  // the stages, the Checker, the estimator, the slip detector
   HandJoints q_d_{};
   std::int64_t start_ns_ = -1;
@@ -135,15 +135,14 @@ class RemoteStation {
   bool have_command_ = false;
   double gamma_l_rad_ = 0.0;
   std::int64_t last_command_rx_ns_ = 0;
-  HoldingStatistics holding_stats_;
-  SlipStatistics slip_stats_;
+  TelemetryObserver telemetry_;  // the CSV rows, the truth comparison, the holding and slip figures
   RemoteStatus status_;
   HandReading reading_;
   CheckerOutput last_out_{};
   std::uint64_t decided_sequence_ = 0;  // the tactile frame the Checker decided on last
   std::uint64_t frames_reused_ = 0;
   std::vector<double> fault_latched_s_, fault_cleared_s_;  // on the station clock (the summary)
-  // Summary counters (the holding figures: holding_stats_).
+  // Summary counters (the holding figures: telemetry_).
   std::uint64_t checker_iterations_ = 0;
   std::uint64_t watchdog_events_ = 0;
   std::uint64_t safe_stops_ = 0;
