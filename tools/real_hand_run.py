@@ -237,7 +237,7 @@ def figures(out, hold_ends_s=PAPER_HOLD_ENDS_S, pushes=PAPER_PUSHES):
 # The README's runs: the test's two scenarios (tests/integration/test_real_hand.py).
 README_RUNS = (
     ("ptys: cable pulled in a hold, 10 % corrupted frames in a push", "pty", ("14:sdh2:close:1.5", "20:dsa:crc:6:0.1")),
-    ("TCP: tactile line pulled", "tcp", ("16:dsa:close:1.5",)),
+    ("TCP: pinch motors stuck 4 s in a turn, then the tactile line pulled", "tcp", ("9:sdh2:refuse:4", "16:dsa:close:1.5")),
 )
 
 
@@ -276,9 +276,9 @@ def render(data):
     dsa = f0["driver"]["dsa"]
     lines += ["", f"Corrupted frames in the first run: {dsa['crc_errors']} CRC errors and {dsa['frame_errors']} bad frames "
               f"counted and dropped, {f0['checker_iterations']} Checker decisions on {dsa['frames']} frames (never two on one), "
-              f"{f0['tactile_frames_stale']} refused as stale. The 1 kHz loop with `--hand sim` in the same run, the "
-              f"same scenario: lateness p99 {sim['lateness_p99_us']:.0f} us against {f0['remote_loop_p99_us']:.0f} us with "
-              f"`--hand sdh2` (the emulator's MuJoCo then runs beside it on the same two cores)."]
+              f"{f0['tactile_frames_stale']} refused as stale. The remote loop's lateness p99 with `--hand sim` in the "
+              f"same scenario, without the emulator beside it: {sim['lateness_p99_us']:.0f} us (not the same load; the "
+              f"side-by-side comparison under the same load is the next table)."]
     return "\n".join(lines)
 
 

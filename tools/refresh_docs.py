@@ -10,6 +10,8 @@
         --audit   tools/contact_audit.py: what the object feels, per object
         --slip    tools/slip_grid.py --seeds 2: unknown friction, before and after, on objects not shipped
         --real-hand tools/real_hand_run.py --figures: the real-hand path through the emulator (about 4 minutes)
+        --real-hand-lateness tools/real_hand_lateness.py --figures: the remote loop's lateness, --hand sdh2
+                  against --hand sim under the same load (about 10 minutes)
         --sweep   tools/sweep.py: the 105-run sweep, its CSV, figure and summary
         --bench   bench/run_bench.sh: the benchmark goals table (about 5 minutes; run it on an idle machine)
         --relay   tools/relay_figures.py: the relay's delay against its spec, stations through it
@@ -46,6 +48,7 @@ import option_tables  # noqa: E402
 import plot_run  # noqa: E402
 import reach_table  # noqa: E402
 import slip_grid  # noqa: E402
+import real_hand_lateness  # noqa: E402
 import real_hand_run  # noqa: E402
 import relay_figures  # noqa: E402
 import stability_map  # noqa: E402
@@ -86,6 +89,7 @@ BLOCKS = {
     "contact_audit": lambda: rendered_with_stamp("contact_audit", contact_audit.render),
     "slip_grid": lambda: rendered_with_stamp("slip_grid", slip_grid.render_doc),
     "real_hand": lambda: rendered_with_stamp("real_hand", real_hand_run.render),
+    "real_hand_lateness": lambda: rendered_with_stamp("real_hand_lateness", real_hand_lateness.render),
     "sweep_summary": lambda: rendered_with_stamp("sweep_summary", sweep.render),
     "bench_table": lambda: rendered_with_stamp("bench", bench_figures.render),
     "relay_figures": lambda: rendered_with_stamp("relay_figures", relay_figures.render),
@@ -170,6 +174,8 @@ MEASURES = {
     "--audit": lambda: run(PY, "tools/contact_audit.py", "--json", os.path.join(FIGURES, "contact_audit.json")),
     "--slip": lambda: run(PY, "tools/slip_grid.py", "--seeds", "2", "--json", os.path.join(FIGURES, "slip_grid.json")),
     "--real-hand": lambda: run(PY, "tools/real_hand_run.py", "--figures", os.path.join(FIGURES, "real_hand.json")),
+    "--real-hand-lateness": lambda: run(PY, "tools/real_hand_lateness.py", "--figures",
+                                        os.path.join(FIGURES, "real_hand_lateness.json")),
     "--sweep": measure_sweep,
     "--bench": lambda: run("bench/run_bench.sh", "--json", os.path.join(FIGURES, "bench.json")),
     "--relay": lambda: run(PY, "tools/relay_figures.py", "--json", os.path.join(FIGURES, "relay_figures.json")),

@@ -204,6 +204,9 @@ int run(int argc, char** argv) {
   CLI::App app{"remote_station: Checker + SDH2 hand, simulated or real (robot side)", "remote_station"};
   enable_config_file(app);
   Options o;
+#if !TELEMANIP_WITH_SIM_HAND
+  o.real.kind = "sdh2";  // a build for real hands only
+#endif
   OptionTable table;
   add_options(table, o);
   table.add_to(app);

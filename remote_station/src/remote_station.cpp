@@ -85,9 +85,10 @@ void RemoteStation::record_held_row(std::int64_t now_ns, bool faulted) {
   record(now_ns, &out, reading_.q);
 }
 
-// The driver's latched fault: B = 1 both ways and nothing moves; after its re-arm the last
-// setpoint is posted again (the hand held it through the fault: its offset into the object is
-// the grip, so the measured joints as a setpoint would let go), and the Checker resumes.
+// The driver's latched fault: B = 1 both ways and nothing moves; after its re-arm the targets
+// the hand re-armed with (or, from a driver that does not say, the last setpoint) are posted
+// again: their offset into the object is the grip, so the measured joints as a setpoint would
+// let go. Then the Checker resumes from there.
 void RemoteStation::supervise_hand(std::int64_t now_ns) {
   const HandFault f = hand_.fault();
   if (f.active && !status_.hand_fault) {
@@ -105,6 +106,8 @@ void RemoteStation::supervise_hand(std::int64_t now_ns) {
   status_.hand_fault = false;
   status_.hand_fault_reason = "";
   if (fault_cleared_s_.size() < kFaultTimesKept) fault_cleared_s_.push_back(ns_to_s(now_ns));
+  HandJoints held{};
+  if (hand_.held_targets(held)) q_d_ = held;
   apply(q_d_);
   status_.b = false;
   status_.b_cause = BCause::kNone;

@@ -3,7 +3,7 @@
 <-> hand_emulator (the SDH2's ASCII protocol and the DSACON32m's binary one at 115200 baud,
 backed by the MuJoCo hand), in the paper scenario, judged by the emulator's truth. Over ptys
 with the cable pulled while holding and 10 % corrupted tactile frames, and over TCP with the
-tactile line pulled. Figures from tools/real_hand_run.py (the same the README quotes)."""
+pinch motors stuck for 4 s while the hand turns the object and the tactile line pulled. Figures from tools/real_hand_run.py (the same the README quotes)."""
 import os
 import sys
 import tempfile
@@ -61,15 +61,28 @@ class RealHand(unittest.TestCase):
         self.assertEqual(f["checker_slots_without_new_frame"] + f["checker_iterations"] > 0, True)
         self.assertLessEqual(f["checker_iterations"], dsa["frames"], "more Checker decisions than tactile frames")
 
-    def test_paper_scenario_over_tcp_with_the_tactile_line_pulled(self):
+    def test_paper_scenario_over_tcp_with_stuck_motors_and_the_tactile_line_pulled(self):
         out = os.path.join(self.tmp.name, "tcp")
-        r = real_hand_run.run(out, "tcp", faults=("16:dsa:close:1.5",))
+        # Emulator time: the pinch motors refuse to move for 4 s while the operator turns the
+        # object from 0 to 8 deg (the setpoint runs on without them); the tactile line is pulled
+        # in the hold after.
+        r = real_hand_run.run(out, "tcp", faults=("9:sdh2:refuse:4", "16:dsa:close:1.5"))
         f = real_hand_run.figures(out)
         f.update(r)
+        # The hold-end bars also say that the freed motors did not lunge to the runaway setpoint
+        # (before the follow window they ended 11-15 deg off for the rest of the run).
         self.check_paper_bars(f)
         pulled = [x for x in f["faults"] if x["kind"] == "close"]
         self.assertEqual(len(pulled), 1)
         self.check_fault_recovered(pulled[0])
+        stuck = [x for x in f["faults"] if x["kind"] == "refuse"]
+        self.assertEqual(len(stuck), 1)
+        self.assertIsNotNone(stuck[0]["latched_after_s"], "motors that did not move were never noticed")
+        self.assertIsNotNone(stuck[0]["rearmed_after_s"], "never re-armed after the stuck motors")
+        self.assertLess(stuck[0]["joint_jump_at_rearm_deg"], 1.0, "the fingers jumped at the re-arm")
+        self.assertLess(stuck[0]["true_angle_jump_at_rearm_deg"], 1.0, "the object jumped at the re-arm")
+        with open(os.path.join(out, "remote.log")) as log:
+            self.assertIn("does not follow", log.read())
 
 
 if __name__ == "__main__":

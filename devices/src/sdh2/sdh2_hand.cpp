@@ -103,6 +103,15 @@ HandStatus Sdh2Hand::read_tactile(TactileFrame& left, TactileFrame& right) {
   return dsa_.health().state() == LineState::kOk ? HandStatus::kOk : HandStatus::kFault;
 }
 
+bool Sdh2Hand::held_targets(HandJoints& q_d) const {
+  // Only a re-arm that no posted target has followed yet (this fault's own): after a fault of
+  // the pads alone the hand holds the control side's last setpoint.
+  const Rearmed r = rearmed_.read();
+  if (!r.valid || targets_.read().sequence != r.posted_before) return false;
+  q_d = r.q;
+  return true;
+}
+
 HandStatus Sdh2Hand::cycle(std::int64_t) {
   return fault().active ? HandStatus::kFault : HandStatus::kOk;
 }
@@ -342,6 +351,14 @@ bool Sdh2Hand::rearm() {
     }
     for (int a = 0; a < kAxes; ++a) target[a] = clip_to_range(a, r.values[a]);
   }
+  if (stuck_) {
+    // The setpoint ran on while an axis stood still: keep the grip the axes had when they
+    // last followed, from where they are now, so nothing lunges once the motor moves again.
+    for (const auto& f : cfg_.pinch) {
+      for (const int axis : f.axes) target[axis] = clip_to_range(axis, actual[axis] + following_offset_[axis]);
+    }
+    stuck_ = false;
+  }
   // Switching the mode resets the targets to 0 (fw >= 0.0.2.7): switch only if needed, and
   // set the targets right after, before any move.
   if (!exchange_query("con", r) || r.count != 1 || r.values[0] != 0.0) {
@@ -373,6 +390,7 @@ bool Sdh2Hand::rearm() {
   sent_target_ = target;
   sent_target_sequence_ = 0;
   followed_sequence_ = targets_.read().sequence;  // targets posted before now are stale
+  rearmed_.publish({joints_from(target), followed_sequence_, true});
   not_following_since_ns_ = -1;
   failures_ = 0;
   armed_ = true;
@@ -387,13 +405,26 @@ bool Sdh2Hand::rearm() {
   return true;
 }
 
-bool Sdh2Hand::check_following(const AxisValues& target, const AxisValues& actual) {
-  double worst = 0.0;
+// An axis within this of its target follows it closely (the grip's offset into the object is
+// about 1 deg at 5 N on the SDH2's servo; a target in motion leads by under a degree per cycle).
+constexpr double kGripOffsetMax_deg = 3.0;
+constexpr double kGripOffsetSmoothing = 0.03;  // per exchange cycle (~31 ms): ~1 s
+constexpr double kProgress_deg = 0.1;          // per cycle: an axis this much nearer its target is moving
+
+// An axis does not follow when its target leads it by more than follow_error_deg beyond its
+// grip and it came no nearer in the last cycle (a long move in progress follows).
+bool Sdh2Hand::check_following(const AxisValues& target, const AxisValues& actual, const AxisValues& previous) {
+  bool standing = false;
   for (const auto& f : cfg_.pinch) {
-    for (const int axis : f.axes) worst = std::max(worst, std::abs(target[axis] - actual[axis]));
+    for (const int axis : f.axes) {
+      const double lead = target[axis] - (actual[axis] + following_offset_[axis]);
+      if (std::abs(lead) <= cfg_.follow_error_deg) continue;
+      const double progress = (actual[axis] - previous[axis]) * (lead > 0.0 ? 1.0 : -1.0);
+      if (progress < kProgress_deg) standing = true;
+    }
   }
   const std::int64_t now = clock_.now_ns();
-  if (worst <= cfg_.follow_error_deg) {
+  if (!standing) {
     not_following_since_ns_ = -1;
     return true;
   }
@@ -412,7 +443,18 @@ bool Sdh2Hand::cycle_once() {
   // the targets sent one cycle ago (and moved since that cycle's m).
   const AxisValues in_effect = sent_target_;
   const std::uint64_t in_effect_sequence = sent_target_sequence_;
-  if (!exchange_set("tpap", target, r) || r.count != kAxes) return false;
+  // On the wire a pinch axis's target stays within follow_error_deg of where its grip would be
+  // from the last actual angle: a stuck motor, freed, moves at most that far, and a long move
+  // goes in steps the axis keeps up with. (The control side's target is kept for the follow
+  // check and the joints' lag compensation.)
+  AxisValues wire = target;
+  for (const auto& f : cfg_.pinch) {
+    for (const int axis : f.axes) {
+      const double grip = last_actual_[axis] + following_offset_[axis];
+      wire[axis] = std::clamp(target[axis], grip - cfg_.follow_error_deg, grip + cfg_.follow_error_deg);
+    }
+  }
+  if (!exchange_set("tpap", wire, r) || r.count != kAxes) return false;
   const std::int64_t sent_ns = clock_.now_ns();
   if (sent_new && t.frame_arrival_ns > 0) {
     std::lock_guard lock(latency_mutex_);
@@ -444,6 +486,7 @@ bool Sdh2Hand::cycle_once() {
   if (exchange_query("vel", r) && r.count == kAxes) {
     for (int a = 0; a < kAxes; ++a) vel[a] = r.values[a];
   }
+  const AxisValues previous = last_actual_;
   last_actual_ = actual;
   Measured m;
   m.q = joints_from(actual);
@@ -454,9 +497,19 @@ bool Sdh2Hand::cycle_once() {
   m.sequence = measured_.read().sequence + 1;
   measured_.publish(m);
   ++counters_.cycles;
-  if (!check_following(target, actual)) {
+  if (!check_following(target, actual, previous)) {
+    stuck_ = true;
     fault("hand: a pinch axis does not follow its target");
     return false;
+  }
+  for (const auto& f : cfg_.pinch) {
+    for (const int axis : f.axes) {
+      // Smoothed over ~1 s of cycles: a grip is steady, and an axis that starts to stand still
+      // (its error growing towards the fault) moves it little before it leaves the band.
+      const double offset = target[axis] - actual[axis];
+      if (std::abs(offset) <= kGripOffsetMax_deg)
+        following_offset_[axis] += kGripOffsetSmoothing * (offset - following_offset_[axis]);
+    }
   }
   return true;
 }

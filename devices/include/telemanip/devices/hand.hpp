@@ -63,6 +63,13 @@ class HandDriver {
   // shows is the result of the targets posted this long before (0 for the simulation, whose
   // servo and pads are read in the same step).
   virtual double actuation_lag_s() const { return 0.0; }
+  // The targets the hand holds since its last re-arm, where the driver knows them: the station
+  // resumes from these (after a stuck axis its own last setpoint has run ahead of the finger,
+  // which would lunge there once the motor moves again). False: the station's last setpoint stands.
+  virtual bool held_targets(HandJoints& q_d) const {
+    (void)q_d;
+    return false;
+  }
   // The driver's own figures for the run's summary (counters, latencies); off the loop thread.
   virtual JsonObject summary() const { return {}; }
 };

@@ -55,6 +55,7 @@ class Sdh2Hand final : public HandDriver {
   HandStatus cycle(std::int64_t now_ns) override;
   std::string name() const override;
   HandFault fault() const override;
+  bool held_targets(HandJoints& q_d) const override;
   JsonObject summary() const override;
   // From a target's post to its tpap leaving, plus one exchange cycle (the move), smoothed.
   double actuation_lag_s() const override {
@@ -93,7 +94,8 @@ class Sdh2Hand final : public HandDriver {
   bool cycle_once();
   sdh2::AxisValues axes_from(const HandJoints& q) const;
   HandJoints joints_from(const sdh2::AxisValues& deg) const;
-  bool check_following(const sdh2::AxisValues& target, const sdh2::AxisValues& actual);
+  bool check_following(const sdh2::AxisValues& target, const sdh2::AxisValues& actual,
+                       const sdh2::AxisValues& previous);
 
   Sdh2HandConfig cfg_;
   Clock& clock_;
@@ -108,6 +110,11 @@ class Sdh2Hand final : public HandDriver {
   std::uint64_t sent_target_sequence_ = 0;
   std::uint64_t followed_sequence_ = 0;  // targets at or below this were posted before the re-arm
   std::int64_t not_following_since_ns_ = -1;
+  // Per axis, target - actual while the axis follows closely, smoothed: its grip (the
+  // target's offset into the object). A re-arm after a stuck axis puts the targets there
+  // again from the actual angles, not where the setpoint ran while the motor did not move.
+  sdh2::AxisValues following_offset_{};
+  bool stuck_ = false;  // the last fault was an axis that did not follow
   int failures_ = 0;
   bool armed_ = false;
   bool ever_armed_ = false;
@@ -115,6 +122,12 @@ class Sdh2Hand final : public HandDriver {
 
   Snapshot<Targets> targets_;
   Snapshot<Measured> measured_;
+  struct Rearmed {
+    HandJoints q{};                   // the targets the hand re-armed with
+    std::uint64_t posted_before = 0;  // the control side's targets posted before that re-arm
+    bool valid = false;
+  };
+  Snapshot<Rearmed> rearmed_;                  // published by each re-arm (held_targets())
   std::uint64_t posted_ = 0;                   // control thread only
   std::int64_t decided_frame_arrival_ns_ = 0;  // control thread only
   LineHealth health_;

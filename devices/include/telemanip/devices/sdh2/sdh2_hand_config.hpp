@@ -31,8 +31,11 @@ struct Sdh2HandConfig {
   double pregrasp_proximal_deg = -14.0, pregrasp_distal_deg = 24.0;
   double reply_timeout_ms = 100.0;  // one exchange; then a resync (" \r\n" and a drain)
   int failures_to_fault = 3;        // consecutive failed exchanges that latch a fault
-  double follow_error_deg = 10.0;   // an axis this far from its target ...
-  double follow_time_s = 0.5;       // ... for this long does not follow: a fault
+  // A pinch axis whose target leads it by more than this beyond its grip (the target's offset
+  // into the object), coming no nearer, for follow_time_s does not follow: a fault. Targets on
+  // the wire never lead by more (a stuck motor, freed, would lunge to its runaway setpoint).
+  double follow_error_deg = 3.0;
+  double follow_time_s = 0.5;
   double current_ramp_s = 0.5;      // re-arm: currents ramp back over this long
   double reconnect_period_s = 0.5;  // how often a lost line is tried again
   // DSACON32m
