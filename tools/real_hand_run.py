@@ -279,6 +279,13 @@ def render(data):
               f"{f0['tactile_frames_stale']} refused as stale. The remote loop's lateness p99 with `--hand sim` in the "
               f"same scenario, without the emulator beside it: {sim['lateness_p99_us']:.0f} us (not the same load; the "
               f"side-by-side comparison under the same load is the next table)."]
+    for f in data["runs"]:
+        stuck = next((y for y in f["faults"] if y["kind"] == "refuse"), None)
+        if stuck:
+            lines += ["", f"Stuck pinch motors in the run \"{f['label']}\": noticed {stuck['latched_after_s']:.2f} s after they "
+                      f"stopped (once the runaway target led them by `follow_error_deg` beyond the grip for 0.5 s while the "
+                      f"operator turned slowly), re-armed {stuck['rearmed_after_s']:.2f} s after, {f['hand_faults']} hand faults "
+                      f"latched in the run in all; the hold ends above are after the motors moved again."]
     return "\n".join(lines)
 
 
