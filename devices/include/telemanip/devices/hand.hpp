@@ -1,10 +1,11 @@
 #pragma once
 // The robot hand seam, below the remote station: the types a hand driver speaks in and the
-// interface every hand (the MuJoCo simulation, the SDH2 driver, the tests' doubles) implements.
+// interface every hand (the MuJoCo simulation in sim/hand, the SDH2 driver, the tests' doubles)
+// implements.
 //
 // The contract: no call blocks. A driver with real I/O runs it on a thread of its own and
-// answers these calls from the newest state it has (devices/newest_mailbox.hpp); the 1 kHz
-// control thread never waits for a serial line.
+// answers these calls from the newest state it has (a lock-free Snapshot,
+// common/snapshot.hpp); the 1 kHz control thread never waits for a serial line.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -54,7 +55,8 @@ class HandDriver {
   // Newest tactile frame of each distal pad [left, right]; a frame already returned comes
   // back with the same sequence number (the caller decides once per new frame).
   virtual HandStatus read_tactile(TactileFrame& left, TactileFrame& right) = 0;
-  // One servo period: the simulation steps its physics; a threaded driver only publishes.
+  // The driver's call once per servo period: its status now (a threaded driver's I/O runs on
+  // its own thread; a simulated hand's world is stepped by its owner, never from here).
   virtual HandStatus cycle(std::int64_t now_ns) = 0;
   virtual std::string name() const = 0;
   // The latched fault, if any (a simulation has none).
