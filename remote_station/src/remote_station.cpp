@@ -13,7 +13,6 @@ using protocol::GraspState;
 namespace {
 constexpr double kForceBand_n = 1.5;         // "within f_d +- 1.5 N", the band the summaries report
 constexpr std::size_t kFaultTimesKept = 64;  // reserved at construction: latching never allocates
-
 }  // namespace
 
 double RemoteStation::force_band_n() const {
