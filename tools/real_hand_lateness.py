@@ -31,9 +31,9 @@ def idle_emulator(out):
     """An emulator with nobody connected: the load of the world the sdh2 runs talk to."""
     os.makedirs(out, exist_ok=True)
     log_path = os.path.join(out, "emulator.log")
-    log = open(log_path, "w")
-    emu = subprocess.Popen([real_hand_run.EMULATOR, "--sdh2", f"pty:{out}/sdh2", "--dsa", f"pty:{out}/dsa",
-                            "--out", os.path.join(out, "emulator")], stdout=log, stderr=subprocess.STDOUT)
+    with open(log_path, "w") as log:  # the emulator keeps its own copy of the descriptor
+        emu = subprocess.Popen([real_hand_run.EMULATOR, "--sdh2", f"pty:{out}/sdh2", "--dsa", f"pty:{out}/dsa",
+                                "--out", os.path.join(out, "emulator")], stdout=log, stderr=subprocess.STDOUT)
     real_hand_run.wait_for(log_path, r"SDH2 on", emu, 20)
     return emu
 

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "telemanip/common/clock.hpp"
-#include "telemanip/remote/remote_station.hpp"
 
 namespace telemanip::remote {
 
@@ -120,7 +119,6 @@ GraspDecision GraspController::hold(const GraspInput& gin, GraspDecision d, Remo
   estimator_.add_step(d.out.applied_rotation_rad);
   steps_history_[steps_count_++ % steps_history_.size()] = {gin.now_ns, estimator_.steps_rad()};
   d.holding_stage = true;
-  d.checker_input = in;
   return d;
 }
 

@@ -81,7 +81,7 @@ void RemoteStation::step(std::int64_t now_ns) {
 void RemoteStation::record_held_row(std::int64_t now_ns, bool faulted) {
   CheckerOutput out = last_out_;
   if (faulted) out.b = true;
-  record(now_ns, &out, reading_.q);
+  record(now_ns, out, reading_.q);
 }
 
 // The driver's latched fault: B = 1 both ways and nothing moves; after its re-arm the targets
@@ -171,13 +171,13 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
     status_.psi_rad[1] = d.psi_rad[1];
     if (d.slip_observed) status_.slip_residual_rad = d.slip_residual_rad;
     if (d.slip_alarm) telemetry_.slip_alarm(now_ns);
-    telemetry_.holding_iteration(d.checker_input, d.out, now_ns, {have_command_, gamma_l_rad_}, grasp_.estimator(),
+    telemetry_.holding_iteration(in.contact, d.out, now_ns, {have_command_, gamma_l_rad_}, grasp_.estimator(),
                                  grasp_.checker().last_rotation_sign(), status_);
   }
   tell_grasp_observer(state_before);
   last_out_ = d.out;
   publish_status(d.out, now_ns);
-  record(now_ns, &d.out, q);
+  record(now_ns, d.out, q);
 }
 
 void RemoteStation::tell_grasp_observer(GraspState before) {

@@ -16,6 +16,11 @@ constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 // What an encoder may step beyond the firmware's velocity limits between two readings [deg].
 constexpr double kAngleSlack_deg = 1.0;
+// An axis within this of its target follows it closely (the grip's offset into the object is
+// about 1 deg at 5 N on the SDH2's servo; a target in motion leads by under a degree per cycle).
+constexpr double kGripOffsetMax_deg = 3.0;
+constexpr double kGripOffsetSmoothing = 0.03;  // per exchange cycle (~31 ms): ~1 s
+constexpr double kProgress_deg = 0.1;          // per cycle: an axis this much nearer its target is moving
 
 void sleep_s(double s) {
   std::this_thread::sleep_for(std::chrono::duration<double>(s));
@@ -340,9 +345,7 @@ bool Sdh2Hand::rearm() {
     return false;
   }
   bool powered = true;
-  for (const auto& f : cfg_.pinch) {
-    for (const int axis : f.axes) powered = powered && r.values[axis] > 0.0;
-  }
+  for (const int axis : cfg_.pinch_axes()) powered = powered && r.values[axis] > 0.0;
   AxisValues target = actual;
   if (powered) {
     if (!ask("p")) {
@@ -354,9 +357,7 @@ bool Sdh2Hand::rearm() {
   if (stuck_) {
     // The setpoint ran on while an axis stood still: keep the grip the axes had when they
     // last followed, from where they are now, so nothing lunges once the motor moves again.
-    for (const auto& f : cfg_.pinch) {
-      for (const int axis : f.axes) target[axis] = clip_to_range(axis, actual[axis] + following_offset_[axis]);
-    }
+    for (const int axis : cfg_.pinch_axes()) target[axis] = clip_to_range(axis, actual[axis] + following_offset_[axis]);
     stuck_ = false;
   }
   // Switching the mode resets the targets to 0 (fw >= 0.0.2.7): switch only if needed, and
@@ -405,23 +406,15 @@ bool Sdh2Hand::rearm() {
   return true;
 }
 
-// An axis within this of its target follows it closely (the grip's offset into the object is
-// about 1 deg at 5 N on the SDH2's servo; a target in motion leads by under a degree per cycle).
-constexpr double kGripOffsetMax_deg = 3.0;
-constexpr double kGripOffsetSmoothing = 0.03;  // per exchange cycle (~31 ms): ~1 s
-constexpr double kProgress_deg = 0.1;          // per cycle: an axis this much nearer its target is moving
-
 // An axis does not follow when its target leads it by more than follow_error_deg beyond its
 // grip and it came no nearer in the last cycle (a long move in progress follows).
 bool Sdh2Hand::check_following(const AxisValues& target, const AxisValues& actual, const AxisValues& previous) {
   bool standing = false;
-  for (const auto& f : cfg_.pinch) {
-    for (const int axis : f.axes) {
-      const double lead = target[axis] - (actual[axis] + following_offset_[axis]);
-      if (std::abs(lead) <= cfg_.follow_error_deg) continue;
-      const double progress = (actual[axis] - previous[axis]) * (lead > 0.0 ? 1.0 : -1.0);
-      if (progress < kProgress_deg) standing = true;
-    }
+  for (const int axis : cfg_.pinch_axes()) {
+    const double lead = target[axis] - (actual[axis] + following_offset_[axis]);
+    if (std::abs(lead) <= cfg_.follow_error_deg) continue;
+    const double progress = (actual[axis] - previous[axis]) * (lead > 0.0 ? 1.0 : -1.0);
+    if (progress < kProgress_deg) standing = true;
   }
   const std::int64_t now = clock_.now_ns();
   if (!standing) {
@@ -448,11 +441,9 @@ bool Sdh2Hand::cycle_once() {
   // goes in steps the axis keeps up with. (The control side's target is kept for the follow
   // check and the joints' lag compensation.)
   AxisValues wire = target;
-  for (const auto& f : cfg_.pinch) {
-    for (const int axis : f.axes) {
-      const double grip = last_actual_[axis] + following_offset_[axis];
-      wire[axis] = std::clamp(target[axis], grip - cfg_.follow_error_deg, grip + cfg_.follow_error_deg);
-    }
+  for (const int axis : cfg_.pinch_axes()) {
+    const double grip = last_actual_[axis] + following_offset_[axis];
+    wire[axis] = std::clamp(target[axis], grip - cfg_.follow_error_deg, grip + cfg_.follow_error_deg);
   }
   if (!exchange_set("tpap", wire, r) || r.count != kAxes) return false;
   const std::int64_t sent_ns = clock_.now_ns();
@@ -502,14 +493,12 @@ bool Sdh2Hand::cycle_once() {
     fault("hand: a pinch axis does not follow its target");
     return false;
   }
-  for (const auto& f : cfg_.pinch) {
-    for (const int axis : f.axes) {
-      // Smoothed over ~1 s of cycles: a grip is steady, and an axis that starts to stand still
-      // (its error growing towards the fault) moves it little before it leaves the band.
-      const double offset = target[axis] - actual[axis];
-      if (std::abs(offset) <= kGripOffsetMax_deg)
-        following_offset_[axis] += kGripOffsetSmoothing * (offset - following_offset_[axis]);
-    }
+  for (const int axis : cfg_.pinch_axes()) {
+    // Smoothed over ~1 s of cycles: a grip is steady, and an axis that starts to stand still
+    // (its error growing towards the fault) moves it little before it leaves the band.
+    const double offset = target[axis] - actual[axis];
+    if (std::abs(offset) <= kGripOffsetMax_deg)
+      following_offset_[axis] += kGripOffsetSmoothing * (offset - following_offset_[axis]);
   }
   return true;
 }

@@ -12,11 +12,10 @@
 #include "telemanip/remote/gamma_estimator.hpp"
 #include "telemanip/remote/grasp_sequencer.hpp"
 #include "telemanip/remote/remote_port.hpp"
+#include "telemanip/remote/remote_station_config.hpp"
 #include "telemanip/remote/slip_detector.hpp"
 
 namespace telemanip::remote {
-
-struct RemoteStationConfig;  // remote_station_config.hpp
 
 struct GraspInput {
   std::array<ContactEstimate, 2> contact{};  // from this frame's pads [left, right]
@@ -33,9 +32,8 @@ struct GraspDecision {
   CheckerOutput out;          // the decision: B, its cause, the diagnostics
   bool post_targets = false;  // post targets to the hand (the station checks them first)
   HandJoints targets{};
-  bool acquired = false;         // the grasp was acquired on this frame (q(0) recorded)
-  bool holding_stage = false;    // the hold stage ran (HOLDING or LOST): the holding figures apply
-  CheckerInput checker_input{};  // what the Checker saw (hold stage)
+  bool acquired = false;       // the grasp was acquired on this frame (q(0) recorded)
+  bool holding_stage = false;  // the hold stage ran (HOLDING or LOST): the holding figures apply
   // The slip detector (hold stage only): its verdict on this frame, its residual and the
   // contact normals' directions (NaN without a valid grasp).
   bool slip_alarm = false;
@@ -67,7 +65,7 @@ class GraspController {
   void watch_for_slip(const GraspGeometry& grasp, const GraspInput& gin, CheckerInput& in, GraspDecision& d);
   double steps_at(std::int64_t t_ns) const;
 
-  const RemoteStationConfig& cfg_;
+  RemoteStationConfig cfg_;
   Checker checker_;
   GammaEstimator estimator_;
   GraspSequencer sequencer_;

@@ -114,8 +114,8 @@ class RemoteStation {
   void publish_status(const CheckerOutput& out, std::int64_t now_ns);
   void tell_grasp_observer(protocol::GraspState before);
   void apply(const HandJoints& q_d);
-  void record(std::int64_t now_ns, const CheckerOutput* out, const HandJoints& q) {
-    telemetry_.record(now_ns, *out, q, status_, grasp_.estimator(), link_.receiver());
+  void record(std::int64_t now_ns, const CheckerOutput& out, const HandJoints& q) {
+    telemetry_.record(now_ns, out, q, status_, grasp_.estimator(), link_.receiver());
   }
   void supervise_hand(std::int64_t now_ns);
   void record_held_row(std::int64_t now_ns, bool faulted);

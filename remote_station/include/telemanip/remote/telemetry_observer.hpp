@@ -38,8 +38,9 @@ class TelemetryObserver {
   void slip_alarm(std::int64_t now_ns) { slip_stats_.alarm(now_ns); }
   // One holding iteration: the reading against the truth (into the status's truth fields) and
   // the summary's samples.
-  void holding_iteration(const CheckerInput& in, const CheckerOutput& out, std::int64_t now_ns, CommandSeen command,
-                         const GammaEstimator& estimator, double last_rotation_sign, RemoteStatus& status);
+  void holding_iteration(const std::array<ContactEstimate, 2>& sensed, const CheckerOutput& out, std::int64_t now_ns,
+                         CommandSeen command, const GammaEstimator& estimator, double last_rotation_sign,
+                         RemoteStatus& status);
   // The CSV row of one Checker slot.
   void record(std::int64_t now_ns, const CheckerOutput& out, const HandJoints& q, const RemoteStatus& status,
               const GammaEstimator& estimator, const protocol::MessageReceiver<protocol::CommandMsg>& commands);

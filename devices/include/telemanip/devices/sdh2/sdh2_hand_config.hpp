@@ -24,10 +24,14 @@ struct Sdh2HandConfig {
   // Hand
   double base_deg = 90.0;                                                  // axis 0: fingers 0 and 2 face each other
   std::array<PinchFinger, 2> pinch{{{{1, 2}, {1, 1}}, {{5, 6}, {1, 1}}}};  // left = finger 0, right = finger 2
-  sdh2::AxisValues velocity_deg_s{20, 60, 60, 60, 60, 60, 60};             // pose-mode move velocity per axis
-  sdh2::AxisValues current_limit_a{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};     // ilim: during moves
-  sdh2::AxisValues grip_current_a{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};      // igrip
-  sdh2::AxisValues hold_current_a{0.1, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3};      // ihold
+  // The pinch's four axes, both fingers' proximal and distal.
+  std::array<int, 4> pinch_axes() const {
+    return {pinch[0].axes[0], pinch[0].axes[1], pinch[1].axes[0], pinch[1].axes[1]};
+  }
+  sdh2::AxisValues velocity_deg_s{20, 60, 60, 60, 60, 60, 60};          // pose-mode move velocity per axis
+  sdh2::AxisValues current_limit_a{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};  // ilim: during moves
+  sdh2::AxisValues grip_current_a{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5};   // igrip
+  sdh2::AxisValues hold_current_a{0.1, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3};   // ihold
   double pregrasp_proximal_deg = -14.0, pregrasp_distal_deg = 24.0;
   double reply_timeout_ms = 100.0;  // one exchange; then a resync (" \r\n" and a drain)
   int failures_to_fault = 3;        // consecutive failed exchanges that latch a fault
