@@ -103,13 +103,15 @@ add_test(NAME format_check COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/ch
 set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
-foreach(suite stations runner contact_truth relay netem_scripts netns bad_config attacks faults package console
+foreach(suite stations runner controllers contact_truth relay netem_scripts netns bad_config attacks faults package console
       sweep_engine real_hand)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
   set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"
                        TIMEOUT 600 SKIP_RETURN_CODE 77)
 endforeach()
+# 320 runs of the paper scenario (4 schemes x 8 objects x 10 channel seeds), two at a time.
+set_tests_properties(integration_controllers PROPERTIES TIMEOUT 1800)
 # The flood test asserts loop lateness and the relay test its delay distribution: nothing else
 # runs beside them.
 set_tests_properties(integration_attacks integration_relay PROPERTIES RUN_SERIAL TRUE)

@@ -59,9 +59,11 @@ def gains_text(g):
     return ", ".join(f"{k} {v:g}" for k, v in g.items())
 
 
-def paper_points():
-    return [{"controller": c, "object": o, "operator": "paper", "duration": 60.0, "seed": 1}
-            for c in CONTROLLERS for o in shipped_objects()]
+def paper_points(seeds, controllers=CONTROLLERS):
+    """The paper scenario per scheme and shipped object, over channel seeds 1..seeds: one seed
+    is a sample of the bounded delay's randomness, not a result."""
+    return [{"controller": c, "object": o, "operator": "paper", "duration": 60.0, "seed": s}
+            for c in controllers for o in shipped_objects() for s in range(1, seeds + 1)]
 
 
 def map_points(grid, duration_s):
@@ -98,15 +100,23 @@ def median(values):
 
 
 def paper_table(results):
-    """Per scheme, over the shipped objects: held, tracking, transparency, the wall, energy."""
+    """Per scheme, over the shipped objects and seeds: held, tracking, transparency, the wall,
+    energy. Final errors give the worst run (and where) and the median."""
     rows = []
-    for c in CONTROLLERS:
+    for c in dict.fromkeys(r["point"]["controller"] for r in results):
         rs = [r for r in results if r["point"]["controller"] == c]
+        r_minus_l = [abs(r["final_gamma_r_minus_l_rad"]) * RAD_TO_DEG for r in rs]
+        worst = rs[r_minus_l.index(max(r_minus_l))]["point"]
         rows.append({
-            "controller": c, "objects": len(rs),
+            "controller": c, "objects": len({r["point"]["object"] for r in rs}),
+            "seeds": len({r["point"]["seed"] for r in rs}), "runs": len(rs),
             "held": sum(1 for r in rs if r["exit_code"] == 0 and not r["object_dropped"]),
             "unstable": sum(1 for r in rs if r.get("unstable")),
+            "final_r_minus_l_max_deg": max(r_minus_l),
+            "final_r_minus_l_median_deg": median(r_minus_l),
+            "final_r_minus_l_worst_run": f"{worst['object']} seed {worst['seed']}",
             "final_err_max_deg": max(abs(r["tracking_vs_true_final_rad"]) * RAD_TO_DEG for r in rs),
+            "final_err_median_deg": median(abs(r["tracking_vs_true_final_rad"]) * RAD_TO_DEG for r in rs),
             "tracking_rms_median_deg": median(r["tracking_vs_true_rms_rad"] * RAD_TO_DEG for r in rs),
             "free_motion_tau_rms_median_mnm": median(1e3 * r["free_motion_tau_rms_nm"] for r in rs),
             "wall_felt_median_nm_per_rad": median(r["wall_stiffness_felt_nm_per_rad"] for r in rs),
@@ -171,22 +181,28 @@ def figure(cells, rtts, path, controllers):
 
 
 def render_paper(d):
-    lines = ["| controller | held | unstable | final \\|error\\| max | tracking RMS | free-motion torque RMS | "
+    lines = ["| controller | held | unstable | final \\|gamma^r - gamma^l\\| worst (run) / median | "
+             "final \\|error\\| worst / median | tracking RMS | free-motion torque RMS | "
              "wall felt | deepest past the wall | wall felt after | operator work min | passivity controller took |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     def f(v, fmt):
         return "-" if v is None else format(v, fmt)
     for r in d["paper"]:
-        lines.append(f"| `{r['controller']}` | {r['held']}/{r['objects']} | {r['unstable']} | "
-                     f"{r['final_err_max_deg']:.2f}° | {f(r['tracking_rms_median_deg'], '.2f')}° | "
+        lines.append(f"| `{r['controller']}` | {r['held']}/{r['runs']} | {r['unstable']} | "
+                     f"{r['final_r_minus_l_max_deg']:.2f}° ({r['final_r_minus_l_worst_run']}) / "
+                     f"{r['final_r_minus_l_median_deg']:.2f}° | "
+                     f"{r['final_err_max_deg']:.2f}° / {r['final_err_median_deg']:.2f}° | "
+                     f"{f(r['tracking_rms_median_deg'], '.2f')}° | "
                      f"{f(r['free_motion_tau_rms_median_mnm'], '.0f')} mNm | "
                      f"{f(r['wall_felt_median_nm_per_rad'], '.1f')} Nm/rad | {r['wall_penetration_max_deg']:.1f}° | "
                      f"{f(r['wall_felt_delay_median_s'], '.2f')} s | {r['operator_work_min_mj']:.1f} mJ | "
                      f"{f(r['passivity_controller_dissipated_median_j'], '.3f')} J |")
     return "\n".join(lines) + (
-        f"\n\n{len(d['paper']) * d['paper'][0]['objects']} runs of the paper scenario (each scheme at its defaults, "
-        f"0.65 s bounded delay each way, the `paper` operator for 60 s, every shipped object). Medians over the "
-        f"objects except where it says max/min. Final |error|: |gamma^l - true object angle| at the end, B = 0; "
+        f"\n\n{sum(r['runs'] for r in d['paper'])} runs of the paper scenario (each scheme at its defaults, "
+        f"0.65 s bounded delay each way, the `paper` operator for 60 s, every shipped object "
+        f"({d['paper'][0]['objects']}), channel seeds 1-{d['paper'][0]['seeds']} each). Medians over the objects and "
+        f"seeds except where it says worst/min. Final |gamma^r - gamma^l|: what the operator is shown against what "
+        f"it commands, at the end; final |error|: |gamma^l - true object angle| at the end, B = 0; "
         f"tracking RMS: the same over the run while B = 0; free-motion torque: the device torque while B = 0 and "
         f"moving; wall felt: the slope of the resisting torque against the depth past where the remote froze "
         f"[per rad of gamma]; wall felt after: from crossing that point to the first resisting wall torque; "
@@ -231,10 +247,15 @@ def main():
     ap.add_argument("--duration", type=float, default=25.0)
     ap.add_argument("--scheduler")
     ap.add_argument("--jobs", type=int)
+    ap.add_argument("--seeds", type=int, default=10, help="channel seeds per object in the paper scenario")
+    ap.add_argument("--controllers", default=",".join(CONTROLLERS), help="comma-separated subset")
+    ap.add_argument("--no-map", action="store_true", help="the paper scenario only")
     ap.add_argument("--json")
     a = ap.parse_args()
     grid = GRIDS[a.grid]
-    paper, maps = paper_points(), map_points(grid, a.duration)
+    chosen = tuple(c for c in CONTROLLERS if c in a.controllers.split(","))
+    paper = paper_points(a.seeds, chosen)
+    maps = [] if a.no_map else [p for p in map_points(grid, a.duration) if p["controller"] in chosen]
 
     def progress(r, n, total):
         if n % 50 == 0 or n == total:
@@ -254,19 +275,24 @@ def main():
          "ran_now": len(engine.ran), "wall_s": engine.wall_s, "where": engine.where,
          "points_per_s": engine.points_per_s(), "engine_overhead_fraction": engine.overhead_fraction()}
     for name, rows in (("paper.csv", d["paper"]), ("map.csv", d["cells"])):
+        if not rows:
+            continue
         with open(os.path.join(a.out, name), "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
             w.writeheader()
             w.writerows(rows)
-    for c in CONTROLLERS:
-        figure(d["cells"], list(grid["rtt"]), os.path.join(a.out, f"map_{c}.png"), [c])
-    figure(d["cells"], list(grid["rtt"]), os.path.join(a.out, "maps.png"), CONTROLLERS)
+    if maps:
+        for c in chosen:
+            figure(d["cells"], list(grid["rtt"]), os.path.join(a.out, f"map_{c}.png"), [c])
+        figure(d["cells"], list(grid["rtt"]), os.path.join(a.out, "maps.png"), chosen)
     if a.json:
-        d["meta"] = docs_meta.collect(f"tools/controller_comparison.py --grid {a.grid} --duration {a.duration:g}")
+        d["meta"] = docs_meta.collect(f"tools/controller_comparison.py --grid {a.grid} --duration {a.duration:g} "
+                                      f"--seeds {a.seeds}")
         docs_meta.write_json(a.json, d)
     print(render_paper(d))
-    print()
-    print(render_map(d))
+    if maps:
+        print()
+        print(render_map(d))
     return 0
 
 

@@ -21,7 +21,7 @@
         --map     tools/stability_map.py: the P+d stability map (small grid), its CSV and figure
         --map-full the same on the large grid (2160 points, 25 s each; about half an hour here)
         --compare tools/controller_comparison.py --grid full: the five controllers, the paper scenario on
-                  every shipped object and a map per controller (2195 points; about 25 minutes here)
+                  every shipped object over 10 seeds and a map per controller (2660 points; about 45 minutes here)
         --all     all of the above
 
 A block sits between `<!-- begin generated: NAME -->` and `<!-- end generated: NAME -->`; NAME
@@ -162,7 +162,7 @@ def measure_compare():
     # Every scheme: the paper scenario on every shipped object, and the full map grid (2160
     # points of 25 s); a rerun resumes from the points done.
     out = os.path.join(ROOT, "runs", "controller_comparison_full")
-    run(PY, "tools/controller_comparison.py", "--grid", "full", "--out", out, "--json",
+    run(PY, "tools/controller_comparison.py", "--grid", "full", "--seeds", "10", "--out", out, "--json",
         os.path.join(FIGURES, "controller_comparison.json"))
     for name in ["maps.png", "paper.csv", "map.csv"] + [f"map_{c}.png" for c in controller_comparison.CONTROLLERS]:
         shutil.copy(os.path.join(out, name), os.path.join(FIGURES, "controller_" + name))

@@ -73,6 +73,8 @@ def _figures(local_summary, remote_summary):
         "controller": local_summary["controller"],
         "object_dropped": remote_summary["grasp"]["object_dropped"],
         "true_grip_in_band": truth["grip_within_fd_1p5_fraction"],
+        # What the operator is shown against what it commands, at the end (issue #30's figure).
+        "final_gamma_r_minus_l_rad": local_summary["final_gamma_r_rad"] - local_summary["final_gamma_l_rad"],
     }
 
 

@@ -10,6 +10,9 @@ void add_scheme_port_options(OptionTable& t, SchemePortParams& p) {
            "wave impedance b of --controller wave (per rad of gamma); both stations must use the same");
   t.number("--port-k", p.port_k_nm_per_rad, "Nm/rad", Range::positive(),
            "spring of the remote port's coupling to the Checker (wave, tdpa) and of tdpa's local coupling");
+  t.number("--wave-drift-gain", p.wave_drift_gain_per_s, "1/s", Range::at_least(0.0),
+           "wave: the remote's correction of its integrated target toward the received gamma^l (Chopra et al. "
+           "2006); 0 = the bare wave transform, whose target drifts from gamma^l");
 }
 
 WaveMaster wave_master(double b, double xdot, double v_received) {

@@ -116,6 +116,7 @@ GraspDecision GraspController::hold(const GraspInput& gin, GraspDecision d, Remo
     d.post_targets = true;
     d.targets = d.out.q_d;
   }
+  if (gin.have_command) port.moved(d.out.applied_rotation_rad);
   estimator_.add_step(d.out.applied_rotation_rad);
   steps_history_[steps_count_++ % steps_history_.size()] = {gin.now_ns, estimator_.steps_rad()};
   d.holding_stage = true;

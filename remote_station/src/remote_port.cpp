@@ -32,33 +32,37 @@ double RemotePort::target(double gamma_r_rad, double dt_s, bool commands_stale) 
   return last_target_rad_;
 }
 
+void RemotePort::moved(double applied_rotation_rad) {
+  energy_.add_j(-last_force_ * applied_rotation_rad);  // > 0: the hand fed the network
+}
+
 double RemotePort::wave_target(double gamma_r_rad, double dt_s, bool commands_stale) {
   if (!started_) {
     x_desired_rad_ = gamma_l_rad_;  // the waves carry rates: start where the operator is
-    last_gamma_r_rad_ = gamma_r_rad;
     started_ = true;
   }
   const double b = params_.wave_b_nms_per_rad, k = params_.port_k_nm_per_rad;
-  energy_.add_j(-last_force_ * (gamma_r_rad - last_gamma_r_rad_));  // > 0: the hand fed the network
+  const double lambda = params_.wave_drift_gain_per_s;
   const double u = commands_stale ? 0.0 : gain_.gain() * value_received_;
-  // x_d_dot = (sqrt(2b) u - K (x_d - gamma^r)) / b, integrated implicitly in x_d: at the
-  // Checker's 20 Hz an explicit step is itself unstable once dt K / b > 2 (K 28, b 0.4: 3.5).
-  const double x_next = (x_desired_rad_ + dt_s / b * (std::sqrt(2.0 * b) * u + k * gamma_r_rad)) / (1.0 + dt_s * k / b);
+  // x_d_dot = (sqrt(2b) u - K (x_d - gamma^r)) / b + lambda (gamma^l - x_d), integrated
+  // implicitly in x_d: at the Checker's 20 Hz an explicit step is itself unstable once
+  // dt K / b > 2 (K 28, b 0.4: 3.5). No correction while the commands are stale: gamma^l is old.
+  const double pull = commands_stale ? 0.0 : lambda;
+  const double x_next =
+      (x_desired_rad_ + dt_s / b * (std::sqrt(2.0 * b) * u + k * gamma_r_rad) + dt_s * pull * gamma_l_rad_) /
+      (1.0 + dt_s * k / b + dt_s * pull);
   const double force = k * (x_next - gamma_r_rad);
-  const auto s = protocol::wave_slave(b, u, force);  // the same rate, and the wave back for this force
+  // The wave back is the transform's for the force the Checker's spring now holds; the
+  // correction's share of the rate is not a wave, and its power into the slave is counted.
+  const auto s = protocol::wave_slave(b, u, force);
+  correction_energy_.add_j(force * pull * (gamma_l_rad_ - x_next) * dt_s);  // > 0: fed to the slave
   x_desired_rad_ = x_next;
   v_ = s.v;
   last_force_ = force;
-  last_gamma_r_rad_ = gamma_r_rad;
   return x_desired_rad_;
 }
 
 double RemotePort::energy_target(double gamma_r_rad) {
-  if (started_) {
-    // What the last step let out (F^r gamma^r_dot dt > 0) or took in.
-    energy_.add_j(-last_force_ * (gamma_r_rad - last_gamma_r_rad_));
-  }
-  started_ = true;
   const double k = params_.port_k_nm_per_rad;
   const double step = gamma_l_rad_ - gamma_r_rad;
   const double force = k * step;
@@ -70,7 +74,6 @@ double RemotePort::energy_target(double gamma_r_rad) {
     ++held_short_;
   }
   last_force_ = force;
-  last_gamma_r_rad_ = gamma_r_rad;
   return gamma_r_rad + allowed;
 }
 
@@ -95,6 +98,8 @@ JsonObject RemotePort::summary() const {
       .add("local_energy_in_received_j", kind_ == protocol::PortKind::kEnergy ? value_received_ : 0.0)
       .add("iterations_held_short", held_short_)
       .add("wave_min_delay_rate_gain", gain_.min_gain())
+      .add("drift_correction_fed_j", correction_energy_.in_j())
+      .add("drift_correction_took_j", correction_energy_.out_j())
       .add("final_target_minus_gamma_l_rad", last_target_rad_ - gamma_l_rad_);
   return o;
 }

@@ -25,6 +25,9 @@ constexpr SummaryFieldSpec kRemoteSummary[] = {
     {"port.energy_in_j", "J", "energy into the scheme's network at the remote port (wave, tdpa)"},
     {"port.energy_out_j", "J", "energy out of it at the remote port"},
     {"port.iterations_held_short", "", "tdpa: Checker iterations whose target the passivity controller held short"},
+    {"port.drift_correction_fed_j", "J",
+     "wave: energy the position correction fed to the Checker's spring (outside the wave channel's passivity)"},
+    {"port.drift_correction_took_j", "J", "wave: energy the position correction took from it"},
     {"port.final_target_minus_gamma_l_rad", "rad", "the Checker's last target minus the last gamma^l received (drift)"},
 };
 }  // namespace

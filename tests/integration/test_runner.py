@@ -1,9 +1,7 @@
 #!/usr/bin/python3
 """Integration: the virtual-time runner over shipped objects and every delay model, and
 its determinism."""
-import concurrent.futures
 import filecmp
-import json
 import os
 import subprocess
 import sys
@@ -76,51 +74,6 @@ class Runner(unittest.TestCase):
                 # The paper's gains and delay: the stability detector flags nothing.
                 lsum = scenario.load(out)[2]
                 self.assertFalse(lsum["stability"]["unstable"], lsum["stability"])
-
-    def test_every_controller_holds_and_tracks_within_1_deg_at_the_end_of_the_paper_scenario(self):
-        # Issue #16's bar for each scheme behind --controller, at its defaults and the paper's
-        # delay, on every shipped object: held, not flagged, |gamma^l - true angle| < 1 deg at
-        # the end (the remote's truth, not the controller's estimate). Two runs at a time.
-        # The objects whose faces must slide (box_polished, prism_smooth: mu 0.3) are not here: a
-        # slip re-bases gamma^r by a step, which wave rings on and which leaves pd-damping and
-        # model 1.0-1.6 deg from the true angle at the end (README "Known limits"); the paper's
-        # P+d is judged on them in test_contact_truth.py.
-        sliding = {"box_polished", "prism_smooth"}
-        shipped = sorted(f[:-5] for f in os.listdir(os.path.join(os.path.dirname(__file__), "..", "..",
-                                                                  "remote_station", "objects"))
-                         if f.endswith(".toml") and f[:-5] not in sliding)
-        runs = [(c, obj) for c in ("pd-damping", "wave", "tdpa", "model") for obj in shipped]
-
-        def run(c, obj):
-            out = os.path.join(self.tmp.name, f"ctl_{c}_{obj}")
-            subprocess.run([SIM, "--quiet", "--object", obj, "--operator", "paper", "--controller", c,
-                            "--out", out], check=True, stdout=subprocess.DEVNULL, timeout=300)
-            return out
-
-        with concurrent.futures.ThreadPoolExecutor(2) as pool:
-            outs = list(pool.map(lambda r: run(*r), runs))
-        for (c, obj), out in zip(runs, outs):
-            with self.subTest(controller=c, object=obj):
-                _, remote, lsum, rsum = scenario.load(out)
-                self.assertEqual(lsum["controller"], c)
-                self.assertFalse(rsum["grasp"]["object_dropped"], "object dropped")
-                self.assertFalse(lsum["stability"]["unstable"], lsum["stability"])
-                final = abs(rsum["grasp"]["truth"]["tracking_vs_true_final_rad"]) * scenario.RAD_TO_DEG
-                self.assertLess(final, 1.0, f"final tracking {final:.2f} deg")
-                # (No wall is asserted: with the `paper` operator the round objects' reach is
-                # beyond its pushes under some schemes; the scenario profile's test above has one.)
-                self.assertGreater(len(remote), 200)
-                # Every summary figure the schema documents is in the summary, and defined once.
-                for side, summary in (("local", lsum), ("remote", rsum)):
-                    with open(os.path.join(out, f"{side}_schema.json")) as f:
-                        documented = json.load(f)["summary"]
-                    self.assertGreater(len(documented), 5)
-                    self.assertEqual(len({d["path"] for d in documented}), len(documented))
-                    for d in documented:
-                        node = summary
-                        for key in d["path"].split("."):
-                            self.assertIn(key, node, f"{side}: {d['path']} documented but not in the summary")
-                            node = node[key]
 
     @staticmethod
     def ringing_while_the_operator_holds_deg(local):

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "telemanip/remote/remote_port.hpp"
 
@@ -31,7 +32,8 @@ TEST(RemotePort, APositionCommandIsTheTargetItself) {
 }
 
 TEST(RemotePort, AWaveMovesTheTargetAtTheOperatorsRateWhenTheCheckerKeepsUp) {
-  const protocol::SchemePortParams p;
+  protocol::SchemePortParams p;
+  p.wave_drift_gain_per_s = 0.0;  // the bare transform (the correction has its own test)
   RemotePort port(p);
   // The Checker reaches each target by the next iteration (gamma^r = the last target). The
   // implicit step x' = x + dt (sqrt(2b) u - K (x' - gamma^r)) / b then moves the target by
@@ -72,9 +74,53 @@ TEST(RemotePort, TdpaHoldsTheTargetShortWithoutEnergyAndLetsItGoWhenEnergyArrive
   // Plenty: the whole way.
   port.take(command(PortKind::kEnergy, 0.2, 10.0, 20'000'000), 670'000'000);
   EXPECT_NEAR(port.target(0.0, kPeriod, false), 0.2, 1e-12);
-  // The Checker pushed back against the force (gamma^r moved away from the target): energy in.
-  port.target(-0.05, kPeriod, false);
+  // The Checker turned against the force (a step away from the target): energy in.
+  port.target(0.0, kPeriod, false);
+  port.moved(-0.01);
   EXPECT_GT(port.feedback_value(), 0.0);
+}
+
+TEST(RemotePort, TdpaAtAWallSpendsNothingOnTheEstimatesChatterAndCanAlwaysGoBack) {
+  // Issue #30: at a wall the force K (gamma^l - gamma^r) is large, and gamma^r (eq. 15) still
+  // moves with the grip's steps and the contacts rocking. Counted as flow, each wobble was
+  // energy in and out; the outs drained the budget until the target could not move back.
+  const protocol::SchemePortParams p;
+  RemotePort port(p);
+  const double budget = p.port_k_nm_per_rad * 0.2 * 0.2;  // one whole step of 0.2 rad
+  port.take(command(PortKind::kEnergy, 0.2, budget, 0), 650'000'000);
+  for (int i = 0; i < 400; ++i) {
+    port.target(i % 2 == 0 ? 0.0 : 0.011, kPeriod, false);  // refused: the Checker applies nothing
+    port.moved(0.0);
+  }
+  // The operator comes back to -0.2: the way back still has the whole budget.
+  port.take(command(PortKind::kEnergy, -0.2, budget, 10'000'000), 660'000'000);
+  EXPECT_NEAR(port.target(0.0, kPeriod, false), -0.2, 1e-12);
+}
+
+TEST(RemotePort, AWavePositionCorrectionBringsADriftedTargetBackToGammaL) {
+  protocol::SchemePortParams p;
+  p.wave_drift_gain_per_s = 2.0;
+  RemotePort port(p);
+  // The waves were lost on the way (f < 1, losses): no rate comes in, gamma^l is 0.1 rad.
+  port.take(command(PortKind::kWave, 0.1, 0.0, 0), 650'000'000);
+  double target = port.target(0.1, kPeriod, false);  // starts at gamma^l, where gamma^r is
+  ASSERT_NEAR(target, 0.1, 1e-12);
+  // The operator moved to 0.3 while no rate arrived: only the correction moves the target,
+  // and the Checker follows it; 5 s at lambda 2/s is 10 time constants.
+  port.take(command(PortKind::kWave, 0.3, 0.0, 10'000'000), 660'000'000);
+  for (int i = 0; i < 100; ++i) target = port.target(target, kPeriod, false);
+  EXPECT_NEAR(target, 0.3, 1e-3);
+  // Without the correction the same target would have stayed where the rates left it.
+  p.wave_drift_gain_per_s = 0.0;
+  RemotePort bare(p);
+  bare.take(command(PortKind::kWave, 0.1, 0.0, 0), 650'000'000);
+  double bare_target = bare.target(0.1, kPeriod, false);
+  bare.take(command(PortKind::kWave, 0.3, 0.0, 10'000'000), 660'000'000);
+  for (int i = 0; i < 100; ++i) bare_target = bare.target(bare_target, kPeriod, false);
+  EXPECT_NEAR(bare_target, 0.1, 1e-3);
+  // Stale commands: their gamma^l is old, so no correction toward it.
+  port.take(command(PortKind::kWave, 0.5, 0.0, 20'000'000), 670'000'000);
+  EXPECT_NEAR(port.target(target, kPeriod, true), target, 1e-12);
 }
 
 TEST(RemotePort, ARestartedTdpaSenderStartsTheBudgetAgain) {
@@ -82,10 +128,38 @@ TEST(RemotePort, ARestartedTdpaSenderStartsTheBudgetAgain) {
   RemotePort port(p);
   port.take(command(PortKind::kEnergy, 0.2, 10.0, 0), 650'000'000);
   EXPECT_NEAR(port.target(0.0, kPeriod, false), 0.2, 1e-12);
-  port.target(0.2, kPeriod, false);  // the Checker got there: energy out counted
+  port.moved(0.2);  // the Checker got there: energy out counted
   // The local station restarted: its energy count starts from (nearly) 0 again. Without the
   // reset, the remote's earlier output would exceed it and hold every step short for good.
   const double e = p.port_k_nm_per_rad * 0.1 * 0.1;
   port.take(command(PortKind::kEnergy, 0.3, e, 0), 700'000'000);
   EXPECT_NEAR(port.target(0.2, kPeriod, false), 0.3, 1e-12);
+}
+
+TEST(RemotePort, WhatAWaveIntegratedAgainstAWallDoesNotOutliveTheEpisode) {
+  // Issue #30: while the Checker refuses (gamma^r frozen), the slave keeps integrating the
+  // operator's rates into x_d. Once the operator is back (gamma^l = 0, no rate) and the Checker
+  // follows again, the correction must bring the target back to gamma^l; the bare transform
+  // keeps what it integrated.
+  auto after_episode = [](double lambda) {
+    protocol::SchemePortParams p;
+    p.wave_drift_gain_per_s = lambda;
+    RemotePort port(p);
+    port.take(command(PortKind::kWave, 0.0, 0.0, 0), 650'000'000);
+    double target = port.target(0.0, kPeriod, false);
+    // 2 s at the wall: the operator pushes (u > 0, gamma^l 0.2 rad), gamma^r stays at 0.
+    port.take(command(PortKind::kWave, 0.2, 0.4, 10'000'000), 660'000'000);
+    for (int i = 0; i < 40; ++i) {
+      target = port.target(0.0, kPeriod, false);
+      port.moved(0.0);
+    }
+    EXPECT_GT(target, 0.01);  // the wall wound the target up
+    // The operator is back at 0 and still; the Checker reaches each target again. 3 s.
+    port.take(command(PortKind::kWave, 0.0, 0.0, 20'000'000), 670'000'000);
+    for (int i = 0; i < 60; ++i) target = port.target(target, kPeriod, false);
+    return target;
+  };
+  constexpr double kOneCheckerStep = 0.25 * std::numbers::pi / 180.0;  // Delta_gamma [rad]
+  EXPECT_NEAR(after_episode(2.0), 0.0, kOneCheckerStep);
+  EXPECT_GT(std::abs(after_episode(0.0)), 0.01);
 }

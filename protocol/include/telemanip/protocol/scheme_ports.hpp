@@ -21,6 +21,12 @@ struct SchemePortParams {
   // F^r = K (x^r_d - gamma^r); tdpa: F^r = K (gamma^l(t - T) - gamma^r)), and of the TDPA's local
   // coupling [Nm/rad of gamma]. Default: the P+d's static stiffness k p / (k + p), paper gains.
   double port_k_nm_per_rad = 15.0 * 2.0 / (15.0 + 2.0);
+  // wave: gain of the slave's position correction toward the received gamma^l (Chopra, Spong,
+  // Ortega & Barabanov 2006; remote_port.hpp) [1/s]; 0 = the bare transform, which drifts.
+  // Only the remote uses it. 2/s, measured over 10 seeds on every shipped object against 0.5
+  // and 1/s: the only one with every final |gamma^r - gamma^l| within 1 deg (0.71 worst; the
+  // others left 5 deg on a sliding prism) and with the fewest runs flagged (README "Controllers").
+  double wave_drift_gain_per_s = 2.0;
 };
 // "--wave-b", "--port-k": both stations and the runner (once).
 void add_scheme_port_options(OptionTable& t, SchemePortParams& p);
