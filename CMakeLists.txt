@@ -78,7 +78,12 @@ install(PROGRAMS netem_scripts/loopback netem_scripts/netns netem_scripts/vary
         DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/netem_scripts)
 install(FILES netem_scripts/lib.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/netem_scripts)
 install(DIRECTORY console/web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/console)
-install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md docs/PROTOCOL.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The Python operator client (docs/PROTOCOL.md) and its examples: python3-nacl (Recommends).
+install(DIRECTORY clients/python/telemanip_client DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/clients/python
+        FILES_MATCHING PATTERN "*.py")
+install(PROGRAMS clients/python/examples/sine_operator.py clients/python/examples/joystick_operator.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/clients/python/examples)
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME telemanip)
@@ -87,6 +92,7 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Bilateral dexterous telemanipulation unde
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_STRIP_FILES ON)  # the debug info stays in the build tree
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib, iproute2")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib, iproute2, python3-nacl")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-evdev")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 include(CPack)

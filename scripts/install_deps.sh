@@ -8,7 +8,8 @@ packages=(
   libeigen3-dev libboost-dev libspdlog-dev libfmt-dev libcli11-dev libsodium-dev
   libmujoco-dev libtomlplusplus-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-dev clang-format
-  python3 python3-matplotlib python3-cryptography python3-websocket python3-pil python3-distributed chromium
+  python3 python3-matplotlib python3-cryptography python3-nacl python3-evdev python3-websocket python3-pil
+  python3-distributed chromium
   iproute2 time dpkg-dev
 )
 

@@ -93,6 +93,10 @@ add_test(NAME wire_vectors_independent
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol/check_wire_vectors.py)
 set_tests_properties(wire_vectors_independent PROPERTIES SKIP_RETURN_CODE 77)
 
+# docs/PROTOCOL.md against the code (sizes, vectors), and the Python client against the vectors.
+add_test(NAME protocol_spec COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol/check_protocol_spec.py)
+set_tests_properties(protocol_spec PROPERTIES SKIP_RETURN_CODE 77)
+
 # The README's generated blocks match the files they come from (tools/refresh_docs.py).
 add_test(NAME docs_in_sync COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/refresh_docs.py --check)
 # The built programs' option tables against docs/figures/options.json (which the README renders).
@@ -103,7 +107,7 @@ add_test(NAME format_check COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/ch
 set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
-foreach(suite stations runner controllers contact_truth relay netem_scripts netns bad_config attacks faults package console
+foreach(suite stations runner controllers python_client contact_truth relay netem_scripts netns bad_config attacks faults package console
       sweep_engine real_hand)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)

@@ -1,0 +1,132 @@
+#!/usr/bin/python3
+"""Integration: the Python operator client (clients/python, written from docs/PROTOCOL.md)
+against the real remote_station over keyed UDP on localhost: issue #31's must-hold. The sine
+example runs 30 s at 200 Hz; every command must be accepted, the remote's gamma^l must be the
+value of the command it held at each row, and every feedback must decode."""
+import bisect
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import testmain  # noqa: E402
+from test_stations import listening_port  # noqa: E402
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(ROOT, "build"))
+REMOTE = os.path.join(BUILD, "remote_station", "remote_station")
+SINE = os.path.join(ROOT, "clients", "python", "examples", "sine_operator.py")
+DURATION_S, RATE_HZ = 30.0, 200.0
+
+
+class PythonClient(unittest.TestCase):
+    def setUp(self):
+        try:
+            import nacl  # noqa: F401
+        except ImportError:
+            self.skipTest("python3-nacl is not installed")
+        self.tmp = tempfile.TemporaryDirectory(prefix="telemanip_pyclient_")
+        self.addCleanup(self.tmp.cleanup)
+
+    def test_the_sine_example_is_accepted_whole_and_followed_exactly(self):
+        d = self.tmp.name
+        key = os.path.join(d, "link.key")
+        subprocess.run([REMOTE, "--keygen", key], check=True, stdout=subprocess.DEVNULL)
+        with open(os.path.join(d, "remote.log"), "w") as rlog:
+            remote = subprocess.Popen([REMOTE, "--key-file", key, "--bind", "127.0.0.1:0", "--object", "box40",
+                                       "--duration", "0", "--log-dir", d], stdout=rlog, stderr=subprocess.STDOUT)
+            try:
+                port = listening_port(os.path.join(d, "remote.log"), remote)
+                client = subprocess.run([sys.executable, SINE, "--remote", f"127.0.0.1:{port}", "--key-file", key,
+                                         "--rate-hz", str(RATE_HZ), "--duration", str(DURATION_S), "--log",
+                                         os.path.join(d, "sent.csv")],
+                                        capture_output=True, text=True, timeout=DURATION_S + 60)
+            finally:
+                remote.send_signal(2)
+                remote.wait(timeout=20)
+        self.assertEqual(client.returncode, 0, client.stderr)
+        with open(os.path.join(d, "sent.csv")) as f:
+            rows = list(csv.DictReader(f))
+        sent = [(int(r["monotonic_ns"]), float(r["gamma_rad"])) for r in rows if r["kind"] == "command"]
+        feedback = [r for r in rows if r["kind"] == "feedback"]
+        counters = client.stdout.strip().splitlines()[-1]
+        with open(os.path.join(d, "remote_summary.json")) as f:
+            packets = json.load(f)["packets"]
+        # Every command the client sent was accepted, and nothing was rejected either way.
+        self.assertGreater(len(sent), 0.9 * DURATION_S * RATE_HZ)
+        self.assertEqual(packets["command_accepted"], len(sent), packets)
+        self.assertEqual(packets["command_rejected"], 0, packets)
+        self.assertNotIn("rejected_", counters)
+        # Feedback decoded every time: the remote's 100/s while the client listened.
+        self.assertGreater(len(feedback), 0.9 * DURATION_S * 100)
+        self.assertTrue(all(r["grasp_state"] in ("idle", "closing", "raising-force", "holding", "LOST")
+                            for r in feedback))
+        # The remote's gamma^l at each row is the value of a command it held: the row's time
+        # minus its command_age is the send time of the newest command received (CLOCK_MONOTONIC,
+        # the client's clock on this host), and the Checker's gamma^l was taken at the last
+        # channel tick (Delta_r3 = 10 ms) before the row, so it is one of the commands sent in
+        # the 15 ms up to that send time. A value garbled, stale or of another command fails.
+        with open(os.path.join(d, "remote.csv")) as f:
+            remote_rows = list(csv.DictReader(f))
+        times = [t for t, _ in sent]
+        errors = []
+        for r in remote_rows:
+            age = float(r["command_age_s"])
+            if not math.isfinite(age):
+                continue
+            newest_sent_ns = (float(r["t_s"]) - age) * 1e9
+            hi = bisect.bisect_right(times, newest_sent_ns + 1e5)  # 0.1 ms: the CSV's 9 digits
+            lo = bisect.bisect_left(times, newest_sent_ns - 15e6)
+            if hi == 0 or hi > len(times) - 1:
+                continue  # before the first command or after the last
+            errors.append(min(abs(float(r["gamma_l_rx_rad"]) - v) for _, v in sent[lo:hi]))
+        self.assertGreater(len(errors), 0.9 * DURATION_S * 20)  # the remote's 20 rows/s
+        rms_deg = math.degrees(math.sqrt(sum(e * e for e in errors) / len(errors)))
+        print(f"  {len(sent)} commands accepted, {len(feedback)} feedback decoded, gamma_l RMS {rms_deg:.2e} deg "
+              f"over {len(errors)} rows", file=sys.stderr)
+        self.assertLess(rms_deg, 0.001)
+
+    def test_a_client_of_another_wire_version_is_refused_cleanly(self):
+        # Two implementations of different wire versions: the remote counts the HELLO as
+        # bad_version and answers nothing; the client never gets a session (it reports so).
+        sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
+        from telemanip_client import OperatorClient, read_key_file, wire
+        d = self.tmp.name
+        key = os.path.join(d, "link.key")
+        subprocess.run([REMOTE, "--keygen", key], check=True, stdout=subprocess.DEVNULL)
+        with open(os.path.join(d, "remote.log"), "w") as rlog:
+            remote = subprocess.Popen([REMOTE, "--key-file", key, "--bind", "127.0.0.1:0", "--object", "box40",
+                                       "--duration", "0", "--log-dir", d], stdout=rlog, stderr=subprocess.STDOUT)
+            try:
+                port = listening_port(os.path.join(d, "remote.log"), remote)
+                version, wire.VERSION = wire.VERSION, wire.VERSION + 1
+                try:
+                    client = OperatorClient(("127.0.0.1", port), read_key_file(key), hello_retry_s=0.2)
+                    deadline = time.monotonic() + 1.5
+                    while time.monotonic() < deadline:
+                        client.poll()
+                        time.sleep(0.01)
+                    self.assertFalse(client.live)
+                    self.assertFalse(client.send(0.1))
+                    hellos = client.counters["hellos_sent"]
+                    client.close()
+                finally:
+                    wire.VERSION = version
+            finally:
+                remote.send_signal(2)
+                remote.wait(timeout=20)
+        with open(os.path.join(d, "remote_summary.json")) as f:
+            packets = json.load(f)["packets"]
+        self.assertGreaterEqual(hellos, 2)
+        self.assertEqual(packets["rejected_by_reason"]["bad_version"], hellos, packets)
+        self.assertEqual(packets["handshake"]["hellos_accepted"], 0)
+
+
+if __name__ == "__main__":
+    testmain.main()
