@@ -48,7 +48,8 @@ class Package(unittest.TestCase):
         prefix = os.path.join(self.tmp.name, "prefix")
         subprocess.run(["cmake", "--install", BUILD, "--prefix", prefix], check=True, stdout=subprocess.DEVNULL)
         for f in ("share/telemanip/tools/plot_run.py", "share/telemanip/netem_scripts/loopback",
-                  "share/telemanip/netem_scripts/lib.sh"):
+                  "share/telemanip/netem_scripts/lib.sh", "share/telemanip/clients/python/telemanip_client/wire.py",
+                  "share/telemanip/clients/python/examples/sine_operator.py", "share/doc/telemanip/PROTOCOL.md"):
             self.assertTrue(os.path.exists(os.path.join(prefix, f)), f)
         self.run_installed(prefix)
 

@@ -92,6 +92,55 @@ class PythonClient(unittest.TestCase):
               f"over {len(errors)} rows", file=sys.stderr)
         self.assertLess(rms_deg, 0.001)
 
+    def test_a_restarted_remote_asks_for_a_new_session_and_the_client_re_keys(self):
+        # Section 5: the new remote holds no session, answers the client's data with a RETRY,
+        # and the client's next HELLO makes a new session; its commands are accepted again.
+        sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
+        from telemanip_client import OperatorClient, read_key_file
+        d = self.tmp.name
+        key = os.path.join(d, "link.key")
+        subprocess.run([REMOTE, "--keygen", key], check=True, stdout=subprocess.DEVNULL)
+
+        def start(run, bind):
+            os.makedirs(os.path.join(d, run))
+            log = os.path.join(d, run, "remote.log")
+            with open(log, "w") as out:
+                proc = subprocess.Popen([REMOTE, "--key-file", key, "--bind", bind, "--object", "box40", "--duration",
+                                         "0", "--log-dir", os.path.join(d, run)], stdout=out, stderr=subprocess.STDOUT)
+            return proc, listening_port(log, proc)
+
+        def drive(client, seconds):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                client.poll()
+                client.send(0.05)
+                time.sleep(0.005)
+
+        first, port = start("first", "127.0.0.1:0")
+        client = OperatorClient(("127.0.0.1", port), read_key_file(key))
+        try:
+            drive(client, 2.0)
+            self.assertTrue(client.live)
+            old_session = client.keys.session_id
+            first.send_signal(2)
+            first.wait(timeout=20)
+            second, _ = start("second", f"127.0.0.1:{port}")
+            try:
+                drive(client, 3.0)
+            finally:
+                second.send_signal(2)
+                second.wait(timeout=20)
+        finally:
+            client.close()
+        self.assertEqual(client.counters["retries_accepted"], 1, client.counters)
+        self.assertNotEqual(client.keys.session_id, old_session)
+        self.assertEqual(client.counters["welcomes_accepted"], 2)
+        with open(os.path.join(d, "second", "remote_summary.json")) as f:
+            packets = json.load(f)["packets"]
+        self.assertEqual(packets["handshake"]["retries_sent"], 1, packets)
+        self.assertGreater(packets["command_accepted"], 300)  # the new session carried commands
+        self.assertEqual(client.stream_session, client.keys.session_id)  # its feedback came back under it
+
     def test_a_client_of_another_wire_version_is_refused_cleanly(self):
         # Two implementations of different wire versions: the remote counts the HELLO as
         # bad_version and answers nothing; the client never gets a session (it reports so).
