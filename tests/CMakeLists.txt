@@ -95,7 +95,8 @@ set_tests_properties(wire_vectors_independent PROPERTIES SKIP_RETURN_CODE 77)
 
 # docs/PROTOCOL.md against the code (sizes, vectors), and the Python client against the vectors.
 add_test(NAME protocol_spec COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol/check_protocol_spec.py)
-set_tests_properties(protocol_spec PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME python_client_states COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/protocol/check_python_client_states.py)
+set_tests_properties(protocol_spec python_client_states PROPERTIES SKIP_RETURN_CODE 77)
 
 # The README's generated blocks match the files they come from (tools/refresh_docs.py).
 add_test(NAME docs_in_sync COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/refresh_docs.py --check)
