@@ -204,6 +204,10 @@ def main():
     for a in args:
         if a in MEASURES:
             MEASURES[a]()
+    # A measurement can take most of an hour: the README is read again now, so that edits
+    # made meanwhile are kept (only the generated blocks are this script's).
+    with open(README) as f:
+        text = f.read()
     fresh = rewrite(text)
     if args == ["--check"]:
         if fresh != text:
