@@ -33,23 +33,33 @@ class PythonClient(unittest.TestCase):
             self.skipTest("python3-nacl is not installed")
         self.tmp = tempfile.TemporaryDirectory(prefix="telemanip_pyclient_")
         self.addCleanup(self.tmp.cleanup)
+        self.key = os.path.join(self.tmp.name, "link.key")
+        subprocess.run([REMOTE, "--keygen", self.key], check=True, stdout=subprocess.DEVNULL)
+
+    def start_remote(self, run, bind="127.0.0.1:0"):
+        """A keyed remote_station logging into its own folder; returns (process, folder, port)."""
+        folder = os.path.join(self.tmp.name, run)
+        os.makedirs(folder)
+        log = os.path.join(folder, "remote.log")
+        with open(log, "w") as out:
+            proc = subprocess.Popen([REMOTE, "--key-file", self.key, "--bind", bind, "--object", "box40", "--duration",
+                                     "0", "--log-dir", folder], stdout=out, stderr=subprocess.STDOUT)
+        return proc, folder, listening_port(log, proc)
+
+    @staticmethod
+    def stop(remote):
+        remote.send_signal(2)
+        remote.wait(timeout=20)
 
     def test_the_sine_example_is_accepted_whole_and_followed_exactly(self):
-        d = self.tmp.name
-        key = os.path.join(d, "link.key")
-        subprocess.run([REMOTE, "--keygen", key], check=True, stdout=subprocess.DEVNULL)
-        with open(os.path.join(d, "remote.log"), "w") as rlog:
-            remote = subprocess.Popen([REMOTE, "--key-file", key, "--bind", "127.0.0.1:0", "--object", "box40",
-                                       "--duration", "0", "--log-dir", d], stdout=rlog, stderr=subprocess.STDOUT)
-            try:
-                port = listening_port(os.path.join(d, "remote.log"), remote)
-                client = subprocess.run([sys.executable, SINE, "--remote", f"127.0.0.1:{port}", "--key-file", key,
-                                         "--rate-hz", str(RATE_HZ), "--duration", str(DURATION_S), "--log",
-                                         os.path.join(d, "sent.csv")],
-                                        capture_output=True, text=True, timeout=DURATION_S + 60)
-            finally:
-                remote.send_signal(2)
-                remote.wait(timeout=20)
+        remote, d, port = self.start_remote("sine")
+        try:
+            client = subprocess.run([sys.executable, SINE, "--remote", f"127.0.0.1:{port}", "--key-file", self.key,
+                                     "--rate-hz", str(RATE_HZ), "--duration", str(DURATION_S), "--log",
+                                     os.path.join(d, "sent.csv")],
+                                    capture_output=True, text=True, timeout=DURATION_S + 60)
+        finally:
+            self.stop(remote)
         self.assertEqual(client.returncode, 0, client.stderr)
         with open(os.path.join(d, "sent.csv")) as f:
             rows = list(csv.DictReader(f))
@@ -97,17 +107,6 @@ class PythonClient(unittest.TestCase):
         # and the client's next HELLO makes a new session; its commands are accepted again.
         sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
         from telemanip_client import OperatorClient, read_key_file
-        d = self.tmp.name
-        key = os.path.join(d, "link.key")
-        subprocess.run([REMOTE, "--keygen", key], check=True, stdout=subprocess.DEVNULL)
-
-        def start(run, bind):
-            os.makedirs(os.path.join(d, run))
-            log = os.path.join(d, run, "remote.log")
-            with open(log, "w") as out:
-                proc = subprocess.Popen([REMOTE, "--key-file", key, "--bind", bind, "--object", "box40", "--duration",
-                                         "0", "--log-dir", os.path.join(d, run)], stdout=out, stderr=subprocess.STDOUT)
-            return proc, listening_port(log, proc)
 
         def drive(client, seconds):
             end = time.monotonic() + seconds
@@ -116,26 +115,24 @@ class PythonClient(unittest.TestCase):
                 client.send(0.05)
                 time.sleep(0.005)
 
-        first, port = start("first", "127.0.0.1:0")
-        client = OperatorClient(("127.0.0.1", port), read_key_file(key))
+        first, _, port = self.start_remote("first")
+        client = OperatorClient(("127.0.0.1", port), read_key_file(self.key))
         try:
             drive(client, 2.0)
             self.assertTrue(client.live)
             old_session = client.keys.session_id
-            first.send_signal(2)
-            first.wait(timeout=20)
-            second, _ = start("second", f"127.0.0.1:{port}")
+            self.stop(first)
+            second, second_dir, _ = self.start_remote("second", f"127.0.0.1:{port}")
             try:
                 drive(client, 3.0)
             finally:
-                second.send_signal(2)
-                second.wait(timeout=20)
+                self.stop(second)
         finally:
             client.close()
         self.assertEqual(client.counters["retries_accepted"], 1, client.counters)
         self.assertNotEqual(client.keys.session_id, old_session)
         self.assertEqual(client.counters["welcomes_accepted"], 2)
-        with open(os.path.join(d, "second", "remote_summary.json")) as f:
+        with open(os.path.join(second_dir, "remote_summary.json")) as f:
             packets = json.load(f)["packets"]
         self.assertEqual(packets["handshake"]["retries_sent"], 1, packets)
         self.assertGreater(packets["command_accepted"], 300)  # the new session carried commands
@@ -146,30 +143,21 @@ class PythonClient(unittest.TestCase):
         # bad_version and answers nothing; the client never gets a session (it reports so).
         sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
         from telemanip_client import OperatorClient, read_key_file, wire
-        d = self.tmp.name
-        key = os.path.join(d, "link.key")
-        subprocess.run([REMOTE, "--keygen", key], check=True, stdout=subprocess.DEVNULL)
-        with open(os.path.join(d, "remote.log"), "w") as rlog:
-            remote = subprocess.Popen([REMOTE, "--key-file", key, "--bind", "127.0.0.1:0", "--object", "box40",
-                                       "--duration", "0", "--log-dir", d], stdout=rlog, stderr=subprocess.STDOUT)
-            try:
-                port = listening_port(os.path.join(d, "remote.log"), remote)
-                version, wire.VERSION = wire.VERSION, wire.VERSION + 1
-                try:
-                    client = OperatorClient(("127.0.0.1", port), read_key_file(key), hello_retry_s=0.2)
-                    deadline = time.monotonic() + 1.5
-                    while time.monotonic() < deadline:
-                        client.poll()
-                        time.sleep(0.01)
-                    self.assertFalse(client.live)
-                    self.assertFalse(client.send(0.1))
-                    hellos = client.counters["hellos_sent"]
-                    client.close()
-                finally:
-                    wire.VERSION = version
-            finally:
-                remote.send_signal(2)
-                remote.wait(timeout=20)
+        remote, d, port = self.start_remote("other_version")
+        version, wire.VERSION = wire.VERSION, wire.VERSION + 1
+        try:
+            client = OperatorClient(("127.0.0.1", port), read_key_file(self.key), hello_retry_s=0.2)
+            deadline = time.monotonic() + 1.5
+            while time.monotonic() < deadline:
+                client.poll()
+                time.sleep(0.01)
+            self.assertFalse(client.live)
+            self.assertFalse(client.send(0.1))
+            hellos = client.counters["hellos_sent"]
+            client.close()
+        finally:
+            wire.VERSION = version
+            self.stop(remote)
         with open(os.path.join(d, "remote_summary.json")) as f:
             packets = json.load(f)["packets"]
         self.assertGreaterEqual(hellos, 2)

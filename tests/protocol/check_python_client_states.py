@@ -91,6 +91,14 @@ class ClientStates(unittest.TestCase):
                 break
         return self.client.poll()
 
+    def establish(self):
+        """The client's first HELLO answered: the live session's keys."""
+        self.client.poll()
+        hello, _ = self.remote.receive(wire.TYPE_HELLO)
+        welcome, keys = self.remote.welcome(hello)
+        self.deliver(welcome)
+        return keys
+
     def test_an_unanswered_hello_is_resent_after_the_retry_time_and_both_stay_answerable(self):
         self.client.poll()
         first, _ = self.remote.receive(wire.TYPE_HELLO)
@@ -121,10 +129,7 @@ class ClientStates(unittest.TestCase):
         self.assertEqual(self.client.counters["rejected_handshake_replay"], 2)
 
     def test_a_retry_for_the_live_session_re_keys_at_once_within_its_rate(self):
-        self.client.poll()
-        hello, _ = self.remote.receive(wire.TYPE_HELLO)
-        welcome, keys = self.remote.welcome(hello)
-        self.deliver(welcome)
+        keys = self.establish()
         self.clock.now += int(0.1 * S)  # 0.1 s after the HELLO: inside retry_interval
         self.deliver(wire.build_retry(self.remote.hs, keys.session_id, os.urandom(16)))
         self.assertTrue(self.remote.nothing_waiting())
@@ -137,10 +142,7 @@ class ClientStates(unittest.TestCase):
         self.assertEqual(self.client.counters["retries_accepted"], 1)
 
     def test_silence_re_keys_and_feedback_is_checked_for_session_and_replay(self):
-        self.client.poll()
-        hello, _ = self.remote.receive(wire.TYPE_HELLO)
-        welcome, keys = self.remote.welcome(hello)
-        self.deliver(welcome)
+        keys = self.establish()
         self.assertIsNotNone(self.deliver(self.remote.feedback(keys, 7)))
         self.assertIsNone(self.deliver(self.remote.feedback(keys, 7)))  # the same sequence again
         other = wire.SessionKeys(keys.initiator_to_responder, keys.responder_to_initiator, keys.session_id + 1)
