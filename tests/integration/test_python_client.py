@@ -22,6 +22,7 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(ROOT, "build"))
 REMOTE = os.path.join(BUILD, "remote_station", "remote_station")
 SINE = os.path.join(ROOT, "clients", "python", "examples", "sine_operator.py")
+sys.path.insert(0, os.path.join(ROOT, "clients", "python"))  # imported by the tests, after setUp's nacl check
 DURATION_S, RATE_HZ = 30.0, 200.0
 
 
@@ -105,7 +106,6 @@ class PythonClient(unittest.TestCase):
     def test_a_restarted_remote_asks_for_a_new_session_and_the_client_re_keys(self):
         # Section 5: the new remote holds no session, answers the client's data with a RETRY,
         # and the client's next HELLO makes a new session; its commands are accepted again.
-        sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
         from telemanip_client import OperatorClient, read_key_file
 
         def drive(client, seconds):
@@ -141,7 +141,6 @@ class PythonClient(unittest.TestCase):
     def test_a_client_of_another_wire_version_is_refused_cleanly(self):
         # Two implementations of different wire versions: the remote counts the HELLO as
         # bad_version and answers nothing; the client never gets a session (it reports so).
-        sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
         from telemanip_client import OperatorClient, read_key_file, wire
         remote, d, port = self.start_remote("other_version")
         version, wire.VERSION = wire.VERSION, wire.VERSION + 1

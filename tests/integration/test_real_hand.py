@@ -24,17 +24,21 @@ class RealHand(unittest.TestCase):
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
-    def check_paper_bars(self, f):
-        # The bars --hand sim meets today (tests/integration/test_contact_truth.py).
+    def check_held(self, f, hold_end_bound_deg, what):
+        """Grip in band, every hold ending within the bound, nothing dropped, clean exits."""
         self.assertGreaterEqual(f["grip_in_band"], 0.98, "true grip outside f_d +- 1.5 N too often")
-        self.assertEqual(f["b_episodes_per_push"], 1.0, "B episodes per push beyond reach")
         for e in f["hold_end_errors_deg"]:
-            self.assertLess(abs(e), 1.0, f"gamma^r {e:+.2f} deg from gamma^l at the end of a hold")
+            self.assertLess(abs(e), hold_end_bound_deg, f"gamma^r {e:+.2f} deg from gamma^l at the end of a hold{what}")
         self.assertFalse(f["dropped"], "object dropped (emulator truth)")
         # Frames older than 100 ms are refused (counted in tactile_frames_stale); on a loaded
-        # machine some are, by design: the bars above are what the object and operator get.
+        # machine some are, by design: the bars here are what the object and operator get.
         self.assertEqual(f["local_rc"], 0)
         self.assertEqual(f["remote_rc"], 0)
+
+    def check_paper_bars(self, f):
+        # The bars --hand sim meets today (tests/integration/test_contact_truth.py).
+        self.assertEqual(f["b_episodes_per_push"], 1.0, "B episodes per push beyond reach")
+        self.check_held(f, 1.0, "")
 
     def check_fault_recovered(self, fault):
         self.assertIsNotNone(fault["latched_after_s"], f"{fault}: never latched")
@@ -82,12 +86,7 @@ class RealHand(unittest.TestCase):
         # the follow window they ended 11-15 deg off for the rest of the run. The paper bars
         # (1 deg, one B episode per push) are not met reliably after stuck motors: runs ended
         # within 0.1 deg, one 1.9 deg off, and the recovery may add a short B episode (README).
-        self.assertGreaterEqual(f["grip_in_band"], 0.98, "true grip outside f_d +- 1.5 N too often")
-        for e in f["hold_end_errors_deg"]:
-            self.assertLess(abs(e), 5.0, f"gamma^r {e:+.2f} deg from gamma^l at the end of a hold: a lunge")
-        self.assertFalse(f["dropped"], "object dropped (emulator truth)")
-        self.assertEqual(f["local_rc"], 0)
-        self.assertEqual(f["remote_rc"], 0)
+        self.check_held(f, 5.0, ": a lunge")
         stuck = [x for x in f["faults"] if x["kind"] == "refuse"]
         self.assertEqual(len(stuck), 1)
         self.assertIsNotNone(stuck[0]["latched_after_s"], "motors that did not move were never noticed")
@@ -96,6 +95,7 @@ class RealHand(unittest.TestCase):
         self.assertLess(stuck[0]["true_angle_jump_at_rearm_deg"], 1.0, "the object jumped at the re-arm")
         with open(os.path.join(out, "remote.log")) as log:
             self.assertIn("does not follow", log.read())
+
 
 if __name__ == "__main__":
     testmain.main()

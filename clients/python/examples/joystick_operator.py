@@ -13,7 +13,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from telemanip_client import OperatorClient, read_key_file  # noqa: E402
+from telemanip_client import OperatorClient, parse_address, read_key_file  # noqa: E402
 
 
 def find_axis(evdev, device_path, axis_name):
@@ -29,7 +29,7 @@ def find_axis(evdev, device_path, axis_name):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--remote", required=True)
+    ap.add_argument("--remote", type=parse_address, required=True)
     ap.add_argument("--key-file", required=True)
     ap.add_argument("--device")
     ap.add_argument("--axis", default="ABS_X")
@@ -47,8 +47,7 @@ def main():
         print(f"joystick_operator: no input device with {a.axis} (is a joystick plugged in, and readable?)",
               file=sys.stderr)
         return 2
-    host, _, port = a.remote.rpartition(":")
-    client = OperatorClient((host, int(port)), read_key_file(a.key_file))
+    client = OperatorClient(a.remote, read_key_file(a.key_file))
     mid, half = (info.max + info.min) / 2.0, max((info.max - info.min) / 2.0, 1.0)
     period = 1.0 / a.rate_hz
     start = next_print = time.monotonic()

@@ -14,17 +14,12 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from telemanip_client import OperatorClient, read_key_file  # noqa: E402
-
-
-def address(text):
-    host, _, port = text.rpartition(":")
-    return host, int(port)
+from telemanip_client import OperatorClient, parse_address, read_key_file  # noqa: E402
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--remote", type=address, required=True)
+    ap.add_argument("--remote", type=parse_address, required=True)
     ap.add_argument("--key-file")
     ap.add_argument("--insecure", action="store_true", help="for a remote started with --insecure")
     ap.add_argument("--rate-hz", type=float, default=200.0)

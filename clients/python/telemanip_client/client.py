@@ -128,7 +128,7 @@ class OperatorClient:
 
     def _on_welcome(self, d):
         peer_public, hello_hash = wire.parse_welcome(self.hs_key, d)
-        match = next((o for o in self.outstanding if bindings_equal(o[2], hello_hash)), None)
+        match = next((o for o in self.outstanding if wire.equal(o[2], hello_hash)), None)
         if match is None:
             raise wire.Rejected("handshake_replay")
         self.keys = wire.derive_session(self.psk, match[0], peer_public, match[1], bytes(d))
@@ -145,14 +145,10 @@ class OperatorClient:
         self.counters["retries_accepted"] += 1
 
     def _on_feedback(self, d):
-        if len(d) > wire.MAX_DATAGRAM:
-            raise wire.Rejected("oversized")
-        if len(d) < wire.HEADER_SIZE + wire.TAG_SIZE:
-            raise wire.Rejected("truncated")
-        sid = struct.unpack_from("<Q", d, 4)[0] if len(d) >= 12 else 0
+        # Section 6's order: the frame (steps 1-6), then the session (7), then open and decode.
+        wire.check_prefix(d, wire.TYPE_FEEDBACK, wire.FEEDBACK_SIZE)
         if self.secure:
-            wire.check_prefix(d, wire.TYPE_FEEDBACK, wire.FEEDBACK_SIZE)
-            if self.keys is None or sid != self.keys.session_id:
+            if self.keys is None or struct.unpack_from("<Q", d, 4)[0] != self.keys.session_id:
                 raise wire.Rejected("unknown_session")
             fb = wire.decode_feedback(self.keys.responder_to_initiator, d)
         else:
@@ -167,8 +163,3 @@ class OperatorClient:
         self.feedback, self.feedback_receive_ns = fb, now
         self.counters["feedback_accepted"] += 1
         return fb
-
-
-def bindings_equal(a, b):
-    from nacl import bindings
-    return bindings.sodium_memcmp(a, b)

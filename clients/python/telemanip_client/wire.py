@@ -108,8 +108,13 @@ def check_prefix(d, kind, size):
         raise Rejected("truncated" if len(d) < size else "bad_length")
 
 
+def equal(a, b):
+    """Constant-time comparison of two byte strings of one length (MACs, hashes)."""
+    return bindings.sodium_memcmp(bytes(a), bytes(b))
+
+
 def check_mac(hs_key, d):
-    if not bindings.sodium_memcmp(mac(hs_key, d[:-MAC_SIZE]), d[-MAC_SIZE:]):
+    if not equal(mac(hs_key, d[:-MAC_SIZE]), d[-MAC_SIZE:]):
         raise Rejected("bad_mac")
 
 
@@ -214,3 +219,9 @@ def read_key_file(path):
     if len(text) != 64:
         raise ValueError(f"key file '{path}' must hold exactly 64 hex characters and a newline")
     return bytes.fromhex(text.decode("ascii"))
+
+
+def parse_address(text):
+    """"HOST:PORT" -> (host, port), for the examples' --remote."""
+    host, _, port = text.rpartition(":")
+    return host, int(port)
