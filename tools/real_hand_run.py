@@ -204,6 +204,7 @@ def figures(out, hold_ends_s=PAPER_HOLD_ENDS_S, pushes=PAPER_PUSHES):
         "dropped": any(r["object_dropped"] for r in truth),
         "checker_iterations": rsum["checker_iterations"],
         "checker_slots_without_new_frame": rsum["checker_slots_without_new_frame"],
+        "checker_iterations_waiting_for_hand": rsum["checker_iterations_waiting_for_hand"],
         "tactile_frames_stale": rsum["tactile_frames_stale"],
         "driver": rsum["hand_driver"],
         "remote_loop_p99_us": rsum["loop"]["lateness_p99_us"],
@@ -278,14 +279,19 @@ def render(data):
               f"counted and dropped, {f0['checker_iterations']} Checker decisions on {dsa['frames']} frames (never two on one), "
               f"{f0['tactile_frames_stale']} refused as stale. The remote loop's lateness p99 with `--hand sim` in the "
               f"same scenario, without the emulator beside it: {sim['lateness_p99_us']:.0f} us (not the same load; the "
-              f"side-by-side comparison under the same load is the next table)."]
+              f"side-by-side comparison under the same load is the next table). Without a stuck motor the targets "
+              f"turned the pinch at most {f0['driver']['sdh2']['max_lead_beyond_grip_deg']:.2f} deg further than its axes "
+              f"(`behind_deg` is 1 deg), and {f0['checker_iterations_waiting_for_hand']} decisions waited for the hand."]
     for f in data["runs"]:
         stuck = next((y for y in f["faults"] if y["kind"] == "refuse"), None)
         if stuck:
-            lines += ["", f"Stuck pinch motors in the run \"{f['label']}\": noticed {stuck['latched_after_s']:.2f} s after they "
-                      f"stopped (once the runaway target led them by `follow_error_deg` beyond the grip for 0.5 s while the "
-                      f"operator turned slowly), re-armed {stuck['rearmed_after_s']:.2f} s after, {f['hand_faults']} hand faults "
-                      f"latched in the run in all; the hold ends above are after the motors moved again."]
+            d = f["driver"]["sdh2"]
+            lines += ["", f"Stuck pinch motors in the run \"{f['label']}\": the station stopped stepping once the targets "
+                      f"turned the pinch `behind_deg` further than its axes ({f['checker_iterations_waiting_for_hand']} Checker "
+                      f"decisions waited for the hand; the largest lead was {d['max_lead_beyond_grip_deg']:.2f} deg), the driver "
+                      f"latched \"does not follow\" {stuck['latched_after_s']:.2f} s after the motors stopped and re-armed "
+                      f"{stuck['rearmed_after_s']:.2f} s after, {f['hand_faults']} hand faults latched in the run in all; the hold "
+                      f"ends above are after the motors moved again."]
     return "\n".join(lines)
 
 

@@ -296,7 +296,7 @@ CheckerOutput Checker::step(const CheckerInput& in) {
   const double e_n = dg.f_k_n - params_.f_d_n;
   const bool frozen = rotation_frozen(in);
   dg.latched = frozen;
-  const double rotation = frozen ? 0.0 : dg.s_r * params_.dgamma_rad;
+  const double rotation = frozen || in.hand_behind ? 0.0 : dg.s_r * params_.dgamma_rad;
   predict_cone(beta, rotation, dg);
   if (rotation != 0.0 && try_rotation(in, g, rotation, e_n, out)) return out;
   hold_force(in, g, rotation, e_n, out);

@@ -106,6 +106,7 @@ GraspDecision GraspController::hold(const GraspInput& gin, GraspDecision d, Remo
   sequencer_.held(both_touching, gin.now_ns);
   const bool lost = sequencer_.state() == GraspState::kLost;
   in.allow_rotation = gin.have_command && !lost;
+  in.hand_behind = gin.hand_behind;
   d.out = checker_.step(in);
   if (lost) {
     d.out.b = true;

@@ -159,6 +159,8 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   in.have_command = have_command_;
   in.command_stale = (status_.flags & protocol::kFlagCommandTimeout) != 0;
   in.actuation_lag_s = hand_.actuation_lag_s();
+  in.hand_behind = hand_.behind();
+  if (in.hand_behind) ++iterations_waiting_for_hand_;
   reading_ = HandReading{{frames[0], frames[1]}, q, in.contact};
   ++checker_iterations_;
   const GraspState state_before = grasp_.state();
@@ -230,6 +232,7 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("hand_faults", status_.hand_faults)
       .add("tactile_frames_stale", status_.stale_frames)
       .add("checker_slots_without_new_frame", frames_reused_)
+      .add("checker_iterations_waiting_for_hand", iterations_waiting_for_hand_)
       .add("hand_fault_latched_at_s", fault_latched_s_)
       .add("hand_fault_cleared_at_s", fault_cleared_s_)
       .add("hand_driver", hand_.summary())

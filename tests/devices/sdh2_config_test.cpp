@@ -27,6 +27,8 @@ TEST(Sdh2HandConfig, TheShippedFileSaysWhatTheDefaultsAre) {
   EXPECT_DOUBLE_EQ(file.newton_per_count, d.newton_per_count);
   EXPECT_DOUBLE_EQ(file.frame_timeout_ms, d.frame_timeout_ms);
   EXPECT_EQ(file.tare_frames, d.tare_frames);
+  EXPECT_DOUBLE_EQ(file.behind_deg, d.behind_deg);
+  EXPECT_DOUBLE_EQ(file.follow_error_deg, d.follow_error_deg);
 }
 
 TEST(Sdh2HandConfig, ValuesAreReadAndChecked) {
@@ -56,6 +58,7 @@ TEST(Sdh2HandConfig, BadFilesSayWhereInOneLine) {
   EXPECT_NE(message("[sdh2]\ngrip_current_a = [2, 0, 0, 0, 0, 0, 0]\n").find("sdh2.grip_current_a"), std::string::npos);
   EXPECT_NE(message("[sdh2]\nleft_axes = [1, 2]\nright_axes = [2, 6]\n").find("different"), std::string::npos);
   EXPECT_NE(message("[dsa]\nleft_matrix = 2\n").find("distal"), std::string::npos);
+  EXPECT_NE(message("[sdh2]\nbehind_deg = 4\n").find("sdh2.behind_deg: at most follow_error_deg"), std::string::npos);
   EXPECT_NE(message("[sdh2\n").find("hand.toml"), std::string::npos);
   for (const char* bad : {"[sdh2]\nbase = 90\n", "[sdh2]\nleft_sign = [0.5, 1]\n"}) {
     EXPECT_EQ(message(bad).find('\n'), std::string::npos) << "more than one line";

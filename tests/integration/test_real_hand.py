@@ -60,6 +60,7 @@ class RealHand(unittest.TestCase):
         pulled = [x for x in f["faults"] if x["kind"] == "close"]
         self.assertEqual(len(pulled), 1)
         self.check_fault_recovered(pulled[0])
+        self.assertEqual(f["driver"]["sdh2"]["faults"], 1, "a hand fault beside the pulled cable (a motor taken for stuck?)")
         dsa = f["driver"]["dsa"]
         self.assertGreater(dsa["crc_errors"] + dsa["frame_errors"], 10, "the corrupted frames were not counted")
         self.assertEqual(f["checker_slots_without_new_frame"] + f["checker_iterations"] > 0, True)
@@ -74,6 +75,7 @@ class RealHand(unittest.TestCase):
         pulled = [x for x in f["faults"] if x["kind"] == "close"]
         self.assertEqual(len(pulled), 1)
         self.check_fault_recovered(pulled[0])
+        self.assertEqual(f["driver"]["sdh2"]["faults"], 0, "an SDH2 fault with only the tactile line pulled")
 
     def test_stuck_motors_while_turning_end_without_a_lunge(self):
         out = os.path.join(self.tmp.name, "stuck")
@@ -82,11 +84,12 @@ class RealHand(unittest.TestCase):
         r = real_hand_run.run(out, "pty", faults=("9:sdh2:refuse:4",))
         f = real_hand_run.figures(out)
         f.update(r)
-        # The hold ends say that the freed motors did not lunge to the runaway setpoint: before
-        # the follow window they ended 11-15 deg off for the rest of the run. The paper bars
-        # (1 deg, one B episode per push) are not met reliably after stuck motors: runs ended
-        # within 0.1 deg, one 1.9 deg off, and the recovery may add a short B episode (README).
-        self.check_held(f, 5.0, ": a lunge")
+        # The paper's bars hold across the stuck motors: the station took no rotation step while
+        # the fingers were behind their targets, so the freed motors had at most behind_deg to go
+        # (before, the targets ran on while the motors stood, and the freed fingers lunged after
+        # them: holds ended 15 and 28 deg off in 2 of 6 runs, 5.6 deg in one CI run).
+        self.check_paper_bars(f)
+        self.assertGreater(f["checker_iterations_waiting_for_hand"], 0, "the station never waited for the stuck fingers")
         stuck = [x for x in f["faults"] if x["kind"] == "refuse"]
         self.assertEqual(len(stuck), 1)
         self.assertIsNotNone(stuck[0]["latched_after_s"], "motors that did not move were never noticed")

@@ -116,6 +116,27 @@ TEST(Checker, GraspLineOutsideFrictionConeGivesBAndStepBackIsAccepted) {
   EXPECT_LT(o4.applied_rotation_rad, 0.0);
 }
 
+TEST(Checker, NoRotationStepWhileTheHandIsBehindItsSetpoint) {
+  // A stuck motor: the setpoint leads the joints, and the measured grasp has not turned. Each
+  // step planned from here would add to a lead the freed finger runs through at once.
+  const auto p = symmetric_pinch(0.020, 4.0);  // 1 N short of f_d: the force step still runs
+  CheckerInput in = input_for(p, 10, 0);
+  in.hand_behind = true;
+  Checker c(CheckerParams{});
+  const auto waiting = c.step(in);
+  EXPECT_EQ(waiting.applied_rotation_rad, 0.0);
+  EXPECT_GT(waiting.diag.s_r, 0.5) << "the demand stays visible";
+  EXPECT_FALSE(waiting.b) << "waiting for the hand is not a wall";
+  EXPECT_TRUE(waiting.moved) << "the force is still regulated";
+  EXPECT_LT(waiting.diag.d_next_mm, waiting.diag.d_k_mm);
+  const auto contacts = contacts_after(p, waiting);
+  const Vector2d line = contacts[1] - contacts[0];
+  EXPECT_NEAR(std::atan2(line.y(), line.x()), 0.0, 1e-6) << "the force step does not turn the grasp";
+  // Caught up: the same input turns again.
+  in.hand_behind = false;
+  EXPECT_GT(c.step(in).applied_rotation_rad, 0.0);
+}
+
 TEST(Checker, NoContactHoldsAndRaisesB) {
   auto p = symmetric_pinch();
   p.contact[1].valid = false;

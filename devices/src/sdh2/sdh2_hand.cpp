@@ -151,7 +151,9 @@ JsonObject Sdh2Hand::summary() const {
       .add("resyncs", c.resyncs.load())
       .add("faults", c.faults.load())
       .add("rearms", c.rearms.load())
-      .add("connects", c.connects.load());
+      .add("connects", c.connects.load())
+      .add("behind_cycles", c.behind_cycles.load())
+      .add("max_lead_beyond_grip_deg", max_lead_published_deg_.load());
   JsonObject dsa;
   dsa.add("frames", d.frames.load())
       .add("crc_errors", d.crc_errors.load())
@@ -393,6 +395,7 @@ bool Sdh2Hand::rearm() {
   followed_sequence_ = targets_.read().sequence;  // targets posted before now are stale
   rearmed_.publish({joints_from(target), followed_sequence_, true});
   not_following_since_ns_ = -1;
+  behind_.store(false, std::memory_order_relaxed);  // the targets are where the axes hold now
   failures_ = 0;
   armed_ = true;
   if (ever_armed_) ++counters_.rearms;
@@ -406,16 +409,40 @@ bool Sdh2Hand::rearm() {
   return true;
 }
 
-// An axis does not follow when its target leads it by more than follow_error_deg beyond its
-// grip and it came no nearer in the last cycle (a long move in progress follows).
-bool Sdh2Hand::check_following(const AxisValues& target, const AxisValues& actual, const AxisValues& previous) {
-  bool standing = false;
-  for (const int axis : cfg_.pinch_axes()) {
-    const double lead = target[axis] - (actual[axis] + following_offset_[axis]);
-    if (std::abs(lead) <= cfg_.follow_error_deg) continue;
-    const double progress = (actual[axis] - previous[axis]) * (lead > 0.0 ? 1.0 : -1.0);
-    if (progress < kProgress_deg) standing = true;
+// The pinch is behind when its targets turn it further than its axes do: the half-difference
+// of the two fingers' leads beyond their grips (proximal with proximal, distal with distal;
+// the turn moves one finger in and the other out) exceeds behind_deg. Their half-sum, both
+// fingers pressing deeper, is a squeeze: raising the force leads the axes on purpose (the
+// object does not let them follow), and is never "behind". A pinch axis does not follow when
+// its lead (behind, or beyond follow_error_deg) came no nearer in the last cycle (a long move
+// in progress follows) for follow_time_s.
+bool Sdh2Hand::check_following(const AxisValues& target, const AxisValues& actual, const AxisValues& previous,
+                               std::array<bool, kAxes>& behind) {
+  bool standing = false, any_behind = false;
+  for (int j = 0; j < 2; ++j) {
+    double lead[2], progress[2];
+    int axis[2];
+    for (int f = 0; f < 2; ++f) {
+      axis[f] = cfg_.pinch[f].axes[j];
+      const double sign = cfg_.pinch[f].sign[j];
+      // In the joints' frame (+: toward the other finger), so that a squeeze has one sign.
+      lead[f] = sign * (target[axis[f]] - (actual[axis[f]] + following_offset_[axis[f]]));
+      progress[f] = sign * (actual[axis[f]] - previous[axis[f]]) * (lead[f] > 0.0 ? 1.0 : -1.0);
+    }
+    const double turn_lead = 0.5 * (lead[0] - lead[1]);
+    max_lead_deg_ = std::max(max_lead_deg_, std::abs(turn_lead));
+    const bool pair_behind = std::abs(turn_lead) > cfg_.behind_deg;
+    any_behind = any_behind || pair_behind;
+    for (int f = 0; f < 2; ++f) {
+      behind[axis[f]] = pair_behind;
+      const bool leading =
+          std::abs(lead[f]) > cfg_.follow_error_deg || (pair_behind && std::abs(lead[f]) > 0.5 * cfg_.behind_deg);
+      if (leading && progress[f] < kProgress_deg) standing = true;
+    }
   }
+  behind_.store(any_behind, std::memory_order_relaxed);
+  max_lead_published_deg_.store(max_lead_deg_, std::memory_order_relaxed);
+  if (any_behind) ++counters_.behind_cycles;
   const std::int64_t now = clock_.now_ns();
   if (!standing) {
     not_following_since_ns_ = -1;
@@ -488,16 +515,18 @@ bool Sdh2Hand::cycle_once() {
   m.sequence = measured_.read().sequence + 1;
   measured_.publish(m);
   ++counters_.cycles;
-  if (!check_following(target, actual, previous)) {
+  std::array<bool, kAxes> behind{};
+  if (!check_following(target, actual, previous, behind)) {
     stuck_ = true;
     fault("hand: a pinch axis does not follow its target");
     return false;
   }
   for (const int axis : cfg_.pinch_axes()) {
-    // Smoothed over ~1 s of cycles: a grip is steady, and an axis that starts to stand still
-    // (its error growing towards the fault) moves it little before it leaves the band.
+    // Smoothed over ~1 s of cycles: a grip is steady. Not while the axis is behind: a motor
+    // that stands still while its target runs on would teach its runaway as the grip, and
+    // the re-arm would put the targets there.
     const double offset = target[axis] - actual[axis];
-    if (std::abs(offset) <= kGripOffsetMax_deg)
+    if (!behind[axis] && std::abs(offset) <= kGripOffsetMax_deg)
       following_offset_[axis] += kGripOffsetSmoothing * (offset - following_offset_[axis]);
   }
   return true;

@@ -97,8 +97,8 @@ Sdh2HandConfig parse_sdh2_hand_config(const std::string& text, const std::string
   const auto* h =
       r.section("sdh2", {"port", "base_deg", "left_axes", "right_axes", "left_sign", "right_sign", "velocity_deg_s",
                          "current_limit_a", "grip_current_a", "hold_current_a", "pregrasp_proximal_deg",
-                         "pregrasp_distal_deg", "reply_timeout_ms", "failures_to_fault", "follow_error_deg",
-                         "follow_time_s", "current_ramp_s", "reconnect_period_s"});
+                         "pregrasp_distal_deg", "reply_timeout_ms", "failures_to_fault", "behind_deg",
+                         "follow_error_deg", "follow_time_s", "current_ramp_s", "reconnect_period_s"});
   r.text(h, "port", c.sdh2_port);
   r.number(h, "sdh2", "base_deg", c.base_deg, 0, 90);
   std::array<double, 2> axes[2] = {{1, 2}, {5, 6}};
@@ -126,7 +126,9 @@ Sdh2HandConfig parse_sdh2_hand_config(const std::string& text, const std::string
   r.number(h, "sdh2", "pregrasp_distal_deg", c.pregrasp_distal_deg, -90, 90);
   r.number(h, "sdh2", "reply_timeout_ms", c.reply_timeout_ms, 10, 5000);
   r.integer(h, "sdh2", "failures_to_fault", c.failures_to_fault, 1, 100);
+  r.number(h, "sdh2", "behind_deg", c.behind_deg, 0.1, 90);
   r.number(h, "sdh2", "follow_error_deg", c.follow_error_deg, 0.5, 90);
+  if (c.behind_deg > c.follow_error_deg) r.fail("sdh2.behind_deg", "at most follow_error_deg");
   r.number(h, "sdh2", "follow_time_s", c.follow_time_s, 0.05, 10);
   r.number(h, "sdh2", "current_ramp_s", c.current_ramp_s, 0, 10);
   r.number(h, "sdh2", "reconnect_period_s", c.reconnect_period_s, 0.05, 60);

@@ -72,6 +72,11 @@ class HandDriver {
     (void)q_d;
     return false;
   }
+  // True while a finger has not reached the targets posted (they lead it beyond its grip, see
+  // Sdh2HandConfig::behind_deg): a rotation step planned now would start from a setpoint the
+  // hand is not at, and the freed finger would lunge through all of them at once. The station
+  // takes no rotation step meanwhile. A simulated hand's servo is always there (false).
+  virtual bool behind() const { return false; }
   // The driver's own figures for the run's summary (counters, latencies); off the loop thread.
   virtual JsonObject summary() const { return {}; }
 };

@@ -95,6 +95,9 @@ struct CheckerInput {
   double gamma_l_rad = 0.0;                // newest gamma^l(t - T^l) received
   double gamma_r_rad = 0.0;                // orientation estimate from this iteration's joints
   bool allow_rotation = true;              // false: force regulation only (grasp acquisition)
+  // The hand has not reached the setpoint (HandDriver::behind()): no rotation step is planned
+  // from it until it has; B and its latch are left as they are (the hand, not the grasp, waits).
+  bool hand_behind = false;
   // The slip detector saw the object slide against the pads on this frame, while the hand
   // rotated in slip_direction (+1 / -1; 0 = the hand was not rotating).
   bool slip = false;

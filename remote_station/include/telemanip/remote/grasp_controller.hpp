@@ -26,6 +26,7 @@ struct GraspInput {
   bool have_command = false;     // a command has arrived (the operator is there)
   bool command_stale = false;    // the watchdog has flagged the command
   double actuation_lag_s = 0.0;  // HandDriver::actuation_lag_s(): what this frame shows lags the targets
+  bool hand_behind = false;      // HandDriver::behind(): the fingers have not reached q_d yet
 };
 
 struct GraspDecision {

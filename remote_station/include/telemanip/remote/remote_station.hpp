@@ -141,6 +141,7 @@ class RemoteStation {
   CheckerOutput last_out_{};
   std::uint64_t decided_sequence_ = 0;  // the tactile frame the Checker decided on last
   std::uint64_t frames_reused_ = 0;
+  std::uint64_t iterations_waiting_for_hand_ = 0;          // decisions taken while the hand was behind q_d
   std::vector<double> fault_latched_s_, fault_cleared_s_;  // on the station clock (the summary)
   // Summary counters (the holding figures: telemetry_).
   std::uint64_t checker_iterations_ = 0;

@@ -34,6 +34,7 @@ namespace telemanip::devices {
 struct Sdh2Counters {
   std::atomic<std::uint64_t> cycles{0}, timeouts{0}, firmware_errors{0}, malformed{0}, resyncs{0};
   std::atomic<std::uint64_t> faults{0}, rearms{0}, connects{0};
+  std::atomic<std::uint64_t> behind_cycles{0};  // exchange cycles with a pinch axis behind its target
 };
 
 class Sdh2Hand final : public HandDriver {
@@ -56,6 +57,7 @@ class Sdh2Hand final : public HandDriver {
   std::string name() const override;
   HandFault fault() const override;
   bool held_targets(HandJoints& q_d) const override;
+  bool behind() const override { return behind_.load(std::memory_order_relaxed); }
   JsonObject summary() const override;
   // From a target's post to its tpap leaving, plus one exchange cycle (the move), smoothed.
   double actuation_lag_s() const override {
@@ -94,8 +96,8 @@ class Sdh2Hand final : public HandDriver {
   bool cycle_once();
   sdh2::AxisValues axes_from(const HandJoints& q) const;
   HandJoints joints_from(const sdh2::AxisValues& deg) const;
-  bool check_following(const sdh2::AxisValues& target, const sdh2::AxisValues& actual,
-                       const sdh2::AxisValues& previous);
+  bool check_following(const sdh2::AxisValues& target, const sdh2::AxisValues& actual, const sdh2::AxisValues& previous,
+                       std::array<bool, sdh2::kAxes>& behind);
 
   Sdh2HandConfig cfg_;
   Clock& clock_;
@@ -134,7 +136,9 @@ class Sdh2Hand final : public HandDriver {
   Sdh2Counters counters_;
   mutable std::mutex latency_mutex_;  // the SDH2 thread records, the summary reads (never the loop)
   LatencyHistogram latency_{10'000};  // 10 us bins: up to 200 ms
-  std::atomic<bool> stop_{false}, active_{false};
+  std::atomic<bool> stop_{false}, active_{false}, behind_{false};
+  double max_lead_deg_ = 0.0;                        // SDH2 thread: the largest turn lead beyond the grips while armed
+  std::atomic<double> max_lead_published_deg_{0.0};  // the same, for the summary
   std::atomic<std::int64_t> actuation_lag_ns_{0};
   double post_to_send_ns_ = 0.0, cycle_ns_ = 0.0;  // SDH2 thread: smoothed (1/8 per sample)
   std::int64_t last_cycle_ns_ = 0;

@@ -35,9 +35,14 @@ struct Sdh2HandConfig {
   double pregrasp_proximal_deg = -14.0, pregrasp_distal_deg = 24.0;
   double reply_timeout_ms = 100.0;  // one exchange; then a resync (" \r\n" and a drain)
   int failures_to_fault = 3;        // consecutive failed exchanges that latch a fault
-  // A pinch axis whose target leads it by more than this beyond its grip (the target's offset
-  // into the object), coming no nearer, for follow_time_s does not follow: a fault. Targets on
-  // the wire never lead by more (a stuck motor, freed, would lunge to its runaway setpoint).
+  // The pinch is behind when its targets turn it more than behind_deg further than its axes
+  // are turned (the fingers' leads beyond their grips, the targets' offsets into the object,
+  // half-differenced: a squeeze is not a turn): the station plans no rotation step from a
+  // setpoint the fingers have not reached, and the grips are not learned from them meanwhile.
+  // Behind, or leading by more than follow_error_deg, and coming no nearer for follow_time_s:
+  // the axis does not follow, a fault (a stuck motor). Targets on the wire never lead by more
+  // than follow_error_deg (a motor freed after a fault moves at most that far).
+  double behind_deg = 1.0;
   double follow_error_deg = 3.0;
   double follow_time_s = 0.5;
   double current_ramp_s = 0.5;      // re-arm: currents ramp back over this long
