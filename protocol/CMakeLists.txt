@@ -8,6 +8,7 @@ add_library(telemanip_protocol
   src/secure_channel.cpp
   src/session_guard.cpp
   src/message_receiver.cpp
+  src/delay_bound_guard.cpp
   src/channel_model.cpp
   src/delay_shim.cpp
   src/udp_transport.cpp

@@ -9,6 +9,7 @@ add_executable(protocol_tests
   protocol/channel_model_test.cpp
   protocol/delay_shim_test.cpp
   protocol/link_test.cpp
+  protocol/delay_bound_guard_test.cpp
   protocol/scheme_ports_test.cpp)
 target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_main)
 

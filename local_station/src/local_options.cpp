@@ -33,7 +33,9 @@ void add_local_control_options(OptionTable& t, LocalControlOptions& o) {
   t.number("--pdd-b", c.pdd_b_nms_per_rad, "Nm s/rad", Range::positive(),
            "pd-damping: damping B on gamma^l_dot; default twice the Nuno et al. bound at the paper's delay");
   t.number("--tbar-l", st.tbar_l_s, "s", Range::at_least(0), "bound of the local->remote delay *T^l");
-  t.number("--tbar-r", st.tbar_r_s, "s", Range::at_least(0), "bound of the remote->local delay *T^r");
+  t.number("--tbar-r", st.tbar_r_s, "s", Range::at_least(0),
+           "bound of the remote->local delay *T^r; feedback delayed more than this beyond the session's smallest "
+           "delay is refused (too_late; not with --allow-unsafe-gains)");
   t.number("--fk-scale", c.fk_scale, "1", Range::positive(), "forward kinematics gamma^l = scale * q^l");
   t.number("--max-torque", c.max_device_torque_nm, "Nm", Range::positive(), "device torque saturation");
   t.number("--wall-stiffness", o.wall_stiffness, "Nm/rad", Range::at_least(0),

@@ -211,6 +211,9 @@ int run(int argc, char** argv) {
   handshake.rekey_after_silence_ns = 2 * handshake.hello_retry_ns;
   protocol::LocalLink link(auth, protocol::random_session_id(), std::move(outgoing), transport, false, shim_slots,
                            handshake);
+  // Condition (3) is proven for delays up to the bounds only: later feedback is lost, not used
+  // (unless the operator started beyond them on purpose).
+  if (!o.ctl.allow_unsafe_gains) link.receiver().set_delay_bound(o.ctl.station.tbar_r_s);
   const RunFiles files = claim_run_files(o.run.log_dir, "local");  // never over an earlier run
   CsvRecorder recorder(files.csv, column_names<local::LocalRow>());
   write_telemetry_schema<local::LocalRow>(files.schema, files.csv,

@@ -74,6 +74,8 @@ const char* to_string(DecodeStatus s) {
       return "rate_limited";
     case DecodeStatus::kBadKey:
       return "bad_key";
+    case DecodeStatus::kTooLate:
+      return "too_late";
     case DecodeStatus::kCount:
       break;
   }

@@ -39,6 +39,7 @@ namespace {
 struct Options {
   std::string bind = "0.0.0.0:47001", peer;
   double tbar_r_s = 0.65;
+  double tbar_l_s = 0.65;
   bool allow_unsafe_gains = false;
   StationRunOptions run;
   protocol::SecurityOptions sec;
@@ -57,6 +58,9 @@ void add_options(OptionTable& t, Options& o) {
   add_station_run_options(t, o.run, "remote->local", "remote");
   t.number("--tbar-r", o.tbar_r_s, "s", Range::at_least(0),
            "bound of this station's outgoing delay *T^r that the local station's condition (3) assumes");
+  t.number("--tbar-l", o.tbar_l_s, "s", Range::at_least(0),
+           "bound of the incoming delay *T^l: a command delayed more than this beyond the session's smallest "
+           "delay is refused (too_late; 0: off)");
   t.flag("--allow-unsafe-gains", o.allow_unsafe_gains, "start even if --delay can exceed --tbar-r");
   protocol::add_security_options(t, o.sec);
   remote::add_remote_control_options(t, o.ctl);
@@ -230,6 +234,8 @@ int run(int argc, char** argv) {
   protocol::wipe_key(key);  // the Authenticator holds the only copy now
   protocol::RemoteLink link(auth, protocol::random_session_id(), protocol::ChannelModel(delay_spec, 2), transport,
                             !peer_ep.has_value());
+  // Condition (3) is proven for delays up to the bound only: later commands are lost, not used.
+  link.receiver().set_delay_bound(o.tbar_l_s);
   const RunFiles files = claim_run_files(o.run.log_dir, "remote");  // never over an earlier run
   CsvRecorder recorder(files.csv, column_names<remote::RemoteRow>());
   auto station_ptr = remote::make_remote(parts, link, &recorder);

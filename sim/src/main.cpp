@@ -82,6 +82,11 @@ struct Stations {
     // The handshake runs in process before t = 0 (the stations run it over the network):
     // session keys differ run to run, what they carry does not, so runs are reproducible.
     protocol::establish_in_process(local_link.channel(), remote_link.channel(), 0);
+    // The delay bounds as the programs enforce them (both off beyond them on purpose).
+    if (!o.lctl.allow_unsafe_gains) {
+      local_link.receiver().set_delay_bound(o.lctl.station.tbar_r_s);
+      remote_link.receiver().set_delay_bound(o.lctl.station.tbar_l_s);
+    }
     write_telemetry_schema<local::LocalRow>(o.out_dir + "/local_schema.json", local_csv.path(),
                                             local::local_schema_context(local_parts.config, o.lctl.rate_hz));
     write_telemetry_schema<remote::RemoteRow>(o.out_dir + "/remote_schema.json", remote_csv.path(),

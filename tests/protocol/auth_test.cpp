@@ -107,6 +107,35 @@ TEST(KeyFile, WipeKeyZeroesAndEmpties) {
   EXPECT_EQ(*storage, Key{});  // the bytes the optional held are zero (its storage outlives reset())
 }
 
+TEST(Receiver, CommandsDelayedBeyondTheBoundAreTooLateAndMoveNothing) {
+  // Commands withheld for 3 s and delivered 20 s later (a relay that holds packets back, or an attacker):
+  // authentic and newer than anything accepted, but beyond the delay condition (3) assumes.
+  constexpr std::int64_t kMs = 1'000'000;
+  KeyedPair pair(key_of(1));
+  MessageSender tx(pair.initiator, 11);
+  MessageReceiver<CommandMsg> rx(pair.responder);
+  rx.set_delay_bound(0.65);
+  std::vector<std::vector<std::uint8_t>> withheld;
+  for (int i = 0; i < 350; ++i) {  // every 10 ms: the last 3 s withheld
+    const std::int64_t sent = 1000 * kMs + i * 10 * kMs;
+    if (i < 50) {
+      ASSERT_EQ(rx.on_datagram(sealed_command(tx, sent, 0.01 * i), sent + 200 * kMs), DecodeStatus::kOk) << i;
+    } else {
+      withheld.push_back(sealed_command(tx, sent, 1.0));
+    }
+  }
+  const double gamma_before = rx.newest().gamma_l_rad;
+  rx.take_fresh();
+  for (std::size_t i = 0; i < withheld.size(); ++i)
+    EXPECT_EQ(rx.on_datagram(withheld[i], 24'500 * kMs + static_cast<std::int64_t>(i) * kMs), DecodeStatus::kTooLate);
+  EXPECT_EQ(rx.newest().gamma_l_rad, gamma_before);
+  EXPECT_EQ(rx.counters().rejected_for(DecodeStatus::kTooLate), withheld.size());
+  EXPECT_FALSE(rx.is_fresh()) << "a refused command must not count as a new one (the watchdog)";
+  // The live stream, at its own delay, is accepted again (its sequence is past the withheld ones).
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 25'000 * kMs, 0.2), 25'200 * kMs), DecodeStatus::kOk);
+  EXPECT_EQ(rx.newest().gamma_l_rad, 0.2);
+}
+
 TEST(Receiver, AcceptsValidAndRejectsTamperedOrForged) {
   KeyedPair pair(key_of(1));
   MessageSender tx(pair.initiator, 11);

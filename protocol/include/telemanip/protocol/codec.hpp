@@ -72,6 +72,7 @@ enum class DecodeStatus : std::uint8_t {
   kHandshakeReplay,  // a HELLO not newer than the newest accepted, a WELCOME or RETRY that answers nothing outstanding
   kRateLimited,      // an authentic HELLO beyond the responder's handshake rate
   kBadKey,           // an ephemeral public key of low order (the shared secret would be zero)
+  kTooLate,          // delayed beyond the configured bound (delay_bound_guard.hpp): counted as lost
   kCount
 };
 

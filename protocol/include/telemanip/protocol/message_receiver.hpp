@@ -5,6 +5,8 @@
 // mode a datagram of an earlier session cannot open (other keys): no clock or silence rule is
 // needed. In insecure mode the SessionGuard's adoption rule decides instead. The newest accepted message is held
 // (sample-and-hold by sequence number), which is what gamma(t - T(t)) means for a sampled channel.
+// With a delay bound set, a datagram delayed beyond it (DelayBoundGuard) is refused as
+// kTooLate after the sequence check and moves nothing: condition (3) holds only up to the bound.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -13,6 +15,7 @@
 #include "telemanip/common/latency_histogram.hpp"
 #include "telemanip/protocol/byte_io.hpp"
 #include "telemanip/protocol/codec.hpp"
+#include "telemanip/protocol/delay_bound_guard.hpp"
 #include "telemanip/protocol/secure_channel.hpp"
 #include "telemanip/protocol/session_guard.hpp"
 
@@ -74,6 +77,10 @@ class MessageReceiver {
     return s;
   }
 
+  // Refuse datagrams delayed more than bound_s beyond the session's smallest delay (0: off).
+  void set_delay_bound(double bound_s) { delay_guard_ = DelayBoundGuard(bound_s); }
+  const DelayBoundGuard& delay_guard() const { return delay_guard_; }
+
   // A datagram the link handled elsewhere (a handshake message): counted here so that every
   // datagram and every rejection shows in one place.
   void count_other(DecodeStatus s) {
@@ -118,12 +125,14 @@ class MessageReceiver {
     if (id != stream_session_) {  // the first datagram of a newly live session
       stream_session_ = id;
       newest_sequence_ = 0;
+      delay_guard_.restart();
       ++counters_.sessions_adopted;
     }
     if (msg.header.sequence <= newest_sequence_) {
       ++(msg.header.sequence == newest_sequence_ ? counters_.duplicate : counters_.stale);
       return DecodeStatus::kReplay;
     }
+    if (!delay_guard_.accept(msg.header.send_time_ns, now_ns)) return DecodeStatus::kTooLate;
     newest_sequence_ = msg.header.sequence;
     channel_.note_authentic(now_ns);
     return DecodeStatus::kOk;
@@ -131,12 +140,21 @@ class MessageReceiver {
 
   DecodeStatus open_insecure(std::span<const std::uint8_t> d, std::int64_t now_ns, Msg& msg) {
     if (auto s = decode(d, msg); s != DecodeStatus::kOk) return s;
+    // In clear the send time is only the sender's word, but the bound still drops a late burst
+    // of the stream's own session; a newly adopted session starts its floor.
+    const bool same_session = msg.header.session_id == guard_.session_id();
+    if (same_session && msg.header.sequence > guard_.newest_sequence() &&
+        !delay_guard_.accept(msg.header.send_time_ns, now_ns))
+      return DecodeStatus::kTooLate;
     const std::uint64_t newest_seq = guard_.newest_sequence();
     switch (guard_.check_and_accept(msg.header, now_ns)) {
       case SessionGuard::Verdict::kAccepted:
+        if (!same_session) delay_guard_.accept(msg.header.send_time_ns, now_ns);  // the first session
         break;
       case SessionGuard::Verdict::kAdoptedNewSession:
         ++counters_.sessions_adopted;
+        delay_guard_.restart();
+        delay_guard_.accept(msg.header.send_time_ns, now_ns);
         break;
       case SessionGuard::Verdict::kReplay:
         ++(msg.header.sequence == newest_seq ? counters_.duplicate : counters_.stale);
@@ -151,7 +169,8 @@ class MessageReceiver {
   }
 
   SecureChannel& channel_;
-  SessionGuard guard_;  // insecure mode only
+  SessionGuard guard_;           // insecure mode only
+  DelayBoundGuard delay_guard_;  // off until set_delay_bound()
   std::uint64_t stream_session_ = 0;
   std::uint64_t newest_sequence_ = 0;  // secure mode, of stream_session_
   std::uint64_t last_unknown_session_ = 0;

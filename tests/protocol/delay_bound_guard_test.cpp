@@ -1,0 +1,88 @@
+// The delay bound at the receiver, on a fake clock: the two stations' clocks are offset and
+// drift, only the bound's excess over the session's smallest delay is judged.
+#include "telemanip/protocol/delay_bound_guard.hpp"
+
+#include <cstdint>
+
+#include <gtest/gtest.h>
+
+using telemanip::protocol::DelayBoundGuard;
+
+namespace {
+constexpr std::int64_t kMs = 1'000'000;
+constexpr std::int64_t kS = 1'000 * kMs;
+
+// A peer whose clock reads receiver time + offset_ns, gaining ppm against it.
+struct PeerClock {
+  std::int64_t offset_ns;
+  double ppm = 0.0;
+  std::int64_t at(std::int64_t receiver_ns) const {
+    return receiver_ns + offset_ns + static_cast<std::int64_t>(static_cast<double>(receiver_ns) * ppm * 1e-6);
+  }
+};
+}  // namespace
+
+TEST(DelayBoundGuard, ALateBurstIsRefusedAndTheStreamGoesOn) {
+  DelayBoundGuard guard(0.65);
+  const PeerClock peer{-123 * kS};  // unsynchronised clocks: only differences count
+  std::int64_t t = 5 * kS;
+  for (int i = 0; i < 1000; ++i, t += kMs) {
+    const std::int64_t sent = peer.at(t - 200 * kMs);  // 0.2 s on the way
+    ASSERT_TRUE(guard.accept(sent, t)) << i;
+  }
+  // Commands held back 3 s and delivered 20 s later.
+  const std::int64_t held_from = t - 3 * kS;
+  t += 20 * kS;
+  for (int i = 0; i < 100; ++i) EXPECT_FALSE(guard.accept(peer.at(held_from + i * kMs), t + i * kMs)) << i;
+  EXPECT_GT(guard.last_excess_ns(), 19 * kS);
+  // The live stream resumes at its own delay.
+  EXPECT_TRUE(guard.accept(peer.at(t + 200 * kMs - 200 * kMs), t + 200 * kMs));
+}
+
+TEST(DelayBoundGuard, ADelayThatGrowsToJustUnderTheBoundIsKept) {
+  DelayBoundGuard guard(0.65);
+  const PeerClock peer{7 * kS};
+  int refused = 0;
+  // 0.1 s, growing over 10 s to 0.1 + 0.95 x 0.65 s and staying there for a minute.
+  for (std::int64_t t = 0; t < 70 * kS; t += kMs) {
+    const double grow = std::min(static_cast<double>(t) / (10.0 * kS), 1.0);
+    const auto delay = static_cast<std::int64_t>(100.0 * kMs + grow * 0.95 * 650.0 * kMs);
+    if (!guard.accept(peer.at(t - delay), t)) ++refused;
+  }
+  EXPECT_EQ(refused, 0);
+  EXPECT_GT(guard.largest_accepted_excess_ns(), 600 * kMs);
+}
+
+TEST(DelayBoundGuard, ClocksDriftingApartForAnHourRefuseNothing) {
+  for (const double ppm : {100.0, -100.0}) {
+    DelayBoundGuard guard(0.65);
+    const PeerClock peer{-3 * kS, ppm};
+    int refused = 0;
+    // One datagram every 10 ms for an hour, the delay varying 0.2-0.65 s (the paper's channel).
+    for (std::int64_t t = 0, i = 0; t < 3600 * kS; t += 10 * kMs, ++i) {
+      const std::int64_t delay = 200 * kMs + (i * 7919 % 451) * kMs;
+      if (!guard.accept(peer.at(t - delay), t)) ++refused;
+    }
+    EXPECT_EQ(refused, 0) << ppm << " ppm";
+  }
+}
+
+TEST(DelayBoundGuard, OffPassesEverythingAndASendTimeThatOverflowsIsLate) {
+  DelayBoundGuard off(0.0);
+  EXPECT_TRUE(off.accept(0, 100 * kS));
+  EXPECT_TRUE(off.accept(INT64_MIN, INT64_MAX));
+  DelayBoundGuard on(0.65);
+  EXPECT_TRUE(on.accept(0, kS));
+  EXPECT_FALSE(on.accept(INT64_MIN, 2 * kS));
+  EXPECT_TRUE(on.accept(kS, 2 * kS));
+}
+
+TEST(DelayBoundGuard, ANewSessionStartsItsOwnFloor) {
+  DelayBoundGuard guard(0.65);
+  EXPECT_TRUE(guard.accept(0, 100 * kMs));
+  // The peer restarted with another clock: its first datagram looks 50 s late against the old floor.
+  EXPECT_FALSE(guard.accept(-50 * kS, 200 * kMs));
+  guard.restart();
+  EXPECT_TRUE(guard.accept(-50 * kS, 300 * kMs));
+  EXPECT_TRUE(guard.accept(-50 * kS + 100 * kMs, 400 * kMs));
+}
