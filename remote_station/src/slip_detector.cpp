@@ -8,24 +8,21 @@
 namespace telemanip::remote {
 
 double SlipDetector::follow_ratio() const {
-  // Least squares through each run's first frame: k = sum(dpsi dsteps) / sum(dsteps^2); the
-  // prior until the steps have spread within the runs.
+  // Least squares with an intercept (the contact settles just after the grasp, which offsets
+  // psi): k = cov(psi, steps) / var(steps); the prior until the steps have spread.
   if (samples_ < 10) return params_.prior_follow;
-  if (sum_steps_sq_ / static_cast<double>(samples_) < params_.min_spread_rad2) return params_.prior_follow;
-  return sum_psi_steps_ / sum_steps_sq_;
+  const double n = static_cast<double>(samples_);
+  const double var = sum_steps_sq_ / n - (sum_steps_ / n) * (sum_steps_ / n);
+  if (var < params_.min_spread_rad2) return params_.prior_follow;
+  return (sum_psi_steps_ / n - (sum_psi_ / n) * (sum_steps_ / n)) / var;
 }
 
 void SlipDetector::learn(double psi_rad, double steps_rad) {
   ++samples_;
-  if (!in_run_) {
-    in_run_ = true;
-    run_psi0_ = psi_rad;
-    run_steps0_ = steps_rad;
-    return;
-  }
-  const double dpsi = psi_rad - run_psi0_, dsteps = steps_rad - run_steps0_;
-  sum_psi_steps_ += dpsi * dsteps;
-  sum_steps_sq_ += dsteps * dsteps;
+  sum_psi_ += psi_rad;
+  sum_steps_ += steps_rad;
+  sum_psi_steps_ += psi_rad * steps_rad;
+  sum_steps_sq_ += steps_rad * steps_rad;
 }
 
 void SlipDetector::new_reference(std::int64_t stamp_ns, double psi_rad, double steps_rad) {
@@ -54,11 +51,7 @@ SlipVerdict SlipDetector::observe(std::int64_t stamp_ns, const std::array<double
   v.watching = k >= params_.min_follow && near_cone;
   // k is learned only inside every cone (no contact can slide there), so that a slip never
   // teaches the detector that the normals do not follow.
-  if (!near_cone) {
-    learn(psi, steps_rad);
-  } else {
-    in_run_ = false;
-  }
+  if (!near_cone) learn(psi, steps_rad);
   if (!v.watching || count_ == 0) {
     new_reference(stamp_ns, psi, steps_rad);
     return v;

@@ -9,11 +9,7 @@
 // multiple k of the rotation the steps estimate says the object made (k ~ 0.8 on the boxes
 // measured: the pads' centre of pressure lags the contact); k is learned over the grasp from
 // the frames where no contact is near its cone, where nothing can slide (least squares of psi
-// against the steps, from a prior of 0.8 until the steps have spread by 0.5 deg). Each run of
-// such frames is fitted from its own first frame: between two runs the object may have gone
-// elsewhere (a slide the detector did not see, a drift while B was 1), and one fit of the
-// levels across runs read that offset as a slope (measured: k fell from 0.77 to 0.06 on a
-// 44 mm box at mu 0.4 after the first push, and the detector was blind for the rest). The residual
+// against the steps, from a prior of 0.8 until the steps have spread by 0.5 deg). The residual
 //     r = (psi - psi_ref) - k (steps - steps_ref)
 // stays near zero while the object follows, and moves when the object slides or rolls against
 // the command: r / k is the angle the object has lost against the command.
@@ -71,10 +67,7 @@ class SlipDetector {
   SlipVerdict observe(std::int64_t stamp_ns, const std::array<double, 2>& psi_rad, double beta_max_rad,
                       double steps_rad);
   // The steps estimate was moved by correction_rad (a re-base after a slip).
-  void steps_moved(double correction_rad) {
-    steps_ref_ += correction_rad;
-    run_steps0_ += correction_rad;
-  }
+  void steps_moved(double correction_rad) { steps_ref_ += correction_rad; }
   // psi per radian of the steps estimate, learned over this grasp (the prior until enough spread).
   double follow_ratio() const;
   const SlipDetectorParams& params() const { return params_; }
@@ -96,10 +89,7 @@ class SlipDetector {
   std::array<double, 2> psi_unwrapped_{0.0, 0.0};  // turn of each normal since the first frame [rad]
   void learn(double psi_rad, double steps_rad);
   std::uint64_t samples_ = 0;
-  // k's sums over the learning runs, each sample taken from its run's first frame [rad^2].
-  double sum_psi_steps_ = 0.0, sum_steps_sq_ = 0.0;
-  bool in_run_ = false;  // the previous frame was learned from too
-  double run_psi0_ = 0.0, run_steps0_ = 0.0;
+  double sum_psi_ = 0.0, sum_steps_ = 0.0, sum_psi_steps_ = 0.0, sum_steps_sq_ = 0.0;  // k's sums [rad, rad^2]
   double psi_ref_ = 0.0, steps_ref_ = 0.0;
   std::array<Sample, kHistory> history_{};
   std::size_t count_ = 0;  // samples since the reference, the reference's own (residual 0) included
