@@ -251,6 +251,101 @@ class Attacks(unittest.TestCase):
               f"({replayed['higher_clock']} with a send clock 1000 s ahead), 0 accepted; B linked again "
               f"{relinked[0]['t_s'] - cont_at:.3f} s after SIGCONT")
 
+    def withhold_and_inject(self, run_dir, remote_args):
+        """local -> relay -> remote. The relay withholds the live commands for 3 s, the local is
+        killed (kill -9), and 20 s later the withheld commands are sent to the remote from another
+        address, at their own pace. Returns (withheld, injected, feedback to the attacker, summary)."""
+        os.makedirs(run_dir)
+        rlog = open(os.path.join(run_dir, "remote.log"), "w")
+        remote = subprocess.Popen([REMOTE, "--bind", "127.0.0.1:0", "--delay", "constant:delay=0.05", "--object",
+                                   "ellipsoid_25x18", "--duration", "0", "--log-dir", run_dir,
+                                   "--key-file", self.key_path, *remote_args], stdout=rlog, stderr=subprocess.STDOUT)
+        port = listening_port(os.path.join(run_dir, "remote.log"), remote)
+        relay = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        relay.bind(("127.0.0.1", 0))
+        relay.settimeout(0.05)
+        state = {"local": None, "withhold": False, "stop": False}
+        withheld = []
+
+        def forward():
+            while not state["stop"]:
+                try:
+                    d, addr = relay.recvfrom(2048)
+                except socket.timeout:
+                    continue
+                if addr[1] == port:  # the remote's feedback and handshake replies
+                    if state["local"]:
+                        relay.sendto(d, state["local"])
+                    continue
+                state["local"] = addr
+                if state["withhold"] and len(d) >= 4 and d[3] == TYPE_COMMAND:
+                    withheld.append(d)
+                else:
+                    relay.sendto(d, ("127.0.0.1", port))
+
+        t = threading.Thread(target=forward, daemon=True)
+        t.start()
+        local = None
+        try:
+            local, _ = self.start_local(run_dir, relay.getsockname()[1], 60, self.profile)
+            wait_for_line(os.path.join(run_dir, "local.log"), "with the remote is live", local)
+            time.sleep(6)
+            state["withhold"] = True
+            time.sleep(3)
+            local.kill()
+            local.wait(timeout=10)
+            state["stop"] = True
+            t.join(timeout=5)
+            time.sleep(20)
+            attacker = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            attacker.bind(("127.0.0.1", 0))
+            attacker.settimeout(0.0)
+            t0 = time.monotonic()
+            for i, d in enumerate(withheld):
+                attacker.sendto(d, ("127.0.0.1", port))
+                time.sleep(max(0.0, t0 + i * 0.001 - time.monotonic()))
+            time.sleep(1.0)
+            feedback = 0
+            while True:
+                try:
+                    attacker.recvfrom(2048)
+                    feedback += 1
+                except BlockingIOError:
+                    break
+        finally:
+            state["stop"] = True
+            stop(local, remote)
+        with open(os.path.join(run_dir, "remote_summary.json")) as f:
+            return withheld, feedback, json.load(f)
+
+    def test_commands_withheld_and_injected_20_s_later_are_too_late(self):
+        """Issue #29's first attack, which is also a network fault: a route that holds packets back.
+        With the delay bound (the remote's --tbar-l, 0.65 s) none of the withheld commands is
+        accepted and no feedback goes to the injecting address; the same run with the bound off
+        (--tbar-l 0, the code before it) accepts them all, which shows the test can fail."""
+        results = {}
+
+        def run(name, args):
+            results[name] = self.withhold_and_inject(os.path.join(self.tmp.name, "withheld_" + name), args)
+
+        threads = [threading.Thread(target=run, args=("bound", [])),
+                   threading.Thread(target=run, args=("off", ["--tbar-l", "0"]))]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+        withheld, feedback, rsum = results["bound"]
+        self.assertGreater(len(withheld), 2000, "the relay withheld too little to mean anything")
+        by_reason = rsum["packets"]["rejected_by_reason"]
+        self.assertEqual(by_reason["too_late"], len(withheld))
+        self.assertEqual(feedback, 0, "feedback went to the injecting address")
+        off_withheld, off_feedback, off_sum = results["off"]
+        self.assertEqual(off_sum["packets"]["rejected_by_reason"]["too_late"], 0)
+        self.assertGreater(off_feedback, 0, "the control run (bound off) did not take the injected commands")
+        print(f"\nwithheld 3 s and injected 20 s later: {len(withheld)} commands, {by_reason['too_late']} refused "
+              f"too_late, {feedback} feedback datagrams to the injector; with --tbar-l 0: "
+              f"{len(off_withheld)} injected, {off_feedback} feedback datagrams to the injector")
+
     def test_a_captured_datagram_carries_none_of_its_values(self):
         """Every field of every captured command and feedback is read as a double where the
         format puts it, and looked up among the angles and forces the stations logged. In clear
