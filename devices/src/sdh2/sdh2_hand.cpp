@@ -153,7 +153,7 @@ JsonObject Sdh2Hand::summary() const {
       .add("rearms", c.rearms.load())
       .add("connects", c.connects.load())
       .add("behind_cycles", c.behind_cycles.load())
-      .add("max_lead_beyond_grip_deg", max_lead_published_deg_.load());
+      .add("max_lead_beyond_grip_deg", max_lead_deg_.load());
   JsonObject dsa;
   dsa.add("frames", d.frames.load())
       .add("crc_errors", d.crc_errors.load())
@@ -430,7 +430,8 @@ bool Sdh2Hand::check_following(const AxisValues& target, const AxisValues& actua
       progress[f] = sign * (actual[axis[f]] - previous[axis[f]]) * (lead[f] > 0.0 ? 1.0 : -1.0);
     }
     const double turn_lead = 0.5 * (lead[0] - lead[1]);
-    max_lead_deg_ = std::max(max_lead_deg_, std::abs(turn_lead));
+    if (std::abs(turn_lead) > max_lead_deg_.load(std::memory_order_relaxed))
+      max_lead_deg_.store(std::abs(turn_lead), std::memory_order_relaxed);
     const bool pair_behind = std::abs(turn_lead) > cfg_.behind_deg;
     any_behind = any_behind || pair_behind;
     for (int f = 0; f < 2; ++f) {
@@ -441,7 +442,6 @@ bool Sdh2Hand::check_following(const AxisValues& target, const AxisValues& actua
     }
   }
   behind_.store(any_behind, std::memory_order_relaxed);
-  max_lead_published_deg_.store(max_lead_deg_, std::memory_order_relaxed);
   if (any_behind) ++counters_.behind_cycles;
   const std::int64_t now = clock_.now_ns();
   if (!standing) {

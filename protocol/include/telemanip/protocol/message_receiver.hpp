@@ -79,7 +79,6 @@ class MessageReceiver {
 
   // Refuse datagrams delayed more than bound_s beyond the session's smallest delay (0: off).
   void set_delay_bound(double bound_s) { delay_guard_ = DelayBoundGuard(bound_s); }
-  const DelayBoundGuard& delay_guard() const { return delay_guard_; }
 
   // A datagram the link handled elsewhere (a handshake message): counted here so that every
   // datagram and every rejection shows in one place.
@@ -149,12 +148,9 @@ class MessageReceiver {
     const std::uint64_t newest_seq = guard_.newest_sequence();
     switch (guard_.check_and_accept(msg.header, now_ns)) {
       case SessionGuard::Verdict::kAccepted:
-        if (!same_session) delay_guard_.accept(msg.header.send_time_ns, now_ns);  // the first session
         break;
       case SessionGuard::Verdict::kAdoptedNewSession:
         ++counters_.sessions_adopted;
-        delay_guard_.restart();
-        delay_guard_.accept(msg.header.send_time_ns, now_ns);
         break;
       case SessionGuard::Verdict::kReplay:
         ++(msg.header.sequence == newest_seq ? counters_.duplicate : counters_.stale);
@@ -163,6 +159,10 @@ class MessageReceiver {
         return DecodeStatus::kRetiredSession;
       case SessionGuard::Verdict::kStaleSession:
         return DecodeStatus::kStaleSession;
+    }
+    if (!same_session) {  // the first session, or one just adopted: its first datagram starts the floor
+      delay_guard_.restart();
+      delay_guard_.accept(msg.header.send_time_ns, now_ns);
     }
     stream_session_ = msg.header.session_id;
     return DecodeStatus::kOk;

@@ -137,8 +137,7 @@ class Sdh2Hand final : public HandDriver {
   mutable std::mutex latency_mutex_;  // the SDH2 thread records, the summary reads (never the loop)
   LatencyHistogram latency_{10'000};  // 10 us bins: up to 200 ms
   std::atomic<bool> stop_{false}, active_{false}, behind_{false};
-  double max_lead_deg_ = 0.0;                        // SDH2 thread: the largest turn lead beyond the grips while armed
-  std::atomic<double> max_lead_published_deg_{0.0};  // the same, for the summary
+  std::atomic<double> max_lead_deg_{0.0};  // the largest turn lead beyond the grips (SDH2 thread writes, summary reads)
   std::atomic<std::int64_t> actuation_lag_ns_{0};
   double post_to_send_ns_ = 0.0, cycle_ns_ = 0.0;  // SDH2 thread: smoothed (1/8 per sample)
   std::int64_t last_cycle_ns_ = 0;
