@@ -53,6 +53,10 @@ add_subdirectory(common)
 add_subdirectory(devices)
 add_subdirectory(protocol)
 add_subdirectory(console)
+# The PHANTOM adapter before the program that may link it (TELEMANIP_PHANTOM_SDK_FOUND), and
+# the HD API double it is always built and tested against.
+add_subdirectory(devices/phantom)
+add_subdirectory(tests/doubles/hd_api)
 add_subdirectory(local_station)
 add_subdirectory(remote_station)
 add_subdirectory(sim)

@@ -1,5 +1,5 @@
 // The physical floor for the stations' software latency: a bare blocking UDP ping-pong on
-// loopback with the stations' datagram sizes (69 bytes out, 128 back: wire v3); one-way = RTT / 2.
+// loopback with the stations' datagram sizes (70 bytes out, 128 back: wire v4); one-way = RTT / 2.
 // Usage: bench_udp_pingpong [--count 20000]
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
       sendto(pong, reply, sizeof reply, 0, reinterpret_cast<const sockaddr*>(&ping_addr), sizeof ping_addr);
     }
   });
-  unsigned char out[69] = {}, in[256];
+  unsigned char out[70] = {}, in[256];
   LatencyHistogram one_way(100);  // 0.1 us bins
   for (int i = 0; i < count; ++i) {
     const std::int64_t t0 = monotonic_now_ns();
@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   }
   echo.join();
   std::printf(
-      "bare UDP ping-pong on loopback (69 B / 128 B), one-way = RTT/2 over %d: p50 %.1f us, p99 %.1f us, max %.1f us\n",
+      "bare UDP ping-pong on loopback (70 B / 128 B), one-way = RTT/2 over %d: p50 %.1f us, p99 %.1f us, max %.1f us\n",
       count, one_way.percentile_us(0.5), one_way.percentile_us(0.99), one_way.max_us());
   close(ping);
   close(pong);

@@ -2,6 +2,7 @@
 # (serial, TCP, pty), the wire protocols and the real drivers (SDH2, DSACON32m). No MuJoCo.
 add_library(telemanip_devices
   src/io/byte_stream.cpp
+  src/io/toml_reader.cpp
   src/dsa/dsa_protocol.cpp
   src/dsa/pad_layout.cpp
   src/dsa/device_clock.cpp

@@ -37,7 +37,7 @@ add_executable(common_tests
   common/option_table_test.cpp)
 target_link_libraries(common_tests PRIVATE telemanip_common GTest::gtest_main nlohmann_json::nlohmann_json)
 gtest_discover_tests(common_tests DISCOVERY_TIMEOUT 30)
-target_compile_definitions(protocol_tests PRIVATE WIRE_VECTORS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/protocol/wire_v3_vectors.txt")
+target_compile_definitions(protocol_tests PRIVATE WIRE_VECTORS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/protocol/wire_v4_vectors.txt")
 gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 30)
 
 if(TELEMANIP_FUZZ)
@@ -71,6 +71,20 @@ add_executable(local_tests
   local/stability_metrics_test.cpp)
 target_link_libraries(local_tests PRIVATE telemanip_sim_haptic GTest::gtest_main)
 gtest_discover_tests(local_tests DISCOVERY_TIMEOUT 30)
+
+# The PHANTOM adapter, the device-clocked run and the station's fault latch and safety limits,
+# against the HD API double (tests/doubles/hd_api), and the same local_station main built on it.
+add_executable(phantom_tests
+  local/fault_latch_test.cpp
+  local/torque_safety_test.cpp
+  devices/phantom_config_test.cpp
+  devices/phantom_device_test.cpp)
+target_link_libraries(phantom_tests PRIVATE telemanip_phantom_double telemanip_hd_double telemanip_sim_haptic
+                                            GTest::gtest_main)
+gtest_discover_tests(phantom_tests DISCOVERY_TIMEOUT 30)
+add_executable(local_station_hd_double ${CMAKE_SOURCE_DIR}/local_station/src/main.cpp)
+target_link_libraries(local_station_hd_double PRIVATE telemanip_sim_haptic telemanip_console telemanip_phantom_double)
+target_compile_definitions(local_station_hd_double PRIVATE TELEMANIP_WITH_PHANTOM=1)
 
 add_executable(remote_tests
   remote/kinematics_tactile_test.cpp

@@ -16,6 +16,7 @@ LocalParts prepare_local(LocalControlOptions options, std::unique_ptr<HapticDevi
     throw ConfigError("haptic device '" + parts.device->name() + "' failed to configure/activate");
   }
   parts.config = options.station;
+  parts.config.loop_period_s = parts.dt_s;
   return parts;
 }
 

@@ -45,6 +45,8 @@ void add_local_control_options(OptionTable& t, LocalControlOptions& o) {
   t.number("--link-lost-damping", c.link_lost_damping_nms, "Nm s/rad", Range::at_least(0),
            "device damping while LINK_LOST");
   t.number("--link-timeout", st.link_timeout_s, "s", Range::positive(), "no valid feedback for this long -> LINK_LOST");
+  t.number("--rearm-ramp", st.rearm_ramp_s, "s", Range::closed(0.05, 30),
+           "after a device fault and the operator's re-arm (a key, SIGUSR1) the torque ramps up over this long");
   t.number("--log-rate-hz", st.log_rate_hz, "Hz", Range::positive(), "local.csv rows per second");
   t.text("--operator", o.operator_profile, "NAME|FILE.csv",
          "simulated operator: paper | reach | sine | steps | hold | FILE.csv (t_s,gamma_target_rad)");

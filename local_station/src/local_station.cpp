@@ -1,5 +1,6 @@
 #include "telemanip/local/local_station.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -40,22 +41,34 @@ LocalStation::LocalStation(const LocalStationConfig& cfg, HapticDevice& device, 
       recorder_(recorder),
       sim_telemetry_(dynamic_cast<const SimulatedTelemetry*>(&device)),
       controller_(make_controller(cfg.controller)),
-      log_schedule_(static_cast<std::int64_t>(1e9 / cfg.log_rate_hz), PeriodicTrigger::AfterStall::kReanchor) {}
+      log_schedule_(static_cast<std::int64_t>(1e9 / cfg.log_rate_hz), PeriodicTrigger::AfterStall::kReanchor),
+      latch_(cfg.rearm_ramp_s, device.safety_limits().release_fade_s),
+      safety_(device.safety_limits(), cfg.loop_period_s) {}
 
 // One tick: read (feedback, link state, device), update (controller), write (device, command,
-// statistics, telemetry).
+// statistics, telemetry). A latched device fault skips the controller: torque 0, the last
+// gamma^l sent on with the device-fault flag (the remote holds), until the operator re-arms.
 void LocalStation::step(std::int64_t now_ns, double dt_s) {
   if (start_ns_ < 0) start_ns_ = now_ns;
   ++ticks_;
   link_.service(now_ns);
   take_feedback();
   status_.link = supervise_link(now_ns);
+  status_.t_s = ns_to_s(now_ns - start_ns_);
 
+  consider_rearm(now_ns);
   double q = last_q_;
-  if (device_.read(q) != DeviceStatus::kOk || !std::isfinite(q)) {
-    ++device_errors_;
-    status_.device_fault = true;
-    device_.write(0.0);
+  const bool have_q = read_device(now_ns, q);
+  if (!have_q || (latch_.latched() && latch_.gain(now_ns) == 0.0)) {
+    if (have_q) {
+      device_.write(0.0);
+      last_q_ = q;
+    }
+    safety_.zeroed();
+    last_torque_nm_ = 0.0;
+    status_.tau_device_nm = 0.0;
+    status_.torque_gain = 0.0;
+    send_command(now_ns, status_.gamma_l_rad, q, last_out_);
     return;
   }
   last_q_ = q;
@@ -73,21 +86,12 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   in.port_receive_ns = port_rx_.receive_ns;
   in.port_fresh = port_rx_.fresh;
   port_rx_.fresh = false;
-  const ControllerOutput out = controller_->step(in, dt_s);
+  ControllerOutput out = controller_->step(in, dt_s);
   if (out.fault) ++controller_faults_;
-  const bool written = device_.write(out.tau_device_nm) == DeviceStatus::kOk;
-  if (!written) ++device_errors_;
-  status_.device_fault = !written;
+  out.tau_device_nm = write_torque(now_ns, q, out.tau_device_nm);
   last_out_ = out;
+  send_command(now_ns, out.gamma_l_rad, q, out);
 
-  protocol::CommandMsg cmd;
-  cmd.gamma_l_rad = out.gamma_l_rad;
-  cmd.q_l_rad = q;
-  cmd.port_value = out.port_value;
-  cmd.port = controller_->port_kind();
-  if (!out.fault) link_.send(cmd, now_ns);  // checkFinite before anything leaves
-
-  status_.t_s = ns_to_s(now_ns - start_ns_);
   status_.gamma_l_rad = out.gamma_l_rad;
   status_.tau_device_nm = out.tau_device_nm;
   judge(q, dt_s, in, out);
@@ -96,6 +100,79 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   tau_abs_sum_[status_.b ? 1 : 0] += std::abs(out.tau_l);
   ++tau_ticks_[status_.b ? 1 : 0];
   record(now_ns, q, out);
+}
+
+bool LocalStation::read_device(std::int64_t now_ns, double& q) {
+  double read_q = q;
+  const DeviceStatus st = device_.read(read_q);
+  if (st == DeviceStatus::kOk && std::isfinite(read_q)) {
+    q = read_q;
+    return true;
+  }  // q stays the last good angle: the command carries it
+  ++device_errors_;
+  const char* why = device_.fault_reason();
+  if (!latch_.latched()) ++faults_latched_;
+  latch_.trip_now(why ? why : (st == DeviceStatus::kOk ? "the device read a non-finite angle" : to_string(st)), now_ns);
+  device_.write(0.0);
+  status_.device_fault = true;
+  status_.device_fault_reason = latch_.reason();
+  return false;
+}
+
+// Only a deliberate act re-arms, and only a healthy device: then the torque ramps up, and a
+// coupling whose forces were off for longer than the link timeout starts again from here.
+void LocalStation::consider_rearm(std::int64_t now_ns) {
+  if (!rearm_requested_.exchange(false, std::memory_order_relaxed) || !latch_.latched()) return;
+  if (device_.rearm() != DeviceStatus::kOk) {
+    ++status_.rearms_refused;
+    return;
+  }
+  if (latch_.off_ns(now_ns) > s_to_ns(cfg_.link_timeout_s)) {
+    controller_->reset();
+    ++coupling_restarts_;
+  }
+  latch_.rearm(now_ns);
+  safety_.zeroed();
+  ++rearms_;
+  status_.device_fault = false;
+  status_.device_fault_reason = "";
+}
+
+double LocalStation::write_torque(std::int64_t now_ns, double q, double tau_nm) {
+  const double gain = latch_.gain(now_ns);
+  const double tau = safety_.shape(q, tau_nm * gain);
+  if (safety_.take_released() && !latch_.latched()) {
+    ++releases_;
+    ++faults_latched_;
+    latch_.trip_fading("the handle was released (the joint ran free under the torque)", now_ns);
+    status_.device_fault = true;
+    status_.device_fault_reason = latch_.reason();
+  }
+  if (!latch_.latched()) max_torque_step_nm_ = std::max(max_torque_step_nm_, std::abs(tau - last_torque_nm_));
+  last_torque_nm_ = tau;
+  status_.torque_gain = gain;
+  if (device_.write(tau) != DeviceStatus::kOk) {
+    ++device_errors_;
+    if (!latch_.latched()) ++faults_latched_;
+    const char* why = device_.fault_reason();
+    latch_.trip_now(why ? why : "the device refused the torque", now_ns);
+    device_.write(0.0);
+    safety_.zeroed();
+    status_.device_fault = true;
+    status_.device_fault_reason = latch_.reason();
+    return 0.0;
+  }
+  return tau;
+}
+
+void LocalStation::send_command(std::int64_t now_ns, double gamma_l, double q, const ControllerOutput& out) {
+  protocol::CommandMsg cmd;
+  cmd.gamma_l_rad = gamma_l;
+  cmd.q_l_rad = q;
+  cmd.port_value = out.port_value;
+  cmd.port = controller_->port_kind();
+  cmd.flags = latch_.latched() ? protocol::kCommandFlagDeviceFault : 0;
+  if (!out.fault) link_.send(cmd, now_ns);  // checkFinite before anything leaves
 }
 
 // The run's stability verdict and what the operator feels (summary figures; no allocation).
@@ -222,6 +299,14 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("bad_echo_fields", bad_echoes_)
       .add("device_errors", device_errors_)
       .add("controller_faults", controller_faults_)
+      .add("device_faults_latched", faults_latched_)
+      .add("device_rearms", rearms_)
+      .add("device_rearms_refused", status_.rearms_refused)
+      .add("coupling_restarts", coupling_restarts_)
+      .add("handle_releases_detected", releases_)
+      .add("velocity_faded_ticks", safety_.faded_ticks())
+      .add("slew_limited_ticks", safety_.slew_limited_ticks())
+      .add("max_torque_step_nm", max_torque_step_nm_)
       .add("time_with_b_s", static_cast<double>(b_ticks_) * (ticks_ ? duration_s / static_cast<double>(ticks_) : 0.0))
       .add("tau_l_abs_mean_b1", tau_ticks_[1] ? tau_abs_sum_[1] / static_cast<double>(tau_ticks_[1]) : NAN)
       .add("tau_l_abs_mean_b0", tau_ticks_[0] ? tau_abs_sum_[0] / static_cast<double>(tau_ticks_[0]) : NAN)

@@ -2,7 +2,9 @@
 // runs the fixed-rate loop until --duration or SIGINT/SIGTERM, writes local.csv and
 // local_summary.json.
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -21,23 +23,36 @@
 #include "telemanip/common/units.hpp"
 #include "telemanip/console/console_options.hpp"
 #include "telemanip/console/station_console.hpp"
+#include "telemanip/local/device_clocked_run.hpp"
 #include "telemanip/local/local_assembly.hpp"
 #include "telemanip/local/local_console.hpp"
 #include "telemanip/local/local_options.hpp"
 #include "telemanip/local/local_telemetry.hpp"
 #include "telemanip/local/pd_controller.hpp"
 #include "telemanip/local/pd_damping_controller.hpp"
+#include "telemanip/local/rearm_request.hpp"
 #include "telemanip/protocol/scheme_ports.hpp"
 #include "telemanip/protocol/security_options.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
 #include "telemanip/sim/simulated_local.hpp"
+#ifdef TELEMANIP_WITH_PHANTOM
+#include "telemanip/devices/phantom/phantom_device.hpp"
+#endif
 
 using namespace telemanip;
 
 namespace {
 
+struct DeviceOptions {
+  std::string kind = "sim";  // sim | phantom
+  std::string name;          // --device-name: the PHANTOM's name in Phantom Configuration
+  std::string phantom_config;
+  bool reset_encoders = false;
+};
+
 struct Options {
   std::string remote, bind = "0.0.0.0:0";
+  DeviceOptions device;
   StationRunOptions run;
   protocol::SecurityOptions sec;
   local::LocalControlOptions ctl;
@@ -48,6 +63,15 @@ void add_options(OptionTable& t, Options& o) {
   t.group("local_station");
   t.text("--remote", o.remote, "ADDR:PORT", "remote station (required)");
   t.text("--bind", o.bind, "ADDR:PORT", "local address to bind (port 0 = any)");
+  t.text("--device", o.device.kind, "sim|phantom",
+         "haptic device: sim (the simulated PHANTOM joint, pushed by --operator) | phantom (OpenHaptics; README "
+         "'On a real PHANTOM')");
+  t.text("--device-name", o.device.name, "NAME",
+         "the PHANTOM's name in Phantom Configuration (default device if empty)");
+  t.text("--phantom-config", o.device.phantom_config, "FILE.toml",
+         "the PHANTOM's configuration: base torque limit, hold pose, safety limits (required with --device phantom)");
+  t.flag("--phantom-reset-encoders", o.device.reset_encoders,
+         "the arm is held in its reset pose now: reset the encoders (once per power-up)");
   add_station_run_options(t, o.run, "local->remote", "local");
   protocol::add_security_options(t, o.sec);
   local::add_local_control_options(t, o.ctl);
@@ -74,11 +98,14 @@ struct Reporters {
               const auto s = snapshot.read().status;
               spdlog::info(
                   "[local] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg  B {}{}  tau {:+.3f} "
-                  "Nm  RTT {:.3f} s  link {}  grasp {}{}",
+                  "Nm  RTT {:.3f} s  link {}  grasp {}{}{}",
                   s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg, s.b ? 1 : 0,
                   s.b ? fmt::format(" ({})", protocol::b_cause_name(s.remote_flags)) : "", s.tau_device_nm, s.rtt_s,
                   local::to_string(s.link), protocol::to_string(s.grasp_state),
-                  (s.remote_flags & protocol::kFlagHandFault) ? "  HAND FAULT: the remote hand moves nothing" : "");
+                  (s.remote_flags & protocol::kFlagHandFault) ? "  HAND FAULT: the remote hand moves nothing" : "",
+                  s.device_fault
+                      ? fmt::format("  DEVICE FAULT: {} (r + Enter or SIGUSR1 re-arms)", s.device_fault_reason)
+                      : "");
             }),
         event_log(std::chrono::milliseconds(20), [this, &snapshot] { log_changes(snapshot.read()); }) {}
 
@@ -91,6 +118,19 @@ struct Reporters {
       } else {
         spdlog::info("the remote hand re-armed: commands are followed again");
       }
+    }
+    if (v.status.device_fault != seen.status.device_fault) {
+      if (v.status.device_fault) {
+        spdlog::error(
+            "DEVICE FAULT: {}: torque 0, the remote holds the object. When the device is ready, re-arm: press r "
+            "and Enter here, or kill -USR1 {}",
+            v.status.device_fault_reason, ::getpid());
+      } else {
+        spdlog::info("device re-armed: the torque ramps up");
+      }
+    }
+    if (v.status.rearms_refused != seen.status.rearms_refused) {
+      spdlog::warn("re-arm refused, the device is not healthy: {}", v.status.device_fault_reason);
     }
     if (v.controller_faults != seen.controller_faults) {
       spdlog::error(
@@ -112,6 +152,27 @@ struct Reporters {
   PeriodicReporter status_line;
   PeriodicReporter event_log;
 };
+
+// The device and the station's parts on it; throws ConfigError with one line.
+local::LocalParts prepare_device(const Options& o) {
+  if (o.device.kind == "sim") return sim::prepare_simulated_local(o.ctl);
+  if (o.device.kind != "phantom") throw ConfigError("--device must be sim or phantom, not '" + o.device.kind + "'");
+#ifdef TELEMANIP_WITH_PHANTOM
+  if (o.device.phantom_config.empty()) {
+    throw ConfigError("--device phantom needs --phantom-config FILE.toml (devices/phantom/phantom.toml is an example)");
+  }
+  devices::PhantomOptions po{o.device.name, devices::load_phantom_config(o.device.phantom_config),
+                             o.device.reset_encoders};
+  local::LocalControlOptions ctl = o.ctl;
+  auto& limit = ctl.station.controller.max_device_torque_nm;
+  limit = std::min(limit, po.config.torque_limit_nm);  // the file's limit binds the controller too
+  return local::prepare_local(ctl, std::make_unique<devices::PhantomDevice>(po));
+#else
+  throw ConfigError(
+      "--device phantom: this local_station was built without the OpenHaptics SDK; install 3D Systems' OpenHaptics "
+      "Developer Edition (HD/hd.h, libHD) and rebuild with -DTELEMANIP_PHANTOM=ON (README 'On a real PHANTOM')");
+#endif
+}
 
 // A clean run, or what made it fail (exit 3).
 RunOutcome outcome_of(const local::LocalStation& station, const protocol::LocalLink& link) {
@@ -147,35 +208,72 @@ using LocalConsole = console::StationConsole<local::LocalConsoleView, local::Loc
 
 // The real-time part: the loop until --duration or a signal, then the device released and the
 // station's summary for finish_run().
+// The servo callback's figures (device-clocked runs only).
+JsonObject device_clock_json(const local::DeviceClockedRun& run) {
+  JsonObject o;
+  o.add("servo_steps", run.servo_steps())
+      .add("main_thread_steps", run.main_steps())
+      .add("callbacks_lost", run.callbacks_lost())
+      .add("servo_period_p50_us", run.servo_period().percentile_us(0.5))
+      .add("servo_period_p99_us", run.servo_period().percentile_us(0.99))
+      .add("servo_period_max_us", run.servo_period().max_s() * 1e6)
+      .add("loss_detected_after_max_ms", run.loss_detection().max_s() * 1e3);
+  return o;
+}
+
 RunResult loop_until_done(const Options& o, local::LocalParts& parts, protocol::LocalLink& link,
                           protocol::UdpTransport& transport, local::LocalStation& station, LocalConsole& console) {
-  RealtimeStationRun realtime(o.run, static_cast<std::int64_t>(1e9 / o.ctl.rate_hz), transport.native_fd());
-  realtime.attach(link, transport);
+  const auto period_ns = static_cast<std::int64_t>(1e9 / o.ctl.rate_hz);
   Snapshot<LoopView> snapshot;
   snapshot.publish(LoopView{});
   Reporters reporters(snapshot, o.run.duration_s);
-  realtime.run([&](std::int64_t now) { return link.receive_on_wakeup(now); },
-               [&](std::int64_t tick_ns, std::int64_t now_ns) {
-                 local::step_local(parts, station, now_ns);
-                 snapshot.publish(LoopView{station.status(), station.controller_faults(),
-                                           link.receiver().counters().sessions_adopted, link.receiver().session_id(),
-                                           link.channel().counters().hellos_sent});
-                 console.publish([&] {
-                   return local::LocalConsoleView{tick_ns,
-                                                  station.start_ns(),
-                                                  station.status(),
-                                                  link.receiver().newest(),
-                                                  link.receiver().counters(),
-                                                  station.link_lost_events(),
-                                                  station.controller_faults()};
-                 });
-               });
-  reporters.stop();
-  parts.device->write(0.0);
-  parts.device->deactivate();
-  JsonObject summary = station.summary(realtime.lateness(), realtime.overruns(), realtime.ran_s());
+  local::install_rearm_signal();
+  local::TerminalRearmKey rearm_key;
+  PeriodicReporter rearm_watch(std::chrono::milliseconds(20), [&station] {
+    if (local::take_rearm_signal()) station.request_rearm();
+  });
+  const auto step = [&](std::int64_t tick_ns, std::int64_t now_ns) {
+    local::step_local(parts, station, now_ns);
+    snapshot.publish(LoopView{station.status(), station.controller_faults(),
+                              link.receiver().counters().sessions_adopted, link.receiver().session_id(),
+                              link.channel().counters().hellos_sent});
+    console.publish([&] {
+      return local::LocalConsoleView{tick_ns,
+                                     station.start_ns(),
+                                     station.status(),
+                                     link.receiver().newest(),
+                                     link.receiver().counters(),
+                                     station.link_lost_events(),
+                                     station.controller_faults()};
+    });
+  };
+  JsonObject summary;
+  double ran_s = 0.0, lateness_p99_us = 0.0;
+  if (auto* servo = dynamic_cast<local::ServoClockedDevice*>(parts.device.get())) {
+    local::DeviceClockedRun run(o.run, period_ns, *servo);
+    run.attach(link, transport);
+    run.run(step);
+    rearm_watch.stop();
+    reporters.stop();
+    parts.device->deactivate();
+    ran_s = run.ran_s();
+    lateness_p99_us = run.servo_period().percentile_us(0.99) - 1e-3 * static_cast<double>(period_ns);
+    summary = station.summary(run.lateness(), run.overruns(), ran_s);
+    summary.add("device_clock", device_clock_json(run));
+  } else {
+    RealtimeStationRun realtime(o.run, period_ns, transport.native_fd());
+    realtime.attach(link, transport);
+    realtime.run([&](std::int64_t now) { return link.receive_on_wakeup(now); }, step);
+    rearm_watch.stop();
+    reporters.stop();
+    parts.device->write(0.0);
+    parts.device->deactivate();
+    ran_s = realtime.ran_s();
+    lateness_p99_us = realtime.lateness().percentile_us(0.99);
+    summary = station.summary(realtime.lateness(), realtime.overruns(), ran_s);
+  }
   console.add_summary_to(summary);
-  return {std::move(summary), outcome_of(station, link), realtime.ran_s(), realtime.lateness().percentile_us(0.99)};
+  return {std::move(summary), outcome_of(station, link), ran_s, lateness_p99_us};
 }
 
 // Assembly: everything is checked before anything is created, so a bad start leaves nothing
@@ -195,7 +293,7 @@ int run(int argc, char** argv) {
   const Endpoint bind_ep = parse_endpoint(o.bind, true);
   protocol::ChannelModel outgoing(protocol::parse_channel_spec(o.run.delay), 1);
   check_delay_bounds({{"delay", outgoing.max_delay_s(), "tbar-l", o.ctl.station.tbar_l_s}}, o.ctl.allow_unsafe_gains);
-  local::LocalParts parts = sim::prepare_simulated_local(o.ctl);  // a real device's driver here (#26)
+  local::LocalParts parts = prepare_device(o);
   const std::size_t shim_slots = protocol::shim_capacity_for(o.ctl.rate_hz, outgoing);
   auto key = protocol::resolve_key(o.sec, "local_station");
   const auto console_options =

@@ -89,6 +89,7 @@ std::size_t encode(const CommandMsg& msg, std::span<std::uint8_t> out) {
   w.f64(msg.q_l_rad);
   w.f64(msg.port_value);
   w.u8(static_cast<std::uint8_t>(msg.port));
+  w.u8(msg.flags);
   return kCommandDatagramSize;
 }
 
@@ -132,8 +133,10 @@ DecodeStatus decode(std::span<const std::uint8_t> d, CommandMsg& out) {
   m.q_l_rad = r.f64();
   m.port_value = r.f64();
   const std::uint8_t port = r.u8();
+  m.flags = r.u8();
   if (!all_finite({m.gamma_l_rad, m.q_l_rad, m.port_value})) return DecodeStatus::kNonFinite;
   if (port >= static_cast<std::uint8_t>(PortKind::kCount)) return DecodeStatus::kOutOfRange;
+  if ((m.flags & ~kCommandFlagsDefined) != 0) return DecodeStatus::kOutOfRange;
   m.port = static_cast<PortKind>(port);
   out = m;
   return DecodeStatus::kOk;

@@ -100,12 +100,14 @@ GraspDecision GraspController::hold(const GraspInput& gin, GraspDecision d, Remo
   estimator_.observe(in.q, grasp.valid ? grasp.d_k_mm : last_d_k_mm_);
   watch_for_slip(grasp, gin, in, d);
   in.gamma_r_rad = estimator_.value(cfg_.estimator);
-  in.gamma_l_rad = gin.have_command ? port.target(in.gamma_r_rad, cfg_.checker_period_s, gin.command_stale) : 0.0;
+  // A faulted operator device sends no intent: its gamma^l is treated like a stale one.
+  const bool no_intent = gin.command_stale || gin.operator_device_fault;
+  in.gamma_l_rad = gin.have_command ? port.target(in.gamma_r_rad, cfg_.checker_period_s, no_intent) : 0.0;
   const bool both_touching =
       in.contact[0].force_n >= cfg_.contact_force_n && in.contact[1].force_n >= cfg_.contact_force_n;
   sequencer_.held(both_touching, gin.now_ns);
   const bool lost = sequencer_.state() == GraspState::kLost;
-  in.allow_rotation = gin.have_command && !lost;
+  in.allow_rotation = gin.have_command && !lost && !gin.operator_device_fault;
   in.hand_behind = gin.hand_behind;
   d.out = checker_.step(in);
   if (lost) {

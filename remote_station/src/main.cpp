@@ -109,7 +109,7 @@ struct Reporters {
                       const auto s = snapshot.read().status;
                       spdlog::info(
                           "[remote] t {:6.1f}/{:.0f} s  gamma_l {:+7.2f} deg  gamma_r {:+7.2f} deg{}  "
-                          "B {}{}  f_k {:4.2f} N  d_k {:4.1f} mm  mu_hat {:.2f}  grasp {}{}{}",
+                          "B {}{}  f_k {:4.2f} N  d_k {:4.1f} mm  mu_hat {:.2f}  grasp {}{}{}{}",
                           s.t_s, duration_s, s.gamma_l_rad * kRadToDeg, s.gamma_r_rad * kRadToDeg,
                           // The true angle only where a simulator knows it.
                           std::isnan(s.gamma_true_rad)
@@ -118,6 +118,7 @@ struct Reporters {
                           s.b ? 1 : 0, s.b ? fmt::format(" ({})", to_string(s.b_cause)) : "", s.f_k_n, s.d_k_mm,
                           s.mu_hat, protocol::to_string(s.grasp),
                           (s.flags & protocol::kFlagCommandTimeout) ? "  WATCHDOG: no command" : "",
+                          s.operator_device_fault ? "  OPERATOR DEVICE FAULT: holding" : "",
                           s.hand_fault ? fmt::format("  HAND FAULT: {}", s.hand_fault_reason) : "");
                     }),
         event_log(std::chrono::milliseconds(20), [this, &snapshot] { log_changes(snapshot.read()); }) {}

@@ -117,6 +117,8 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
   if (rx.take_fresh()) {
     have_command_ = true;
     gamma_l_rad_ = rx.newest().gamma_l_rad;
+    operator_device_fault_ = (rx.newest().flags & protocol::kCommandFlagDeviceFault) != 0;
+    status_.operator_device_fault = operator_device_fault_;
     last_command_rx_ns_ = rx.newest_receive_ns();
     port_.take(rx.newest(), last_command_rx_ns_);
   }
@@ -160,6 +162,8 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   in.command_stale = (status_.flags & protocol::kFlagCommandTimeout) != 0;
   in.actuation_lag_s = hand_.actuation_lag_s();
   in.hand_behind = hand_.behind();
+  in.operator_device_fault = operator_device_fault_;
+  if (in.operator_device_fault) ++iterations_held_for_operator_;
   if (in.hand_behind) ++iterations_waiting_for_hand_;
   reading_ = HandReading{{frames[0], frames[1]}, q, in.contact};
   ++checker_iterations_;
@@ -233,6 +237,7 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
       .add("tactile_frames_stale", status_.stale_frames)
       .add("checker_slots_without_new_frame", frames_reused_)
       .add("checker_iterations_waiting_for_hand", iterations_waiting_for_hand_)
+      .add("checker_iterations_held_for_operator_device", iterations_held_for_operator_)
       .add("hand_fault_latched_at_s", fault_latched_s_)
       .add("hand_fault_cleared_at_s", fault_cleared_s_)
       .add("hand_driver", hand_.summary())

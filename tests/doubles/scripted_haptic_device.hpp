@@ -19,7 +19,8 @@ class ScriptedHapticDevice final : public local::HapticDevice {
   // Reads are served in order; after the script, the last one repeats.
   std::deque<Read> reads{Read{}};
   local::DeviceStatus write_status = local::DeviceStatus::kOk;
-  std::vector<double> writes;  // every torque written [Nm]
+  local::DeviceStatus rearm_status = local::DeviceStatus::kOk;  // what rearm() answers
+  std::vector<double> writes;                                   // every torque written [Nm]
 
   local::DeviceStatus configure(double) override { return local::DeviceStatus::kOk; }
   local::DeviceStatus activate() override { return local::DeviceStatus::kOk; }
@@ -34,6 +35,7 @@ class ScriptedHapticDevice final : public local::HapticDevice {
     writes.push_back(torque_nm);
     return write_status;
   }
+  local::DeviceStatus rearm() override { return rearm_status; }
   double max_torque_nm() const override { return 1.8; }
   std::string name() const override { return "scripted"; }
 };

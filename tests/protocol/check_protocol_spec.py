@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""docs/PROTOCOL.md against the code: its vectors block equals tests/protocol/wire_v3_vectors.txt
+"""docs/PROTOCOL.md against the code: its vectors block equals tests/protocol/wire_v4_vectors.txt
 (which the C++ code checks), its size table equals the datagram sizes the C++ headers declare,
 and the Python client (clients/python/telemanip_client, written from the spec) reproduces every
 vector from the spec's inputs. Exit 77 when python3-nacl is missing."""
@@ -38,9 +38,9 @@ def main():
     failures = []
     spec = read("docs/PROTOCOL.md")
     block = re.search(r"<!-- vectors -->\n(.*?)<!-- /vectors -->", spec, re.S).group(1)
-    want = vectors(read("tests/protocol/wire_v3_vectors.txt"))
+    want = vectors(read("tests/protocol/wire_v4_vectors.txt"))
     if vectors(block) != want:
-        failures.append("the spec's vectors block differs from wire_v3_vectors.txt")
+        failures.append("the spec's vectors block differs from wire_v4_vectors.txt")
     # Sizes: the spec's table (section 1), the C++ headers, the client's constants.
     codec, handshake = read("protocol/include/telemanip/protocol/codec.hpp"), \
         read("protocol/include/telemanip/protocol/handshake.hpp")
@@ -73,7 +73,7 @@ def main():
     keys = wire.derive_session(psk, ei, wire.public_key(er), hello, welcome)
     peer = wire.derive_session(psk, er, wire.public_key(ei), hello, welcome)
     retry = wire.build_retry(hs, keys.session_id, counting(0xA0, 16))
-    cmd = wire.command(keys.initiator_to_responder, keys.session_id, 3, 1000, 0.5, 1.0, 0.25, wire.PORT_ENERGY)
+    cmd = wire.command(keys.initiator_to_responder, keys.session_id, 3, 1000, 0.5, 1.0, 0.25, wire.PORT_ENERGY, flags=1)
     fb_payload = struct.pack("<dBBH5dQqqd", -0.5, 1, 3, 0, 5.0, 0.0, 0.0, 0.0, 40.0, 3, 0, 0, -1.5)
     fb = wire.seal(keys.responder_to_initiator, wire.header(wire.TYPE_FEEDBACK, keys.session_id, 0x0A0B, 2_000_000_000),
                    fb_payload)

@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""An independent implementation of the v3 wire format (protocol/include/telemanip/protocol/
+"""An independent implementation of the v4 wire format (protocol/include/telemanip/protocol/
 handshake.hpp and session_cipher.hpp), written from its documentation, not from the C++ code:
 hashlib's BLAKE2b (keyed, with salt and personalisation for libsodium's crypto_kdf) and
 python3-cryptography's X25519 and ChaCha20-Poly1305. It recomputes every value of
-wire_v3_vectors.txt from the fixed inputs and exits 1 on any difference (77 when the
+wire_v4_vectors.txt from the fixed inputs and exits 1 on any difference (77 when the
 cryptography package is missing)."""
 import hashlib
 import os
@@ -43,7 +43,7 @@ def x25519(secret, public):
     return X25519PrivateKey.from_private_bytes(secret).exchange(X25519PublicKey.from_public_bytes(public))
 
 
-PREFIX = bytes([0x54, 0x4D, 3])
+PREFIX = bytes([0x54, 0x4D, 4])
 
 
 def main():
@@ -74,7 +74,7 @@ def main():
         nonce = bytes(4) + struct.pack("<Q", seq)
         return header + ChaCha20Poly1305(key).encrypt(nonce, payload, header)  # ciphertext || tag
 
-    command = seal(k_i2r, 1, 3, 1000, struct.pack("<ddd", 0.5, 1.0, 0.25) + bytes([2]))
+    command = seal(k_i2r, 1, 3, 1000, struct.pack("<ddd", 0.5, 1.0, 0.25) + bytes([2, 1]))
     feedback_payload = (struct.pack("<d", -0.5) + bytes([1, 3]) + struct.pack("<H", 0) +
                         struct.pack("<ddddd", 5.0, 0.0, 0.0, 0.0, 40.0) + struct.pack("<Qqq", 3, 0, 0) + struct.pack("<d", -1.5))
     feedback = seal(k_r2i, 2, 0x0A0B, 2_000_000_000, feedback_payload)
@@ -84,7 +84,7 @@ def main():
         "key_initiator_to_responder": k_i2r.hex(), "key_responder_to_initiator": k_r2i.hex(),
         "session_id": str(session_id), "command_sealed": command.hex(), "feedback_sealed": feedback.hex(),
     }
-    path = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "wire_v3_vectors.txt")
+    path = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "wire_v4_vectors.txt")
     expected = {}
     for line in open(path):
         if line.strip() and not line.startswith("#"):

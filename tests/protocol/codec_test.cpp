@@ -48,7 +48,7 @@ TEST(Codec, CommandGoldenBytes) {
   ASSERT_EQ(n, kCommandDatagramSize);
   seal_insecure(std::span(buf.data(), n));
   EXPECT_EQ(hexify(std::span(buf.data(), n)),
-            "544d0301"
+            "544d0401"
             "0807060504030201"
             "0300000000000000"
             "e803000000000000"
@@ -56,6 +56,7 @@ TEST(Codec, CommandGoldenBytes) {
             "000000000000f03f"  // q_l 1
             "00000000000008c0"  // port_value -3
             "01"                // port: wave
+            "00"                // flags
                 + kZeroTag);
 }
 
@@ -65,7 +66,7 @@ TEST(Codec, FeedbackGoldenBytes) {
   ASSERT_EQ(n, kFeedbackDatagramSize);
   seal_insecure(std::span(buf.data(), n));
   EXPECT_EQ(hexify(std::span(buf.data(), n)),
-            "544d0302"
+            "544d0402"
             "1817161514131211"
             "0b0a000000000000"
             "feffffffffffffff"
@@ -218,4 +219,18 @@ TEST(Codec, RejectsAnUnknownPortKind) {
   buf[kHeaderSize + 24] = static_cast<std::uint8_t>(PortKind::kEnergy);
   ASSERT_EQ(decode(std::span<const std::uint8_t>(buf.data(), n), out), DecodeStatus::kOk);
   EXPECT_EQ(out.port, PortKind::kEnergy);
+}
+
+TEST(Codec, TheCommandFlagsRoundTripAndUndefinedBitsAreRejected) {
+  CommandMsg c = sample_command();
+  c.flags = kCommandFlagDeviceFault;
+  DatagramBuffer buf{};
+  const auto n = encode(c, buf);
+  CommandMsg out;
+  ASSERT_EQ(decode(std::span<const std::uint8_t>(buf.data(), n), out), DecodeStatus::kOk);
+  EXPECT_EQ(out.flags, kCommandFlagDeviceFault);
+  for (int bit = 1; bit < 8; ++bit) {
+    buf[kHeaderSize + 25] = static_cast<std::uint8_t>(1u << bit);
+    EXPECT_EQ(decode(std::span<const std::uint8_t>(buf.data(), n), out), DecodeStatus::kOutOfRange) << bit;
+  }
 }

@@ -1,6 +1,6 @@
 // The v3 wire format pinned byte for byte: a handshake with fixed secrets, the session keys it
 // derives, and a command and a feedback sealed under them. The expected bytes live in
-// wire_v3_vectors.txt, which tests/protocol/check_wire_vectors.py recomputes with an
+// wire_v4_vectors.txt, which tests/protocol/check_wire_vectors.py recomputes with an
 // independent implementation (Python: hashlib BLAKE2b, python3-cryptography X25519 and
 // ChaCha20-Poly1305), so the format is what the documentation says, not what this code does.
 #include <gtest/gtest.h>
@@ -72,6 +72,7 @@ Computed compute() {
   cmd.q_l_rad = 1.0;
   cmd.port_value = 0.25;
   cmd.port = PortKind::kEnergy;
+  cmd.flags = kCommandFlagDeviceFault;
   DatagramBuffer buf{};
   std::size_t n = encode(cmd, buf);
   initiator.seal(std::span(buf.data(), n));

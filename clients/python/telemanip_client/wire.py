@@ -1,4 +1,4 @@
-"""The telemanip wire protocol, version 3, written from docs/PROTOCOL.md alone: the datagram
+"""The telemanip wire protocol, version 4, written from docs/PROTOCOL.md alone: the datagram
 layouts (section 2-3), the key schedule (section 4) and the AEAD (section 2.4). Pure functions;
 PyNaCl (Debian python3-nacl) for X25519 and ChaCha20-Poly1305, hashlib for BLAKE2b."""
 import dataclasses
@@ -8,10 +8,10 @@ import struct
 
 from nacl import bindings
 
-VERSION = 3
+VERSION = 4
 TYPE_COMMAND, TYPE_FEEDBACK, TYPE_HELLO, TYPE_WELCOME, TYPE_RETRY = 1, 2, 3, 4, 5
 HEADER_SIZE, TAG_SIZE, MAC_SIZE = 28, 16, 32
-COMMAND_SIZE, FEEDBACK_SIZE = 69, 128
+COMMAND_SIZE, FEEDBACK_SIZE = 70, 128
 HELLO_SIZE, WELCOME_SIZE, RETRY_SIZE = 92, 116, 60
 MAX_DATAGRAM = 256
 PORT_POSITION, PORT_WAVE, PORT_ENERGY = 0, 1, 2
@@ -157,9 +157,10 @@ def open_sealed(key, d):
         raise Rejected("bad_mac") from e
 
 
-def command(key, session_id, sequence, send_time_ns, gamma_l_rad, q_l_rad=0.0, port_value=0.0, port=PORT_POSITION):
-    """A sealed COMMAND (section 2.2)."""
-    payload = struct.pack("<dddB", gamma_l_rad, q_l_rad, port_value, port)
+def command(key, session_id, sequence, send_time_ns, gamma_l_rad, q_l_rad=0.0, port_value=0.0, port=PORT_POSITION,
+            flags=0):
+    """A sealed COMMAND (section 2.2); flags bit 0 = this operator's device is faulted (the remote holds)."""
+    payload = struct.pack("<dddBB", gamma_l_rad, q_l_rad, port_value, port, flags)
     return seal(key, header(TYPE_COMMAND, session_id, sequence, send_time_ns), payload)
 
 

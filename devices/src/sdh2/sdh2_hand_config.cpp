@@ -1,12 +1,12 @@
 #include "telemanip/devices/sdh2/sdh2_hand_config.hpp"
 
-#include <toml++/toml.h>
 #include <fstream>
 #include <numbers>
 #include <set>
 #include <sstream>
 
 #include "telemanip/common/config_error.hpp"
+#include "telemanip/devices/io/toml_reader.hpp"
 
 namespace telemanip::devices {
 
@@ -16,84 +16,12 @@ HandJoints Sdh2HandConfig::pregrasp() const {
   return {q, q};
 }
 
-namespace {
-class Reader {
- public:
-  Reader(const toml::table& t, std::string source) : t_(t), source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw ConfigError(source_ + ": " + key + ": " + why);
-  }
-  const toml::table* section(const char* name, std::initializer_list<const char*> keys) {
-    const auto* s = t_[name].as_table();
-    if (!s) return nullptr;
-    for (const auto& [k, v] : *s) {
-      bool known = false;
-      for (const char* key : keys) known = known || k.str() == key;
-      if (!known) fail(std::string(name) + "." + std::string(k.str()), "unknown key");
-    }
-    return s;
-  }
-  void number(const toml::table* s, const char* sec, const char* key, double& out, double lo, double hi) {
-    if (!s || !(*s)[key]) return;
-    const auto v = (*s)[key].value<double>();
-    if (!v || !(*v >= lo && *v <= hi)) {
-      fail(std::string(sec) + "." + key, "expected a number in [" + num(lo) + ", " + num(hi) + "]");
-    }
-    out = *v;
-  }
-  void integer(const toml::table* s, const char* sec, const char* key, int& out, int lo, int hi) {
-    if (!s || !(*s)[key]) return;
-    const auto v = (*s)[key].value<std::int64_t>();
-    if (!v || *v < lo || *v > hi)
-      fail(std::string(sec) + "." + key,
-           "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    out = static_cast<int>(*v);
-  }
-  template <std::size_t N>
-  void numbers(const toml::table* s, const char* sec, const char* key, std::array<double, N>& out, double lo,
-               double hi) {
-    if (!s || !(*s)[key]) return;
-    const auto* a = (*s)[key].as_array();
-    if (!a || a->size() != N) fail(std::string(sec) + "." + key, "expected " + std::to_string(N) + " numbers");
-    for (std::size_t i = 0; i < N; ++i) {
-      const auto v = (*a)[i].value<double>();
-      if (!v || !(*v >= lo && *v <= hi))
-        fail(std::string(sec) + "." + key, "values must be in [" + num(lo) + ", " + num(hi) + "]");
-      out[i] = *v;
-    }
-  }
-  void text(const toml::table* s, const char* key, std::string& out) {
-    if (s && (*s)[key]) out = (*s)[key].value_or(out);
-  }
-  void flag(const toml::table* s, const char* key, bool& out) {
-    if (s && (*s)[key]) out = (*s)[key].value_or(out);
-  }
-
- private:
-  static std::string num(double v) {
-    std::ostringstream o;
-    o << v;
-    return o.str();
-  }
-  const toml::table& t_;
-  std::string source_;
-};
-}  // namespace
+using TomlReader = io::TomlReader;
 
 Sdh2HandConfig parse_sdh2_hand_config(const std::string& text, const std::string& source) {
-  toml::table t;
-  try {
-    t = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(source + ": " + std::string(e.description()));
-  }
-  for (const auto& [k, v] : t) {
-    if (k.str() != "sdh2" && k.str() != "dsa")
-      throw ConfigError(source + ": " + std::string(k.str()) + ": unknown section (sdh2, dsa)");
-  }
+  const toml::table t = io::parse_toml_sections(text, source, {"sdh2", "dsa"});
   Sdh2HandConfig c;
-  Reader r(t, source);
+  TomlReader r(t, source);
   const auto* h =
       r.section("sdh2", {"port", "base_deg", "left_axes", "right_axes", "left_sign", "right_sign", "velocity_deg_s",
                          "current_limit_a", "grip_current_a", "hold_current_a", "pregrasp_proximal_deg",
@@ -154,11 +82,7 @@ Sdh2HandConfig parse_sdh2_hand_config(const std::string& text, const std::string
 }
 
 Sdh2HandConfig load_sdh2_hand_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot read the hand configuration");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_sdh2_hand_config(ss.str(), path);
+  return parse_sdh2_hand_config(io::read_config_file(path, "hand configuration"), path);
 }
 
 }  // namespace telemanip::devices

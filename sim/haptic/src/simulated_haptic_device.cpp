@@ -50,6 +50,7 @@ DeviceStatus SimulatedHapticDevice::write(double torque_nm) {
 }
 
 double SimulatedHapticDevice::operator_torque_nm() const {
+  if (released_) return 0.0;
   return std::clamp(op_.stiffness_nm_per_rad * (q_target_rad() - q_) - op_.damping_nms_per_rad * qd_,
                     -op_.max_torque_nm, op_.max_torque_nm);
 }

@@ -1,8 +1,8 @@
 #pragma once
 // The narrow interface between the local control loop and a haptic device, with an explicit
 // lifecycle like ros2_control hardware: configure -> activate -> (read, write)* -> deactivate.
-// Per-cycle calls return a status and never throw. A real PHANTOM driver (OpenHaptics HDAPI)
-// implements this: see the README section "Writing a real haptic driver".
+// Per-cycle calls return a status and never throw. The PHANTOM's OpenHaptics adapter
+// (devices/phantom) implements it; its servo thread also clocks the loop (ServoClockedDevice).
 #include <cstdint>
 #include <string>
 
@@ -16,6 +16,22 @@ enum class DeviceStatus : std::uint8_t {
 };
 
 const char* to_string(DeviceStatus s);
+
+// Limits on the device torque that hold whatever the controller asks (TorqueSafety): a slew
+// limit, a fade with joint speed, and a handle-released detector. Each is off at 0.
+struct TorqueSafetyLimits {
+  double torque_rate_nm_per_s = 0.0;       // largest |d tau / dt| [Nm/s]
+  double velocity_fade_start_rad_s = 0.0;  // the torque fades linearly from this joint speed...
+  double velocity_fade_end_rad_s = 0.0;    // ...to 0 at this one [rad/s]
+  // Released: over release_window_s, with a mean |torque| of at least release_min_torque_nm,
+  // the joint gains at least release_ratio of the speed the torque alone would give the bare
+  // joint (inertia_kgm2): nobody holds it. The torque then fades to 0 over release_fade_s.
+  double release_min_torque_nm = 0.0;
+  double release_window_s = 0.010;
+  double release_ratio = 0.5;
+  double release_fade_s = 0.020;
+  double inertia_kgm2 = 0.0;
+};
 
 class HapticDevice {
  public:
@@ -35,6 +51,12 @@ class HapticDevice {
   // station checks the wall spring's passivity against it at start.
   virtual double joint_damping_nms_per_rad() const { return 0.0; }
   virtual std::string name() const = 0;
+  // Why the last read or write failed, in words (a static string), or nullptr.
+  virtual const char* fault_reason() const { return nullptr; }
+  // The operator asked to re-arm after a fault: kOk when the device is healthy and its forces
+  // may be enabled again (the station then ramps the torque up), else the reason stays.
+  virtual DeviceStatus rearm() { return DeviceStatus::kOk; }
+  virtual TorqueSafetyLimits safety_limits() const { return {}; }
 };
 
 // Extra telemetry a simulated device offers (the operator's intent); a real driver has none.

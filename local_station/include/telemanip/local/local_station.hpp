@@ -2,6 +2,7 @@
 // One tick of the operator's station, the same code in the real-time binary and in the
 // virtual-time runner: service the link, read the device, run the controller, write the
 // torque, send gamma^l, record telemetry. No allocation, no lock, no log inside step().
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -11,10 +12,12 @@
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/latency_histogram.hpp"
 #include "telemanip/common/periodic_trigger.hpp"
+#include "telemanip/local/fault_latch.hpp"
 #include "telemanip/local/haptic_device.hpp"
 #include "telemanip/local/interaction_metrics.hpp"
 #include "telemanip/local/stability_detector.hpp"
 #include "telemanip/local/teleoperation_controller.hpp"
+#include "telemanip/local/torque_safety.hpp"
 #include "telemanip/protocol/link.hpp"
 
 namespace telemanip::local {
@@ -28,6 +31,8 @@ struct LocalStationConfig {
   double log_rate_hz = 200.0;   // local.csv rows per second
   double tbar_l_s = 0.65;       // configured delay bounds (for the summary)
   double tbar_r_s = 0.65;
+  double loop_period_s = 0.001;  // the tick the device's safety limits are sampled at [s]
+  double rearm_ramp_s = 1.0;     // after the operator's re-arm the torque ramps up over this [s]
 };
 
 // What the 1 Hz status line and the summary show; written by step(), read elsewhere only
@@ -41,8 +46,11 @@ struct LocalStatus {
   LinkState link = LinkState::kWaiting;
   protocol::GraspState grasp_state = protocol::GraspState::kIdle;
   std::uint16_t remote_flags = 0;
-  double rtt_s = 0.0;  // T^l + T^r of the newest feedback [s]
-  bool device_fault = false;
+  double rtt_s = 0.0;                    // T^l + T^r of the newest feedback [s]
+  bool device_fault = false;             // latched: torque 0 until the operator re-arms
+  const char* device_fault_reason = "";  // why (a static string)
+  double torque_gain = 1.0;              // the latch's factor on the torque: ramps after a re-arm
+  std::uint64_t rearms_refused = 0;      // re-arm requests while the device was not healthy
 };
 
 // The round trip T^l + T^r from a feedback's echo fields (our own send time of the echoed
@@ -58,6 +66,10 @@ class LocalStation {
   // One loop tick at time now_ns [ns] (CLOCK_MONOTONIC in the binary, virtual in the runner).
   void step(std::int64_t now_ns, double dt_s);
 
+  // The operator's deliberate re-arm after a device fault (a key, SIGUSR1): any thread; taken
+  // at the next tick, and only if the device is healthy by then.
+  void request_rearm() { rearm_requested_.store(true, std::memory_order_relaxed); }
+
   const LocalStatus& status() const { return status_; }
   // The clock time of the first step [ns] (status().t_s counts from it; the CSV rows carry the clock).
   std::int64_t start_ns() const { return start_ns_; }
@@ -65,6 +77,11 @@ class LocalStation {
   std::uint64_t link_lost_events() const { return link_lost_events_; }
   std::uint64_t device_errors() const { return device_errors_; }
   std::uint64_t controller_faults() const { return controller_faults_; }
+  std::uint64_t faults_latched() const { return faults_latched_; }
+  std::uint64_t rearms() const { return rearms_; }
+  std::uint64_t coupling_restarts() const { return coupling_restarts_; }
+  std::uint64_t handle_releases() const { return releases_; }
+  double max_torque_step_nm() const { return max_torque_step_nm_; }
   const protocol::LocalLink& link() const { return link_; }
   const StabilityDetector& stability() const { return stability_; }
 
@@ -73,6 +90,12 @@ class LocalStation {
 
  private:
   void take_feedback();
+  // Reads the device, latching a fault; false: no angle this tick (torque 0 already written).
+  bool read_device(std::int64_t now_ns, double& q);
+  void consider_rearm(std::int64_t now_ns);
+  // The controller's torque through the latch's gain and the safety limits, written [Nm].
+  double write_torque(std::int64_t now_ns, double q, double tau_nm);
+  void send_command(std::int64_t now_ns, double gamma_l, double q, const ControllerOutput& out);
   LinkState supervise_link(std::int64_t now_ns);
   void judge(double q, double dt_s, const ControllerInput& in, const ControllerOutput& out);
   void record(std::int64_t now_ns, double q, const ControllerOutput& out);
@@ -91,7 +114,13 @@ class LocalStation {
   std::uint64_t link_lost_events_ = 0;
   std::uint64_t device_errors_ = 0;
   std::uint64_t controller_faults_ = 0;
-  std::uint64_t bad_echoes_ = 0;  // feedback whose echo fields give no valid round trip
+  FaultLatch latch_;
+  TorqueSafety safety_;
+  std::atomic<bool> rearm_requested_{false};
+  std::uint64_t faults_latched_ = 0, rearms_ = 0, releases_ = 0, coupling_restarts_ = 0;
+  double last_torque_nm_ = 0.0;      // written last tick [Nm]
+  double max_torque_step_nm_ = 0.0;  // largest |change| between two ticks' torques while armed [Nm]
+  std::uint64_t bad_echoes_ = 0;     // feedback whose echo fields give no valid round trip
   std::uint64_t b_ticks_ = 0;
   std::uint64_t ticks_ = 0;
   double tau_abs_sum_[2] = {0.0, 0.0};  // sum of |tau^l| over ticks with B = 0 / B = 1 [Nm]

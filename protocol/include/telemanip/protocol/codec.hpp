@@ -1,5 +1,5 @@
 #pragma once
-// Wire format of the data datagrams (version 3): explicit little-endian, no struct memcpy.
+// Wire format of the data datagrams (version 4): explicit little-endian, no struct memcpy.
 //
 //   offset size field
 //   0      2    magic 0x54 0x4D ("TM")
@@ -12,11 +12,13 @@
 //   end-16 16   Poly1305 tag
 //
 // Payloads, in this order (messages.hpp says what each field means):
-//   command  (25 B): gamma_l f64, q_l f64, port_value f64, port u8 (PortKind, < kCount)
+//   command  (26 B): gamma_l f64, q_l f64, port_value f64, port u8 (PortKind, < kCount),
+//                    flags u8 (CommandFlags; undefined bits set are rejected)
 //   feedback (84 B): gamma_r f64, b u8 (0/1), grasp_state u8, flags u16, f_k f64, beta1 f64,
 //                    beta2 f64, alpha f64, d_k f64, echo_sequence u64, echo_send_time i64,
 //                    echo_hold i64 (>= 0), port_value f64
-// Version 3 added the two port fields (the wave and TDPA schemes, README "Controllers").
+// Version 3 added the two port fields (the wave and TDPA schemes, README "Controllers");
+// version 4 the command's flags (the operator's device faulted: the remote holds).
 //
 // Sealing (session_cipher.hpp): ChaCha20-Poly1305-IETF with the sender's direction key,
 // nonce = 4 zero bytes || sequence (u64 LE), associated data = the 28 header bytes, the
@@ -35,7 +37,7 @@ namespace telemanip::protocol {
 
 constexpr std::uint8_t kMagic0 = 0x54;  // 'T'
 constexpr std::uint8_t kMagic1 = 0x4D;  // 'M'
-constexpr std::uint8_t kWireVersion = 3;
+constexpr std::uint8_t kWireVersion = 4;
 constexpr std::uint8_t kTypeCommand = 1;
 constexpr std::uint8_t kTypeFeedback = 2;
 constexpr std::uint8_t kTypeHello = 3;    // handshake: initiator -> responder
@@ -44,9 +46,9 @@ constexpr std::uint8_t kTypeRetry = 5;    // responder -> initiator: "I hold no 
 
 constexpr std::size_t kHeaderSize = 28;
 constexpr std::size_t kTagSize = 16;  // Poly1305
-constexpr std::size_t kCommandPayloadSize = 25;
+constexpr std::size_t kCommandPayloadSize = 26;
 constexpr std::size_t kFeedbackPayloadSize = 84;
-constexpr std::size_t kCommandDatagramSize = kHeaderSize + kCommandPayloadSize + kTagSize;    // 69
+constexpr std::size_t kCommandDatagramSize = kHeaderSize + kCommandPayloadSize + kTagSize;    // 70
 constexpr std::size_t kFeedbackDatagramSize = kHeaderSize + kFeedbackPayloadSize + kTagSize;  // 128
 // Anything longer is rejected as oversized before any other work.
 constexpr std::size_t kMaxDatagramSize = 256;

@@ -59,12 +59,21 @@ enum class PortKind : std::uint8_t {
   kCount = 3
 };
 
+// Bits of CommandMsg::flags.
+enum CommandFlags : std::uint8_t {
+  // The operator's haptic device latched a fault (forces off, not yet re-armed): gamma^l is
+  // not an operator's intent, so the remote holds the object where it is until it clears.
+  kCommandFlagDeviceFault = 1u << 0,
+};
+constexpr std::uint8_t kCommandFlagsDefined = kCommandFlagDeviceFault;
+
 struct CommandMsg {
   Header header;
   double gamma_l_rad = 0.0;  // commanded object orientation gamma^l [rad]
   double q_l_rad = 0.0;      // haptic joint angle q^l [rad] (for telemetry)
   double port_value = 0.0;   // the scheme's port variable (PortKind)
   PortKind port = PortKind::kPosition;
+  std::uint8_t flags = 0;  // CommandFlags
 };
 
 // Remote -> local.

@@ -23,10 +23,11 @@ struct GraspInput {
   HandJoints q_d{};                          // the setpoint the hand holds now
   std::int64_t frame_stamp_ns = 0;           // when the frame was taken
   std::int64_t now_ns = 0;
-  bool have_command = false;     // a command has arrived (the operator is there)
-  bool command_stale = false;    // the watchdog has flagged the command
-  double actuation_lag_s = 0.0;  // HandDriver::actuation_lag_s(): what this frame shows lags the targets
-  bool hand_behind = false;      // HandDriver::behind(): the fingers have not reached q_d yet
+  bool have_command = false;           // a command has arrived (the operator is there)
+  bool command_stale = false;          // the watchdog has flagged the command
+  bool operator_device_fault = false;  // the command says the operator's device is faulted: hold
+  double actuation_lag_s = 0.0;        // HandDriver::actuation_lag_s(): what this frame shows lags the targets
+  bool hand_behind = false;            // HandDriver::behind(): the fingers have not reached q_d yet
 };
 
 struct GraspDecision {

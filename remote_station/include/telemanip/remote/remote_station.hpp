@@ -65,10 +65,11 @@ struct RemoteStatus {
   double f1_error_n = NAN, f2_error_n = NAN;    // measured - true [N]
   double p1_error_mm = NAN, p2_error_mm = NAN;  // |sensed - true centre of pressure| on the pad [mm]
   double psi_rad[2] = {NAN, NAN};
-  bool slip_alarm = false;         // the detector saw a slip on this iteration's frame
-  double slip_residual_rad = 0.0;  // the detector's residual (normals' turn - commanded)
-  double mu_hat = 0.0;             // the friction the cone assumes now
-  bool hand_fault = false;         // the driver's fault is latched (hand_fault_reason says why)
+  bool slip_alarm = false;             // the detector saw a slip on this iteration's frame
+  double slip_residual_rad = 0.0;      // the detector's residual (normals' turn - commanded)
+  double mu_hat = 0.0;                 // the friction the cone assumes now
+  bool hand_fault = false;             // the driver's fault is latched (hand_fault_reason says why)
+  bool operator_device_fault = false;  // the operator's device is faulted: no rotation step
   const char* hand_fault_reason = "";
   std::uint64_t hand_faults = 0;   // faults latched so far
   std::uint64_t stale_frames = 0;  // Checker slots refused because the newest frame was too old
@@ -133,6 +134,7 @@ class RemoteStation {
                                     PeriodicTrigger::AfterStall::kReanchor};  // Delta_r2
   RemotePort port_;  // the scheme's remote half: the Checker's target, the feedback's port value
   bool have_command_ = false;
+  bool operator_device_fault_ = false;  // the newest command's device-fault flag
   double gamma_l_rad_ = 0.0;
   std::int64_t last_command_rx_ns_ = 0;
   TelemetryObserver telemetry_;  // the CSV rows, the truth comparison, the holding and slip figures
@@ -142,6 +144,7 @@ class RemoteStation {
   std::uint64_t decided_sequence_ = 0;  // the tactile frame the Checker decided on last
   std::uint64_t frames_reused_ = 0;
   std::uint64_t iterations_waiting_for_hand_ = 0;          // decisions taken while the hand was behind q_d
+  std::uint64_t iterations_held_for_operator_ = 0;         // decisions held: the operator's device faulted
   std::vector<double> fault_latched_s_, fault_cleared_s_;  // on the station clock (the summary)
   // Summary counters (the holding figures: telemetry_).
   std::uint64_t checker_iterations_ = 0;

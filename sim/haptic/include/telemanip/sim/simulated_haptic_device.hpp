@@ -60,6 +60,9 @@ class SimulatedHapticDevice final : public local::HapticDevice,
   // The operator's target at the end of the coming period [rad].
   double gamma_target_rad() const override { return profile_.gamma_target_rad(t_s_ + dt_s_); }
   double velocity_rad_s() const { return qd_; }
+  // The operator lets go of the handle (true) or takes it again: no operator torque meanwhile.
+  void set_handle_released(bool released) { released_ = released; }
+  bool handle_released() const { return released_; }
 
  private:
   OperatorProfile profile_;
@@ -73,6 +76,7 @@ class SimulatedHapticDevice final : public local::HapticDevice,
   double q_ = 0.0;
   double qd_ = 0.0;
   double motor_torque_nm_ = 0.0;  // written, clamped to the motor's limit [Nm]
+  bool released_ = false;
 };
 
 }  // namespace telemanip::sim
