@@ -124,7 +124,7 @@ set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
 foreach(suite stations runner controllers python_client contact_truth relay netem_scripts netns bad_config attacks faults package console
-      sweep_engine real_hand)
+      sweep_engine real_hand phantom)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
   set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"
@@ -137,5 +137,7 @@ set_tests_properties(integration_controllers PROPERTIES TIMEOUT 1800)
 set_tests_properties(integration_attacks integration_relay PROPERTIES RUN_SERIAL TRUE)
 # Three real-time 1 kHz processes (the emulator runs MuJoCo): alone, like a lab's machines.
 set_tests_properties(integration_real_hand PROPERTIES RUN_SERIAL TRUE)
+# The HD double's 1 kHz servo thread and both stations, the callback's stall watch at 8 ms: alone.
+set_tests_properties(integration_phantom PROPERTIES RUN_SERIAL TRUE)
 # Both use the fixed namespace names tm_local/tm_remote.
 set_tests_properties(integration_netem_scripts integration_netns PROPERTIES RESOURCE_LOCK netns)

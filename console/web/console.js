@@ -88,6 +88,7 @@
     setText("local-grasp", f.grasp, f.grasp === "LOST");
     setText("local-watchdog", f.watchdog ? "no command" : "ok", f.watchdog);
     setText("local-hand", f.hand_fault ? "FAULT" : "ok", f.hand_fault);
+    setText("local-device", f.device_fault ? "FAULT: " + f.device_fault_reason : "ok", !!f.device_fault);
     setText("local-b", f.b ? "1" : "0", f.b);
     setText("local-b_cause", f.b ? CAUSE[f.b_cause] || f.b_cause : "");
     setText("local-gamma_l", fmt(f.gamma_l_deg, 2));

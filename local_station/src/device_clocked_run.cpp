@@ -1,7 +1,12 @@
 #include "telemanip/local/device_clocked_run.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sys/syscall.h>
 #include <time.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
 
 #include <thread>
 
@@ -11,6 +16,25 @@
 namespace telemanip::local {
 
 namespace {
+// A servo thread that is runnable but has not been given a CPU (a VM's stolen time, a host
+// overloaded) is late, not gone: it is given this long before it counts as stopped. A servo
+// that sleeps or waits (a hung driver) counts as stopped after the device's stall time.
+constexpr std::int64_t kStarvedServoGraceNs = 50'000'000;
+
+// The thread's state letter in /proc (R running or runnable, S sleeping, D waiting on I/O...).
+bool thread_runnable(pid_t tid) {
+  if (tid <= 0) return false;
+  char path[64];
+  std::snprintf(path, sizeof path, "/proc/self/task/%d/stat", static_cast<int>(tid));
+  std::FILE* f = std::fopen(path, "r");
+  if (!f) return false;
+  char buf[256] = {};
+  const std::size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  const char* close = std::strrchr(buf, ')');  // "tid (comm) S ...": comm may hold spaces
+  return n > 0 && close && close[1] == ' ' && close[2] == 'R';
+}
+
 void sleep_until_ns(std::int64_t t_ns) {
   timespec ts{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
@@ -34,7 +58,11 @@ void DeviceClockedRun::servo_tick(void* self, std::int64_t now_ns) {
     run->servo_busy_.store(false);
     return;
   }
-  if (run->last_servo_ns_ > 0) run->servo_period_.record(now_ns - run->last_servo_ns_);
+  if (run->last_servo_ns_ > 0) {
+    run->servo_period_.record(now_ns - run->last_servo_ns_);
+  } else {
+    run->servo_tid_.store(static_cast<pid_t>(::syscall(SYS_gettid)));  // once: the watch reads its state
+  }
   run->last_servo_ns_ = now_ns;
   run->step_(run->step_context_, now_ns, now_ns);
   run->servo_steps_.fetch_add(1, std::memory_order_relaxed);
@@ -62,6 +90,7 @@ void DeviceClockedRun::run_erased(StepFn step, void* context) {
   std::uint64_t frames_seen = device_.servo_frames();
   std::int64_t last_frame_ns = start_ns_;
   std::int64_t next_ns = start_ns_ + period_ns_;
+  bool in_grace = false;
   while (!stop_requested()) {
     sleep_until_ns(next_ns);
     const std::int64_t now_ns = clock_.now_ns();
@@ -75,7 +104,17 @@ void DeviceClockedRun::run_erased(StepFn step, void* context) {
         last_frame_ns = now_ns;
       }
       const bool scheduled = device_.servo_scheduled();
-      if (!scheduled || now_ns - last_frame_ns > device_.stall_ns()) {
+      const std::int64_t stale_ns = now_ns - last_frame_ns;
+      bool stopped = false;
+      if (stale_ns <= device_.stall_ns()) {
+        in_grace = false;
+      } else if (stale_ns > kStarvedServoGraceNs || !thread_runnable(servo_tid_.load())) {
+        stopped = true;
+      } else if (!in_grace) {
+        in_grace = true;  // runnable, waiting for a CPU: late, not gone (yet)
+        ++servo_starved_;
+      }
+      if (!scheduled || stopped) {
         take_clock_from_device(now_ns, last_frame_ns, scheduled);
         device_clocks = false;
       }

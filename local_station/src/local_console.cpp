@@ -55,6 +55,7 @@ std::string local_console_frame(const LocalConsoleView& v, const LocalConsoleCon
       {"watchdog", (s.remote_flags & protocol::kFlagCommandTimeout) != 0},
       {"hand_fault", (s.remote_flags & protocol::kFlagHandFault) != 0},
       {"device_fault", s.device_fault},
+      {"device_fault_reason", s.device_fault_reason},
       {"f_k_n", fb.f_k_n},
       {"beta_deg", {fb.beta1_rad * kRadToDeg, fb.beta2_rad * kRadToDeg}},
       {"alpha_deg", fb.alpha_rad * kRadToDeg},

@@ -69,6 +69,9 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
     status_.tau_device_nm = 0.0;
     status_.torque_gain = 0.0;
     send_command(now_ns, status_.gamma_l_rad, q, last_out_);
+    ControllerOutput off = last_out_;  // the rows go on: the held gamma^l, no torque
+    off.tau_device_nm = off.tau_l = off.tau_wall = 0.0;
+    record(now_ns, q, off);
     return;
   }
   last_q_ = q;
@@ -109,9 +112,11 @@ bool LocalStation::read_device(std::int64_t now_ns, double& q) {
     q = read_q;
     return true;
   }  // q stays the last good angle: the command carries it
-  ++device_errors_;
   const char* why = device_.fault_reason();
-  if (!latch_.latched()) ++faults_latched_;
+  if (!latch_.latched()) {
+    ++faults_latched_;
+    ++device_errors_;  // the errors that latched a fault (a latched device fails every read after)
+  }
   latch_.trip_now(why ? why : (st == DeviceStatus::kOk ? "the device read a non-finite angle" : to_string(st)), now_ns);
   device_.write(0.0);
   status_.device_fault = true;
@@ -152,8 +157,10 @@ double LocalStation::write_torque(std::int64_t now_ns, double q, double tau_nm) 
   last_torque_nm_ = tau;
   status_.torque_gain = gain;
   if (device_.write(tau) != DeviceStatus::kOk) {
-    ++device_errors_;
-    if (!latch_.latched()) ++faults_latched_;
+    if (!latch_.latched()) {
+      ++faults_latched_;
+      ++device_errors_;
+    }
     const char* why = device_.fault_reason();
     latch_.trip_now(why ? why : "the device refused the torque", now_ns);
     device_.write(0.0);

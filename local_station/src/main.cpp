@@ -178,7 +178,10 @@ local::LocalParts prepare_device(const Options& o) {
 RunOutcome outcome_of(const local::LocalStation& station, const protocol::LocalLink& link) {
   RunOutcome outcome{stop_requested() ? "signal" : "duration", {}};
   if (link.receiver().counters().accepted == 0) outcome.failures.push_back("the link never came up");
-  if (station.device_errors() > 0) outcome.failures.push_back(fmt::format("{} device errors", station.device_errors()));
+  if (station.device_errors() > 0) {
+    outcome.failures.push_back(fmt::format("{} device faults latched ({} re-armed by the operator)",
+                                           station.device_errors(), station.rearms()));
+  }
   if (station.controller_faults() > 0) {
     outcome.failures.push_back(fmt::format("{} non-finite controller faults", station.controller_faults()));
   }
@@ -214,6 +217,7 @@ JsonObject device_clock_json(const local::DeviceClockedRun& run) {
   o.add("servo_steps", run.servo_steps())
       .add("main_thread_steps", run.main_steps())
       .add("callbacks_lost", run.callbacks_lost())
+      .add("servo_starved_events", run.servo_starved())
       .add("servo_period_p50_us", run.servo_period().percentile_us(0.5))
       .add("servo_period_p99_us", run.servo_period().percentile_us(0.99))
       .add("servo_period_max_us", run.servo_period().max_s() * 1e6)

@@ -27,7 +27,7 @@ TEST(PhantomConfig, ReadsTheKeysAndKeepsTheDefaultsElsewhere) {
   EXPECT_EQ(c.joint_pose_rad[1], -0.2);
   EXPECT_EQ(c.safety.torque_rate_nm_per_s, 50.0);
   EXPECT_EQ(c.safety.velocity_fade_start_rad_s, 4.0);
-  EXPECT_EQ(c.stall_ms, 5.0);
+  EXPECT_EQ(c.stall_ms, 8.0);
 }
 
 TEST(PhantomConfig, TheTorqueLimitIsRequired) {

@@ -5,7 +5,10 @@
 // than the device's stall time) the main thread tells the device (forces off, the fault
 // latched) and runs the same step on its own 1 kHz clock, so the link is told at once (the
 // command's device-fault flag: the remote holds) and the operator can re-arm; after a re-arm
-// the device takes its clock back. One thread steps at a time (a seq_cst hand-over).
+// the device takes its clock back. One thread steps at a time (a seq_cst hand-over). A servo
+// thread that is runnable but not running (stolen time on a VM) gets up to 50 ms of grace.
+#include <sys/types.h>
+
 #include <atomic>
 #include <cstdint>
 
@@ -46,6 +49,9 @@ class DeviceClockedRun {
   std::uint64_t servo_steps() const { return servo_steps_.load(); }
   std::uint64_t main_steps() const { return main_steps_; }
   std::uint64_t callbacks_lost() const { return callbacks_lost_; }
+  // Stalls past the device's stall time with the servo thread runnable (not given a CPU):
+  // given up to 50 ms before they count as a lost callback.
+  std::uint64_t servo_starved() const { return servo_starved_; }
   // From the last servo frame to the main thread's noticing that the callback was gone [ns].
   const LatencyHistogram& loss_detection() const { return loss_detection_; }
 
@@ -65,6 +71,8 @@ class DeviceClockedRun {
   std::atomic<bool> servo_busy_{false};  // a servo tick is inside step
   std::int64_t last_servo_ns_ = 0;       // servo thread only
   std::atomic<std::uint64_t> servo_steps_{0};
+  std::atomic<pid_t> servo_tid_{0};  // the servo thread (its first tick), for the watch
+  std::uint64_t servo_starved_ = 0;
   std::uint64_t main_steps_ = 0, callbacks_lost_ = 0, main_overruns_ = 0;
   LatencyHistogram servo_period_{1'000};  // 1 us bins
   LatencyHistogram main_lateness_;

@@ -4,6 +4,8 @@
 #include "hd_double/hd_double.hpp"
 
 #include <HD/hd.h>
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
@@ -169,11 +171,14 @@ void tick_locked() {
     push_error(HD_TIMER_ERROR);
   }
   if (!d.stopped_calling) {
-    // Highest priority first (a stable order among equals).
+    // Highest priority first, in scheduling order among equals (an insertion sort: no
+    // allocation on the servo thread, where std::stable_sort would take a buffer).
     std::array<std::size_t, kMaxCallbacks> order{};
-    for (std::size_t i = 0; i < kMaxCallbacks; ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return d.callbacks[a].priority > d.callbacks[b].priority; });
+    for (std::size_t i = 0; i < kMaxCallbacks; ++i) {
+      std::size_t j = i;
+      for (; j > 0 && d.callbacks[order[j - 1]].priority < d.callbacks[i].priority; --j) order[j] = order[j - 1];
+      order[j] = i;
+    }
     for (std::size_t i : order) {
       Callback& c = d.callbacks[i];
       if (!c.active) continue;
@@ -220,6 +225,11 @@ void tick() {
 }
 
 void scheduler_thread() {
+  // OpenHaptics' servo thread runs at a real-time priority; so does the double's where the
+  // host allows it (else it runs as a normal thread, and a loaded host can stall it).
+  sched_param priority{};
+  priority.sched_priority = 80;
+  pthread_setschedparam(pthread_self(), SCHED_FIFO, &priority);
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   while (g_device.running.load()) {

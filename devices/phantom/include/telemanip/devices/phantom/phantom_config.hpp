@@ -32,7 +32,7 @@ struct PhantomConfig {
                                    .release_fade_s = 0.020,
                                    .inertia_kgm2 = 6.0e-3};
   // [servo]
-  double stall_ms = 5.0;  // no servo frame for this long: the callback stopped (main thread's watch)
+  double stall_ms = 8.0;  // no servo frame for this long: the callback stopped (main thread's watch)
 };
 
 // Throws ConfigError "FILE: section.key: why".

@@ -1,0 +1,100 @@
+// The PHANTOM's servo callback clocking the local station, on the HD API double's 1 kHz
+// thread (tests/doubles/hd_api): the interval between two servo steps (its spread is the
+// callback's jitter), the station step's cost inside the callback, and every allocation made
+// on the servo thread while it ran (a counting operator new; the run fails if there was one).
+// The station is the real one: PhantomDevice, the P+d controller, a sealed UDP link, telemetry.
+// Usage: bench_phantom_servo [--seconds 20]
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <thread>
+
+#include "hd_double/hd_double.hpp"
+#include "telemanip/common/clock.hpp"
+#include "telemanip/common/csv_recorder.hpp"
+#include "telemanip/common/latency_histogram.hpp"
+#include "telemanip/devices/phantom/phantom_device.hpp"
+#include "telemanip/local/device_clocked_run.hpp"
+#include "telemanip/local/local_assembly.hpp"
+#include "telemanip/local/local_telemetry.hpp"
+#include "telemanip/protocol/udp_transport.hpp"
+
+using namespace telemanip;
+
+namespace {
+std::atomic<std::thread::id> g_servo_thread{};
+std::atomic<std::uint64_t> g_servo_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (std::this_thread::get_id() == g_servo_thread.load(std::memory_order_relaxed)) {
+    g_servo_allocations.fetch_add(1, std::memory_order_relaxed);
+  }
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+int main(int argc, char** argv) {
+  double seconds = 20;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = std::atof(argv[++i]);
+  }
+  hd_double::Config double_config;
+  double_config.operator_profile = "paper";
+  hd_double::configure(double_config);
+  devices::PhantomOptions po;
+  po.config.torque_limit_nm = 1.75;
+  local::LocalControlOptions options;
+  local::LocalParts parts = local::prepare_local(options, std::make_unique<devices::PhantomDevice>(po));
+  auto& device = dynamic_cast<devices::PhantomDevice&>(*parts.device);
+  // A receiver socket in this process stands in for the remote (never read: what overflows is
+  // dropped by the kernel at no cost to the sender), and every command is sealed.
+  protocol::UdpTransport sink(parse_endpoint("127.0.0.1:0", true), std::nullopt);
+  protocol::UdpTransport transport(parse_endpoint("127.0.0.1:0", true), Endpoint{"127.0.0.1", sink.local_port()});
+  protocol::Key key{};
+  key.fill(1);
+  protocol::Authenticator auth(key);
+  protocol::LocalLink link(auth, 1, protocol::ChannelModel(protocol::parse_channel_spec("none")), transport, false);
+  protocol::SecureChannel absent_remote(auth, protocol::Role::kResponder);
+  protocol::establish_in_process(link.channel(), absent_remote, 0);
+  CsvRecorder recorder("/dev/null", column_names<local::LocalRow>());
+  auto station_ptr = local::make_local(parts, link, &recorder);
+  local::LocalStation& station = *station_ptr;
+
+  StationRunOptions run_options;
+  run_options.duration_s = seconds;
+  local::DeviceClockedRun run(run_options, kNsPerMs, device);
+  run.attach(link, transport);
+  MonotonicClock clock;
+  LatencyHistogram step_cost;
+  std::uint64_t steps = 0;
+  auto step = [&](std::int64_t, std::int64_t now_ns) {
+    if (steps++ == 0) g_servo_thread.store(std::this_thread::get_id());
+    const std::int64_t t0 = clock.now_ns();
+    local::step_local(parts, station, now_ns);
+    step_cost.record(clock.now_ns() - t0);
+  };
+  run.run(step);
+  const std::uint64_t allocations = g_servo_allocations.load();
+  const auto& p = run.servo_period();
+  std::printf(
+      "PHANTOM servo callback on the HD API double for %.0f s (%llu servo steps, %llu main-thread steps, %llu "
+      "callbacks lost)\n",
+      seconds, static_cast<unsigned long long>(run.servo_steps()), static_cast<unsigned long long>(run.main_steps()),
+      static_cast<unsigned long long>(run.callbacks_lost()));
+  std::printf("servo period     p50 %7.1f us  p99 %7.1f us  p99.9 %7.1f us  max %8.1f us  (jitter p99 %+.1f us)\n",
+              p.percentile_us(0.5), p.percentile_us(0.99), p.percentile_us(0.999), p.max_us(),
+              p.percentile_us(0.99) - 1000.0);
+  std::printf("station step     p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", step_cost.percentile_us(0.5),
+              step_cost.percentile_us(0.99), step_cost.max_us());
+  std::printf("allocations on the servo thread: %llu\n", static_cast<unsigned long long>(allocations));
+  return allocations == 0 && run.callbacks_lost() == 0 ? 0 : 1;
+}

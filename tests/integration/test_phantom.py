@@ -1,0 +1,185 @@
+#!/usr/bin/python3
+"""Integration: local_station --device phantom on the HD API double (tests/doubles/hd_api) <->
+remote_station over UDP on localhost. The paper scenario side by side with the simulated
+device, and the faults the double injects: an HD error, a callback that stops being called and a
+handle let go at a wall, each judged by the device's torque (local.csv) and by the object's true
+angle at the remote (remote.csv)."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+sys.path.insert(0, os.path.dirname(__file__))
+import testmain  # noqa: E402
+import scenario  # noqa: E402
+from test_stations import LOCAL, REMOTE, BUILD, listening_port, wait_for_line  # noqa: E402
+
+LOCAL_HD = os.path.join(BUILD, "tests", "local_station_hd_double")
+PHANTOM_FILE = os.path.join(os.path.dirname(__file__), "..", "devices", "phantom_double.toml")
+TORQUE_LIMIT_NM = 1.75  # that file's base.torque_limit_nm
+
+
+def run_pair(run_dir, key, duration_s, local_cmd, env=None, delay="constant:delay=0.05", operator=None,
+             during=None, object_name="ellipsoid_25x18"):
+    """remote_station and one local (local_cmd: the program and its device options) for
+    duration_s; during(local_proc, local_log_path) runs while the local does."""
+    os.makedirs(run_dir, exist_ok=True)
+    rlog = open(os.path.join(run_dir, "remote.log"), "w")
+    remote = subprocess.Popen([REMOTE, "--key-file", key, "--bind", "127.0.0.1:0", "--delay", delay,
+                               "--object", object_name, "--duration", "0", "--log-dir", run_dir],
+                              stdout=rlog, stderr=subprocess.STDOUT)
+    try:
+        port = listening_port(os.path.join(run_dir, "remote.log"), remote)
+        llog_path = os.path.join(run_dir, "local.log")
+        with open(llog_path, "w") as llog:
+            local = subprocess.Popen([*local_cmd, "--key-file", key, "--remote", f"127.0.0.1:{port}", "--delay", delay,
+                                      "--operator", operator or "paper", "--duration", str(duration_s),
+                                      "--log-dir", run_dir],
+                                     stdout=llog, stderr=subprocess.STDOUT, env={**os.environ, **(env or {})})
+            if during:
+                during(local, llog_path)
+            local.wait(timeout=duration_s + 30)
+    finally:
+        remote.send_signal(signal.SIGINT)
+        remote.wait(timeout=20)
+        rlog.close()
+    return remote.returncode, local.returncode
+
+
+def log_tail(run_dir, n=8):
+    lines = [line for line in open(os.path.join(run_dir, "local.log")) if "[local] t" not in line]
+    return "".join(lines[-n:])
+
+
+def phantom(*extra):
+    return [LOCAL_HD, "--device", "phantom", "--phantom-config", PHANTOM_FILE, *extra]
+
+
+def figures(run_dir):
+    """The side-by-side figures of a paper-scenario run."""
+    lsum = json.load(open(os.path.join(run_dir, "local_summary.json")))
+    rsum = json.load(open(os.path.join(run_dir, "remote_summary.json")))
+    truth = rsum["grasp"]["truth"]
+    return {"tracking_rms_deg": truth["tracking_vs_true_rms_rad"] * scenario.RAD_TO_DEG,
+            "wall_ratio": lsum["tau_l_abs_mean_b1"] / lsum["tau_l_abs_mean_b0"],
+            "true_grip_in_band": truth["grip_within_fd_1p5_fraction"],
+            "time_with_b_s": lsum["time_with_b_s"]}
+
+
+def rows_between(rows, t0, t1):
+    return [r for r in rows if t0 <= r["t_s"] <= t1]
+
+
+class PhantomOnTheHdDouble(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_phantom_")
+        cls.key = os.path.join(cls.tmp.name, "k.key")
+        subprocess.run([LOCAL, "--keygen", cls.key], check=True, stdout=subprocess.DEVNULL)
+        cls.profile = os.path.join(cls.tmp.name, "profile.csv")
+        scenario.write_profile(cls.profile)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_paper_scenario_matches_the_simulated_device(self):
+        sim_dir, hd_dir = os.path.join(self.tmp.name, "sim"), os.path.join(self.tmp.name, "hd")
+        # The README's paper scenario: the paper operator, the paper delay, box40 (it meets walls).
+        rc = run_pair(sim_dir, self.key, 60, [LOCAL], delay="paper", object_name="box40")
+        self.assertEqual(rc, (0, 0), log_tail(sim_dir))
+        rc = run_pair(hd_dir, self.key, 60, phantom(), env={"TELEMANIP_HD_DOUBLE": "operator=paper"}, delay="paper",
+                      object_name="box40")
+        self.assertEqual(rc, (0, 0), log_tail(hd_dir))
+        sim, hd = figures(sim_dir), figures(hd_dir)
+        print(f"side by side, simulated device vs HD double: {json.dumps({'sim': sim, 'hd_double': hd})}")
+        lsum = json.load(open(os.path.join(hd_dir, "local_summary.json")))
+        self.assertEqual(lsum["device_clock"]["callbacks_lost"], 0)
+        self.assertGreater(lsum["device_clock"]["servo_steps"], 55_000)  # the device clocked it all
+        self.assertEqual(lsum["device_faults_latched"], 0)
+        self.assertLess(abs(hd["tracking_rms_deg"] - sim["tracking_rms_deg"]), 0.10 * sim["tracking_rms_deg"])
+        self.assertLess(abs(hd["wall_ratio"] - sim["wall_ratio"]), 0.10 * sim["wall_ratio"])
+        self.assertGreaterEqual(hd["true_grip_in_band"], 0.98)
+        self.assertGreaterEqual(sim["true_grip_in_band"], 0.98)
+
+    def fault_run(self, name, inject, rearm_after_s=None, duration_s=20):
+        """The scenario profile with `inject` (the double's NAME@SECONDS); SIGUSR1 rearm_after_s
+        after the fault is logged. Returns (local rows, remote rows, local summary, remote summary,
+        the local clock's time of the fault line)."""
+        run_dir = os.path.join(self.tmp.name, name)
+        marks = {}
+
+        def operate(local, log_path):
+            if rearm_after_s is None:
+                return
+            wait_for_line(log_path, "DEVICE FAULT", local, timeout_s=duration_s)
+            marks["fault_seen"] = time.monotonic()
+            time.sleep(rearm_after_s)
+            local.send_signal(signal.SIGUSR1)
+
+        rc = run_pair(run_dir, self.key, duration_s, phantom(),
+                      env={"TELEMANIP_HD_DOUBLE": f"operator={self.profile};inject={inject}"}, operator=self.profile,
+                      during=operate)
+        self.assertEqual(rc[0], 0)
+        local, remote, lsum, rsum = scenario.load(run_dir)
+        events = [line for line in open(os.path.join(run_dir, "local.log")) if "[local] t" not in line]
+        lsum["log_events"] = "".join(events[-12:])  # for the failure messages
+        return local, remote, lsum, rsum
+
+    def check_held_then_rearmed(self, local, remote, lsum, rsum, fault_s):
+        self.assertEqual(lsum["device_faults_latched"], 1, lsum["log_events"])
+        self.assertEqual(lsum["device_rearms"], 1, lsum["log_events"])
+        self.assertGreater(rsum["checker_iterations_held_for_operator_device"], 0)
+        # Torque 0 from the fault until the operator's act, the device healthy meanwhile.
+        off = [r for r in local if r["t_s"] >= local[0]["t_s"] + fault_s + 0.01 and abs(r["tau_device_nm"]) == 0.0]
+        self.assertGreater(len(off), 200 * 2.5, "torque was not held at 0 until the re-arm (200 rows/s)")
+        # The remote held the object: the true angle moved < 0.3 deg while the operator went on
+        # (both stations' rows carry CLOCK_MONOTONIC, one host: one time axis).
+        t0 = local[0]["t_s"]
+        held = rows_between(remote, t0 + fault_s + 0.3, t0 + fault_s + 2.5)
+        angles = [r["gamma_true_rad"] * scenario.RAD_TO_DEG for r in held]
+        self.assertLess(max(angles) - min(angles), 0.3, "the object moved while the operator's device was faulted")
+        self.assertLessEqual(lsum["max_torque_step_nm"], 0.05 * TORQUE_LIMIT_NM)
+
+    def test_an_hd_error_holds_the_remote_until_the_operator_rearms(self):
+        local, remote, lsum, rsum = self.fault_run("device_fault", "device_fault@8", rearm_after_s=3.0)
+        self.check_held_then_rearmed(local, remote, lsum, rsum, 8.0)
+        self.assertEqual(lsum["device_clock"]["callbacks_lost"], 1)
+        self.assertGreater(lsum["device_clock"]["main_thread_steps"], 2500)
+
+    def test_a_callback_that_stops_is_noticed_within_10_ms_and_the_remote_holds(self):
+        local, remote, lsum, rsum = self.fault_run("stop_calling", "stop_calling@8")
+        self.assertEqual(lsum["device_clock"]["callbacks_lost"], 1)
+        self.assertLessEqual(lsum["device_clock"]["loss_detected_after_max_ms"], 10.0)
+        # Nobody re-arms: the fault stays latched, the remote holds to the end. (A re-arm would
+        # be accepted, the device reporting no error, and the callback lost again 5 ms later:
+        # the double's scheduler never calls again.)
+        self.assertEqual(lsum["device_faults_latched"], 1)
+        self.assertGreater(rsum["checker_iterations_held_for_operator_device"], 0)
+        t0 = local[0]["t_s"]
+        angles = [r["gamma_true_rad"] * scenario.RAD_TO_DEG for r in rows_between(remote, t0 + 8.3, t0 + 19.0)]
+        self.assertLess(max(angles) - min(angles), 0.3, "the object moved while the device was gone")
+
+    def test_a_handle_let_go_at_the_wall_fades_the_torque_within_50_ms(self):
+        local, remote, lsum, rsum = self.fault_run("release", "release@14", duration_s=17)
+        t0 = local[0]["t_s"]
+        before = [abs(r["tau_device_nm"]) for r in rows_between(local, t0 + 13.5, t0 + 14.0)]
+        self.assertGreater(min(before), 0.1, "not pushing into the wall when the handle was let go")
+        around = [(round(r["t_s"] - t0, 3), round(r["q_l_rad"], 4), round(r["tau_device_nm"], 3))
+                  for r in rows_between(local, t0 + 13.98, t0 + 14.08)]
+        self.assertEqual(lsum["handle_releases_detected"], 1, f"{lsum['log_events']}\n(t, q, tau): {around}")
+        self.assertEqual(lsum["device_faults_latched"], 1)
+        after = rows_between(local, t0 + 14.05, t0 + 17.0)
+        self.assertLess(max(abs(r["tau_device_nm"]) for r in after), 0.1 * max(before))
+        # No oscillation: the fading torque keeps its sign until it is gone.
+        fading = [r["tau_device_nm"] for r in rows_between(local, t0 + 14.0, t0 + 14.05) if r["tau_device_nm"] != 0.0]
+        self.assertTrue(all(v * before[0] >= 0 for v in fading) or all(v > 0 for v in fading) or
+                        all(v < 0 for v in fading), f"the torque changed sign while fading: {fading}")
+
+
+if __name__ == "__main__":
+    testmain.main()
