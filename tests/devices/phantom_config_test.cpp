@@ -44,7 +44,7 @@ TEST(PhantomConfig, BadFilesStopWithOneLine) {
                      "velocity_fade_end_rad_s = 5\n")
                 .find("velocity_fade_end_rad_s"),
             std::string::npos);
-  EXPECT_NE(error_of("[servo]\nstall_ms = 20\n[base]\ntorque_limit_nm = 0.3\n").find("servo.stall_ms"),
+  EXPECT_NE(error_of("[servo]\nstall_ms = 200\n[base]\ntorque_limit_nm = 0.3\n").find("servo.stall_ms"),
             std::string::npos);
   EXPECT_NE(error_of("[base\n").find("p.toml"), std::string::npos);
 }

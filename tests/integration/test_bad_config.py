@@ -15,6 +15,7 @@ from test_stations import LOCAL, REMOTE  # noqa: E402
 BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__), "..", "..", "build"))
 SIM = os.path.join(BUILD, "sim", "telemanip_sim")
 RELAY = os.path.join(BUILD, "netem_scripts", "delay_relay")
+LOCAL_HD = os.path.join(BUILD, "tests", "local_station_hd_double")
 
 
 class BadConfig(unittest.TestCase):
@@ -83,10 +84,38 @@ class BadConfig(unittest.TestCase):
             (ok + ["--delay", "paper", "--tbar-l", "0.3", "--tbar-r", "0.3"], "--tbar-l"),
             (ok + ["--bind", f"127.0.0.1:{self.busy_port}"], str(self.busy_port)),
             (ok + ["--no-such-option"], "no-such-option"),
+            (ok + ["--device", "glove"], "--device"),
+            (ok + ["--device", "phantom"], "OpenHaptics"),  # this build has no SDK: how to get it
         ]
         for argv, mention in cases:
             with self.subTest(argv=argv[1:]):
                 self.refuse(argv, mention)
+
+    def test_local_station_on_a_phantom(self):
+        # local_station built on the HD API double: what a real PHANTOM's start refuses.
+        ok = [LOCAL_HD, "--remote", "127.0.0.1:47001", "--key-file", self.key, "--device", "phantom"]
+        d = self.tmp.name
+        files = {"high": "[base]\ntorque_limit_nm = 5.0\n", "none": "[base]\nlever_m = 0.2\n",
+                 "typo": "[base]\ntorque_limit_nm = 0.3\n[safety]\ntorque_rate = 9\n"}
+        for name, text in files.items():
+            with open(os.path.join(d, f"phantom_{name}.toml"), "w") as f:
+                f.write(text)
+        good = os.path.join(os.path.dirname(__file__), "..", "devices", "phantom_double.toml")
+        cases = [
+            (ok, "--phantom-config", ""),
+            (ok + ["--phantom-config", "/no/such.toml"], "/no/such.toml", ""),
+            (ok + ["--phantom-config", os.path.join(d, "phantom_high.toml")], "continuous torque", ""),
+            (ok + ["--phantom-config", os.path.join(d, "phantom_none.toml")], "base.torque_limit_nm is required", ""),
+            (ok + ["--phantom-config", os.path.join(d, "phantom_typo.toml")], "safety.torque_rate", ""),
+            (ok + ["--phantom-config", good], "reset pose", "calibration=manual"),
+        ]
+        for argv, mention, double in cases:
+            with self.subTest(argv=argv[5:], double=double):
+                os.environ["TELEMANIP_HD_DOUBLE"] = double
+                try:
+                    self.refuse(argv, mention)
+                finally:
+                    del os.environ["TELEMANIP_HD_DOUBLE"]
 
     def test_remote_station(self):
         ok = [REMOTE, "--bind", "127.0.0.1:0", "--key-file", self.key]  # port 0: any free one

@@ -19,8 +19,12 @@ import scenario  # noqa: E402
 from test_stations import LOCAL, REMOTE, BUILD, listening_port, wait_for_line  # noqa: E402
 
 LOCAL_HD = os.path.join(BUILD, "tests", "local_station_hd_double")
-PHANTOM_FILE = os.path.join(os.path.dirname(__file__), "..", "devices", "phantom_double.toml")
-TORQUE_LIMIT_NM = 1.75  # that file's base.torque_limit_nm
+DEVICES = os.path.join(os.path.dirname(__file__), "..", "devices")
+# The servo watch at its default 8 ms (the test of the watch), and at 50 ms for the others:
+# this VM stalls a vCPU for > 8 ms about once a minute (phantom_double_vm.toml says more).
+PHANTOM_FILE = os.path.join(DEVICES, "phantom_double.toml")
+PHANTOM_FILE_VM = os.path.join(DEVICES, "phantom_double_vm.toml")
+TORQUE_LIMIT_NM = 1.75  # both files' base.torque_limit_nm
 
 
 def run_pair(run_dir, key, duration_s, local_cmd, env=None, delay="constant:delay=0.05", operator=None,
@@ -51,18 +55,21 @@ def run_pair(run_dir, key, duration_s, local_cmd, env=None, delay="constant:dela
 
 
 def log_tail(run_dir, n=8):
-    lines = [line for line in open(os.path.join(run_dir, "local.log")) if "[local] t" not in line]
+    with open(os.path.join(run_dir, "local.log")) as f:
+        lines = [line for line in f if "[local] t" not in line]
     return "".join(lines[-n:])
 
 
-def phantom(*extra):
-    return [LOCAL_HD, "--device", "phantom", "--phantom-config", PHANTOM_FILE, *extra]
+def phantom(config=PHANTOM_FILE_VM):
+    return [LOCAL_HD, "--device", "phantom", "--phantom-config", config]
 
 
 def figures(run_dir):
     """The side-by-side figures of a paper-scenario run."""
-    lsum = json.load(open(os.path.join(run_dir, "local_summary.json")))
-    rsum = json.load(open(os.path.join(run_dir, "remote_summary.json")))
+    with open(os.path.join(run_dir, "local_summary.json")) as f:
+        lsum = json.load(f)
+    with open(os.path.join(run_dir, "remote_summary.json")) as f:
+        rsum = json.load(f)
     truth = rsum["grasp"]["truth"]
     return {"tracking_rms_deg": truth["tracking_vs_true_rms_rad"] * scenario.RAD_TO_DEG,
             "wall_ratio": lsum["tau_l_abs_mean_b1"] / lsum["tau_l_abs_mean_b0"],
@@ -97,7 +104,9 @@ class PhantomOnTheHdDouble(unittest.TestCase):
         self.assertEqual(rc, (0, 0), log_tail(hd_dir))
         sim, hd = figures(sim_dir), figures(hd_dir)
         print(f"side by side, simulated device vs HD double: {json.dumps({'sim': sim, 'hd_double': hd})}")
-        lsum = json.load(open(os.path.join(hd_dir, "local_summary.json")))
+        with open(os.path.join(hd_dir, "local_summary.json")) as f:
+            lsum = json.load(f)
+        print(f"device clock: {json.dumps(lsum['device_clock'])}")
         self.assertEqual(lsum["device_clock"]["callbacks_lost"], 0)
         self.assertGreater(lsum["device_clock"]["servo_steps"], 55_000)  # the device clocked it all
         self.assertEqual(lsum["device_faults_latched"], 0)
@@ -106,7 +115,7 @@ class PhantomOnTheHdDouble(unittest.TestCase):
         self.assertGreaterEqual(hd["true_grip_in_band"], 0.98)
         self.assertGreaterEqual(sim["true_grip_in_band"], 0.98)
 
-    def fault_run(self, name, inject, rearm_after_s=None, duration_s=20):
+    def fault_run(self, name, inject, rearm_after_s=None, duration_s=20, config=PHANTOM_FILE_VM):
         """The scenario profile with `inject` (the double's NAME@SECONDS); SIGUSR1 rearm_after_s
         after the fault is logged. Returns (local rows, remote rows, local summary, remote summary,
         the local clock's time of the fault line)."""
@@ -121,12 +130,13 @@ class PhantomOnTheHdDouble(unittest.TestCase):
             time.sleep(rearm_after_s)
             local.send_signal(signal.SIGUSR1)
 
-        rc = run_pair(run_dir, self.key, duration_s, phantom(),
+        rc = run_pair(run_dir, self.key, duration_s, phantom(config),
                       env={"TELEMANIP_HD_DOUBLE": f"operator={self.profile};inject={inject}"}, operator=self.profile,
                       during=operate)
         self.assertEqual(rc[0], 0)
         local, remote, lsum, rsum = scenario.load(run_dir)
-        events = [line for line in open(os.path.join(run_dir, "local.log")) if "[local] t" not in line]
+        with open(os.path.join(run_dir, "local.log")) as f:
+            events = [line for line in f if "[local] t" not in line]
         lsum["log_events"] = "".join(events[-12:])  # for the failure messages
         return local, remote, lsum, rsum
 
@@ -152,7 +162,9 @@ class PhantomOnTheHdDouble(unittest.TestCase):
         self.assertGreater(lsum["device_clock"]["main_thread_steps"], 2500)
 
     def test_a_callback_that_stops_is_noticed_within_10_ms_and_the_remote_holds(self):
-        local, remote, lsum, rsum = self.fault_run("stop_calling", "stop_calling@8")
+        local, remote, lsum, rsum = self.fault_run("stop_calling", "stop_calling@8", config=PHANTOM_FILE)
+        print(f"callback stopped: detected {lsum['device_clock']['loss_detected_after_max_ms']:.1f} ms after its last "
+              f"frame; the remote held for {rsum['checker_iterations_held_for_operator_device']} Checker iterations")
         self.assertEqual(lsum["device_clock"]["callbacks_lost"], 1)
         self.assertLessEqual(lsum["device_clock"]["loss_detected_after_max_ms"], 10.0)
         # Nobody re-arms: the fault stays latched, the remote holds to the end. (A re-arm would
@@ -173,6 +185,7 @@ class PhantomOnTheHdDouble(unittest.TestCase):
                   for r in rows_between(local, t0 + 13.98, t0 + 14.08)]
         self.assertEqual(lsum["handle_releases_detected"], 1, f"{lsum['log_events']}\n(t, q, tau): {around}")
         self.assertEqual(lsum["device_faults_latched"], 1)
+        print(f"handle let go at the wall: (t, q, tau) {around}")
         after = rows_between(local, t0 + 14.05, t0 + 17.0)
         self.assertLess(max(abs(r["tau_device_nm"]) for r in after), 0.1 * max(before))
         # No oscillation: the fading torque keeps its sign until it is gone.

@@ -46,7 +46,7 @@ PhantomConfig parse_phantom_config(const std::string& text, const std::string& s
     throw ConfigError(source + ": safety.velocity_fade_end_rad_s must be above velocity_fade_start_rad_s");
   }
   const auto* servo = r.section("servo", {"stall_ms"});
-  r.number(servo, "servo", "stall_ms", c.stall_ms, 2.0, 9.0);
+  r.number(servo, "servo", "stall_ms", c.stall_ms, 2.0, 100.0);
   return c;
 }
 
