@@ -176,6 +176,9 @@ struct StationRig {
   PhantomDevice device;
   local::LocalStation station;
   std::int64_t now_ns = 0;
+  double gamma_r_rad = 0.1;  // what the remote answers
+  std::uint8_t b = 0;
+  std::uint16_t flags = 0;
   std::vector<double> torques;  // the base torque acting, per tick [Nm]
 
   StationRig() : device(options()), station(local::LocalStationConfig{}, device, link, nullptr) {
@@ -188,7 +191,9 @@ struct StationRig {
     remote.service(now_ns);
     if (remote.receiver().take_fresh()) {
       protocol::FeedbackMsg fb;
-      fb.gamma_r_rad = 0.1;  // the object is at 0.1 rad, the handle at 0: the coupling pulls
+      fb.gamma_r_rad = gamma_r_rad;  // the object at 0.1 rad, the handle at 0: the coupling pulls
+      fb.b = b;
+      fb.flags = flags;
       fb.grasp_state = protocol::GraspState::kHolding;
       remote.send(fb, now_ns);
     }
@@ -246,4 +251,25 @@ TEST(PhantomStation, AnHdErrorHoldsTheRemoteAndOnlyTheOperatorRearmsWithARamp) {
   EXPECT_GT(r.torques.back() * pulling, 0.0);
   EXPECT_GT(std::abs(r.torques.back()), 0.5 * std::abs(pulling));
   EXPECT_LT(std::abs(r.torques[from + 100]), 0.2 * std::abs(pulling));  // 0.1 s in: still low
+}
+
+// The slew limit on the real adapter: B rises with the handle already 0.2 rad of gamma past
+// where the remote froze, so the wall spring asks for its whole torque at once; the device's
+// torque moves by at most 0.08 Nm a frame (80 Nm/s).
+TEST(PhantomStation, AWallAskedAtOnceIsSlewLimitedAtTheDevice) {
+  hd_double::configure(manual());
+  StationRig r;
+  ASSERT_TRUE(r.device.start_servo(&StationRig::tick, &r));
+  r.run(300);
+  r.gamma_r_rad = -0.2;
+  r.b = 1;
+  r.flags = protocol::kFlagRefusedPositive;
+  r.run(300);
+  double largest = 0.0, strongest = 0.0;
+  for (std::size_t i = 300; i < r.torques.size(); ++i) {
+    largest = std::max(largest, std::abs(r.torques[i] - r.torques[i - 1]));
+    strongest = std::max(strongest, std::abs(r.torques[i]));
+  }
+  EXPECT_GT(strongest, 0.5) << "the wall did push";
+  EXPECT_LE(largest, 0.08 + 1e-9);
 }

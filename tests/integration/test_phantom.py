@@ -6,6 +6,7 @@ handle let go at a wall, each judged by the device's torque (local.csv) and by t
 angle at the remote (remote.csv)."""
 import json
 import os
+import pty
 import signal
 import subprocess
 import sys
@@ -28,7 +29,7 @@ TORQUE_LIMIT_NM = 1.75  # both files' base.torque_limit_nm
 
 
 def run_pair(run_dir, key, duration_s, local_cmd, env=None, delay="constant:delay=0.05", operator=None,
-             during=None, object_name="ellipsoid_25x18"):
+             during=None, object_name="ellipsoid_25x18", stdin=None):
     """remote_station and one local (local_cmd: the program and its device options) for
     duration_s; during(local_proc, local_log_path) runs while the local does."""
     os.makedirs(run_dir, exist_ok=True)
@@ -43,7 +44,8 @@ def run_pair(run_dir, key, duration_s, local_cmd, env=None, delay="constant:dela
             local = subprocess.Popen([*local_cmd, "--key-file", key, "--remote", f"127.0.0.1:{port}", "--delay", delay,
                                       "--operator", operator or "paper", "--duration", str(duration_s),
                                       "--log-dir", run_dir],
-                                     stdout=llog, stderr=subprocess.STDOUT, env={**os.environ, **(env or {})})
+                                     stdout=llog, stderr=subprocess.STDOUT, env={**os.environ, **(env or {})},
+                                     stdin=stdin)
             if during:
                 during(local, llog_path)
             local.wait(timeout=duration_s + 30)
@@ -115,24 +117,31 @@ class PhantomOnTheHdDouble(unittest.TestCase):
         self.assertGreaterEqual(hd["true_grip_in_band"], 0.98)
         self.assertGreaterEqual(sim["true_grip_in_band"], 0.98)
 
-    def fault_run(self, name, inject, rearm_after_s=None, duration_s=20, config=PHANTOM_FILE_VM):
+    def fault_run(self, name, inject, rearm_after_s=None, duration_s=20, config=PHANTOM_FILE_VM, rearm_by="signal"):
         """The scenario profile with `inject` (the double's NAME@SECONDS); SIGUSR1 rearm_after_s
         after the fault is logged. Returns (local rows, remote rows, local summary, remote summary,
         the local clock's time of the fault line)."""
         run_dir = os.path.join(self.tmp.name, name)
-        marks = {}
+        # The operator's terminal: the station reads `r` + Enter from it (a pty: it is a tty).
+        terminal, station_side = pty.openpty()
 
         def operate(local, log_path):
             if rearm_after_s is None:
                 return
             wait_for_line(log_path, "DEVICE FAULT", local, timeout_s=duration_s)
-            marks["fault_seen"] = time.monotonic()
             time.sleep(rearm_after_s)
-            local.send_signal(signal.SIGUSR1)
+            if rearm_by == "key":
+                os.write(terminal, b"r\n")
+            else:
+                local.send_signal(signal.SIGUSR1)
 
-        rc = run_pair(run_dir, self.key, duration_s, phantom(config),
-                      env={"TELEMANIP_HD_DOUBLE": f"operator={self.profile};inject={inject}"}, operator=self.profile,
-                      during=operate)
+        try:
+            rc = run_pair(run_dir, self.key, duration_s, phantom(config),
+                          env={"TELEMANIP_HD_DOUBLE": f"operator={self.profile};inject={inject}"},
+                          operator=self.profile, during=operate, stdin=station_side)
+        finally:
+            os.close(terminal)
+            os.close(station_side)
         self.assertEqual(rc[0], 0)
         local, remote, lsum, rsum = scenario.load(run_dir)
         with open(os.path.join(run_dir, "local.log")) as f:
@@ -160,6 +169,11 @@ class PhantomOnTheHdDouble(unittest.TestCase):
         self.check_held_then_rearmed(local, remote, lsum, rsum, 8.0)
         self.assertEqual(lsum["device_clock"]["callbacks_lost"], 1)
         self.assertGreater(lsum["device_clock"]["main_thread_steps"], 2500)
+
+    def test_the_terminal_key_rearms_after_a_comm_error(self):
+        local, remote, lsum, rsum = self.fault_run("comm_error", "comm_error@8", rearm_after_s=3.0, rearm_by="key")
+        self.check_held_then_rearmed(local, remote, lsum, rsum, 8.0)
+        self.assertIn("HD_COMM_ERROR", lsum["log_events"])
 
     def test_a_callback_that_stops_is_noticed_within_10_ms_and_the_remote_holds(self):
         local, remote, lsum, rsum = self.fault_run("stop_calling", "stop_calling@8", config=PHANTOM_FILE)
