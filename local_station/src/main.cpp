@@ -300,6 +300,7 @@ int run(int argc, char** argv) {
   local::LocalParts parts = prepare_device(o);
   const std::size_t shim_slots = protocol::shim_capacity_for(o.ctl.rate_hz, outgoing);
   auto key = protocol::resolve_key(o.sec, "local_station");
+  const protocol::KeyWipeGuard wipe_key_on_exit(key);
   const auto console_options =
       console::finish_console_options(o.console, key ? key->data() : nullptr, key ? key->size() : 0);
   protocol::UdpTransport transport(bind_ep, remote_ep);

@@ -23,7 +23,7 @@ void ensure_sodium() {
 static_assert(crypto_kdf_KEYBYTES == kKeySize);
 static_assert(crypto_aead_chacha20poly1305_ietf_KEYBYTES == kKeySize);
 
-Key load_key_file(const std::string& path) {
+std::optional<Key> load_key_file(const std::string& path) {
   ensure_sodium();
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw ConfigError("key file '" + path + "': " + std::strerror(errno));
@@ -45,14 +45,14 @@ Key load_key_file(const std::string& path) {
   std::size_t len = n > 0 ? static_cast<std::size_t>(n) : 0;
   if (len > 0 && text[len - 1] == '\n') --len;
   if (len > 0 && text[len - 1] == '\r') --len;
-  Key key{};
+  std::optional<Key> key(std::in_place);  // the one copy: returned without a move (NRVO)
   std::size_t bin_len = 0;
   const bool ok = len == 2 * kKeySize &&
-                  sodium_hex2bin(key.data(), key.size(), text.data(), len, nullptr, &bin_len, nullptr) == 0 &&
+                  sodium_hex2bin(key->data(), key->size(), text.data(), len, nullptr, &bin_len, nullptr) == 0 &&
                   bin_len == kKeySize;
   sodium_memzero(text.data(), text.size());
   if (!ok) {
-    sodium_memzero(key.data(), key.size());
+    wipe_key(key);
     throw ConfigError("key file '" + path +
                       "' must hold exactly 64 hex characters and a newline (make one with --keygen)");
   }
@@ -62,6 +62,10 @@ Key load_key_file(const std::string& path) {
 void wipe_key(std::optional<Key>& key) {
   if (key) sodium_memzero(key->data(), key->size());
   key.reset();
+}
+
+void wipe_bytes(std::span<std::uint8_t> bytes) {
+  sodium_memzero(bytes.data(), bytes.size());
 }
 
 void write_new_key_file(const std::string& path) {

@@ -226,6 +226,7 @@ int run(int argc, char** argv) {
                      o.allow_unsafe_gains);
   remote::RemoteParts parts = prepare_hand(o);
   auto key = protocol::resolve_key(o.sec, "remote_station");
+  const protocol::KeyWipeGuard wipe_key_on_exit(key);
   const auto console_options =
       console::finish_console_options(o.console, key ? key->data() : nullptr, key ? key->size() : 0);
   protocol::UdpTransport transport(bind_ep, peer_ep);

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <limits>
+
 #include <gtest/gtest.h>
 
 #include "keyed_pair.hpp"
@@ -39,8 +41,9 @@ TEST(KeyFile, KeygenWritesMode0600AndLoads) {
   struct stat st {};
   ASSERT_EQ(stat(path.c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0600);
-  const Key a = load_key_file(path);
-  EXPECT_NE(a, Key{});
+  const auto a = load_key_file(path);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_NE(*a, Key{});
   EXPECT_THROW(write_new_key_file(path), ConfigError);  // never overwrites a key
 }
 
@@ -107,6 +110,18 @@ TEST(KeyFile, WipeKeyZeroesAndEmpties) {
   EXPECT_EQ(*storage, Key{});  // the bytes the optional held are zero (its storage outlives reset())
 }
 
+TEST(KeyFile, TheWipeGuardWipesOnAnError) {
+  std::optional<Key> key = key_of(7);
+  const std::uint8_t* bytes = key->data();
+  try {
+    const KeyWipeGuard guard(key);
+    throw ConfigError("the port is busy");
+  } catch (const ConfigError&) {
+  }
+  EXPECT_FALSE(key.has_value());
+  EXPECT_TRUE(std::all_of(bytes, bytes + kKeySize, [](std::uint8_t b) { return b == 0; }));
+}
+
 TEST(Receiver, CommandsDelayedBeyondTheBoundAreTooLateAndMoveNothing) {
   // Commands withheld for 3 s and delivered 20 s later (a relay that holds packets back, or an attacker):
   // authentic and newer than anything accepted, but beyond the delay condition (3) assumes.
@@ -157,6 +172,20 @@ TEST(Receiver, AcceptsValidAndRejectsTamperedOrForged) {
   EXPECT_EQ(rx.counters().accepted, 1u);
   EXPECT_EQ(rx.counters().rejected_for(DecodeStatus::kBadMac), 3u);
   EXPECT_EQ(rx.counters().datagrams, 5u);
+}
+
+TEST(Receiver, NoPlaintextIsLeftInTheScratchBuffer) {
+  KeyedPair pair(key_of(1));
+  MessageSender tx(pair.initiator, 11);
+  MessageReceiver<CommandMsg> rx(pair.responder);
+  const DatagramBuffer zeros{};
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 100, 0.75), 100), DecodeStatus::kOk);
+  EXPECT_EQ(rx.newest().gamma_l_rad, 0.75);  // the value lives on in the message only
+  EXPECT_EQ(rx.plaintext_scratch(), zeros);
+  // Opened but refused (a non-finite field, sealed by the genuine sender): wiped as well.
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 200, std::numeric_limits<double>::quiet_NaN()), 200),
+            DecodeStatus::kNonFinite);
+  EXPECT_EQ(rx.plaintext_scratch(), zeros);
 }
 
 TEST(Receiver, ThePayloadIsEncrypted) {

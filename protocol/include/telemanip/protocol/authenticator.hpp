@@ -14,12 +14,28 @@ using Key = std::array<std::uint8_t, kKeySize>;
 
 // Key files hold the key as 64 hex characters and a newline, mode 0600.
 // Throws ConfigError naming the file when it is missing, unreadable, accessible by group or
-// others, or holds anything but the key.
-Key load_key_file(const std::string& path);
+// others, or holds anything but the key. Returned as the optional the programs keep (built in
+// place: no copy of the key is left behind in a temporary).
+std::optional<Key> load_key_file(const std::string& path);
 // Writes a fresh random key with mode 0600, atomically; refuses to overwrite an existing file.
 void write_new_key_file(const std::string& path);
 // Overwrites a key in memory with zeros (not optimised away) and empties it.
 void wipe_key(std::optional<Key>& key);
+// Overwrites bytes that held secrets or plaintext with zeros (not optimised away).
+void wipe_bytes(std::span<std::uint8_t> bytes);
+
+// Wipes a key when the scope ends however it ends: an error on the way from the key file to
+// the Authenticator (a busy port, a bad log dir) leaves no copy behind.
+class KeyWipeGuard {
+ public:
+  explicit KeyWipeGuard(std::optional<Key>& key) : key_(key) {}
+  ~KeyWipeGuard() { wipe_key(key_); }
+  KeyWipeGuard(const KeyWipeGuard&) = delete;
+  KeyWipeGuard& operator=(const KeyWipeGuard&) = delete;
+
+ private:
+  std::optional<Key>& key_;
+};
 
 // A random 64-bit session id from the OS generator (never 0).
 std::uint64_t random_session_id();

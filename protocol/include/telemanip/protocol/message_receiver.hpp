@@ -107,6 +107,8 @@ class MessageReceiver {
   const LatencyHistogram& one_way_delay() const { return one_way_delay_; }
   // The same at 1 us resolution up to 20 ms (software latency with no shim delay).
   const LatencyHistogram& one_way_delay_fine() const { return one_way_fine_; }
+  // The scratch buffer the payload is opened into (all zeros between datagrams; for its test).
+  const DatagramBuffer& plaintext_scratch() const { return plain_; }
 
  private:
   void count_rejected(DecodeStatus s) { ++counters_.rejected[static_cast<std::size_t>(s)]; }
@@ -119,7 +121,9 @@ class MessageReceiver {
       return DecodeStatus::kUnknownSession;
     }
     if (!channel_.cipher(slot).open(d, plain_)) return DecodeStatus::kBadMac;
-    if (auto s = decode(std::span<const std::uint8_t>(plain_.data(), d.size()), msg); s != DecodeStatus::kOk) return s;
+    const DecodeStatus decoded = decode(std::span<const std::uint8_t>(plain_.data(), d.size()), msg);
+    wipe_bytes(std::span(plain_.data(), d.size()));  // the plaintext lives on only in msg
+    if (decoded != DecodeStatus::kOk) return decoded;
     if (slot != SecureChannel::Slot::kLive) channel_.confirm(slot);
     if (id != stream_session_) {  // the first datagram of a newly live session
       stream_session_ = id;
