@@ -17,7 +17,7 @@ log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 bench() {
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build -j "$(nproc)" --target bench_components bench_loop bench_udp_pingpong bench_remote_tick local_station remote_station telemanip_sim >/dev/null
+cmake --build build -j "$(nproc)" --target bench_components bench_loop bench_udp_pingpong bench_remote_tick bench_phantom_servo local_station remote_station telemanip_sim >/dev/null
 out=$(mktemp -d)
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), kernel $(uname -r)"
 echo
@@ -131,6 +131,9 @@ for n in 1 2 4; do
   end=$(date +%s.%N)
   /usr/bin/python3 -c "n=$n; w=$end-$start; print(f'{n} parallel: {w:.2f} s wall, {60/w:.0f}x real time each, {n*60/w:.0f}x aggregate')"
 done
+echo
+echo "== the PHANTOM's servo callback clocking the local station, on the HD API double ($secs s)"
+./build/bench/bench_phantom_servo --seconds "$secs" 2>/dev/null | grep -v "^\["
 rm -rf "$out"
 }
 bench 2>&1 | tee "$log"
