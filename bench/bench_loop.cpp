@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "sealed_link_to_sink.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/latency_histogram.hpp"
@@ -75,16 +76,8 @@ int main(int argc, char** argv) {
   LatencyHistogram station_hist;
   std::thread station_thread([&] {
     prepare_loop_thread(rt);  // as the station programs' loop thread: also its slice and timer slack
-    // A receiver socket in this process stands in for the remote (it is never read: the kernel
-    // drops what overflows, which costs the sender nothing extra).
-    protocol::UdpTransport sink(parse_endpoint("127.0.0.1:0", true), std::nullopt);
-    protocol::UdpTransport transport(parse_endpoint("127.0.0.1:0", true), Endpoint{"127.0.0.1", sink.local_port()});
-    protocol::Key key{};
-    key.fill(1);
-    protocol::Authenticator auth(key);
-    protocol::LocalLink link(auth, 1, protocol::ChannelModel(protocol::parse_channel_spec("none")), transport, false);
-    protocol::SecureChannel absent_remote(auth, protocol::Role::kResponder);
-    protocol::establish_in_process(link.channel(), absent_remote, 0);  // every command is sealed, as in a session
+    bench::SealedLinkToSink net;
+    protocol::LocalLink& link = net.link;
     local::LocalControlOptions options;
     options.operator_profile = "sine";
     local::LocalParts parts = sim::prepare_simulated_local(options);
@@ -93,7 +86,7 @@ int main(int argc, char** argv) {
     local::LocalStation& station = *station_ptr;
     MonotonicClock clock;
     FixedRateLoop loop(clock, kNsPerMs);
-    FdReadinessWaiter socket_waiter(transport.native_fd(), clock);
+    FdReadinessWaiter socket_waiter(net.transport.native_fd(), clock);
     loop.start();
     const std::int64_t n = static_cast<std::int64_t>(seconds * 1000);
     for (std::int64_t i = 0; i < n; ++i) {

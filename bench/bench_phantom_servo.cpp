@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "hd_double/hd_double.hpp"
+#include "sealed_link_to_sink.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/csv_recorder.hpp"
 #include "telemanip/common/latency_histogram.hpp"
@@ -19,7 +20,6 @@
 #include "telemanip/local/device_clocked_run.hpp"
 #include "telemanip/local/local_assembly.hpp"
 #include "telemanip/local/local_telemetry.hpp"
-#include "telemanip/protocol/udp_transport.hpp"
 
 using namespace telemanip;
 
@@ -55,16 +55,8 @@ int main(int argc, char** argv) {
   local::LocalControlOptions options;
   local::LocalParts parts = local::prepare_local(options, std::make_unique<devices::PhantomDevice>(po));
   auto& device = dynamic_cast<devices::PhantomDevice&>(*parts.device);
-  // A receiver socket in this process stands in for the remote (never read: what overflows is
-  // dropped by the kernel at no cost to the sender), and every command is sealed.
-  protocol::UdpTransport sink(parse_endpoint("127.0.0.1:0", true), std::nullopt);
-  protocol::UdpTransport transport(parse_endpoint("127.0.0.1:0", true), Endpoint{"127.0.0.1", sink.local_port()});
-  protocol::Key key{};
-  key.fill(1);
-  protocol::Authenticator auth(key);
-  protocol::LocalLink link(auth, 1, protocol::ChannelModel(protocol::parse_channel_spec("none")), transport, false);
-  protocol::SecureChannel absent_remote(auth, protocol::Role::kResponder);
-  protocol::establish_in_process(link.channel(), absent_remote, 0);
+  bench::SealedLinkToSink net;
+  protocol::LocalLink& link = net.link;
   CsvRecorder recorder("/dev/null", column_names<local::LocalRow>());
   auto station_ptr = local::make_local(parts, link, &recorder);
   local::LocalStation& station = *station_ptr;
@@ -72,7 +64,7 @@ int main(int argc, char** argv) {
   StationRunOptions run_options;
   run_options.duration_s = seconds;
   local::DeviceClockedRun run(run_options, kNsPerMs, device);
-  run.attach(link, transport);
+  run.attach(link, net.transport);
   MonotonicClock clock;
   LatencyHistogram step_cost;
   std::uint64_t steps = 0;

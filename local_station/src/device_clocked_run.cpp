@@ -2,7 +2,6 @@
 
 #include <spdlog/spdlog.h>
 #include <sys/syscall.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -34,16 +33,10 @@ bool thread_runnable(pid_t tid) {
   const char* close = std::strrchr(buf, ')');  // "tid (comm) S ...": comm may hold spaces
   return n > 0 && close && close[1] == ' ' && close[2] == 'R';
 }
-
-void sleep_until_ns(std::int64_t t_ns) {
-  timespec ts{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
-  }
-}
 }  // namespace
 
 DeviceClockedRun::DeviceClockedRun(const StationRunOptions& o, std::int64_t period_ns, ServoClockedDevice& device)
-    : period_ns_(period_ns), duration_s_(o.duration_s), device_(device) {
+    : loop_(clock_, period_ns), duration_s_(o.duration_s), device_(device) {
   // The main thread only watches while the device clocks; it runs the station itself only
   // while the callback is gone, and then as the real-time loop would (--rt applies to it).
   const LoopThreadSetup setup = prepare_loop_thread(o.rt);
@@ -89,17 +82,17 @@ void DeviceClockedRun::run_erased(StepFn step, void* context) {
   if (!device_clocks) take_clock_from_device(start_ns_, start_ns_, false);
   std::uint64_t frames_seen = device_.servo_frames();
   std::int64_t last_frame_ns = start_ns_;
-  std::int64_t next_ns = start_ns_ + period_ns_;
   bool in_grace = false;
+  loop_.start();
   while (!stop_requested()) {
-    sleep_until_ns(next_ns);
+    const std::int64_t tick_ns = loop_.wait_next();
     const std::int64_t now_ns = clock_.now_ns();
     if (now_ns >= end_ns) break;
     if (device_clocks) {
       // A frame since the last look, or a look that is itself late (the whole VM stalled:
       // the servo may not have had its turn yet): the callback is alive as of now.
       const auto frames = device_.servo_frames();
-      if (frames != frames_seen || now_ns - next_ns > period_ns_) {
+      if (frames != frames_seen || now_ns - tick_ns > loop_.period_ns()) {
         frames_seen = frames;
         last_frame_ns = now_ns;
       }
@@ -120,8 +113,8 @@ void DeviceClockedRun::run_erased(StepFn step, void* context) {
       }
     }
     if (!device_clocks) {
-      main_lateness_.record(now_ns - next_ns);
-      step_(step_context_, next_ns, now_ns);
+      main_lateness_.record(now_ns - tick_ns);
+      step_(step_context_, tick_ns, now_ns);
       ++main_steps_;
       if (device_.wants_servo()) {  // re-armed: the device's clock again
         main_owns_.store(false);
@@ -130,11 +123,6 @@ void DeviceClockedRun::run_erased(StepFn step, void* context) {
         device_clocks = device_.start_servo(&DeviceClockedRun::servo_tick, this);
         if (!device_clocks) take_clock_from_device(now_ns, now_ns, false);
       }
-    }
-    next_ns += period_ns_;
-    if (now_ns - next_ns > period_ns_) {  // a stall: re-anchor rather than burst
-      ++main_overruns_;
-      next_ns = now_ns + period_ns_;
     }
   }
   end_ns_ = clock_.now_ns();

@@ -60,10 +60,9 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   double q = last_q_;
   const bool have_q = read_device(now_ns, q);
   if (!have_q || (latch_.latched() && latch_.gain(now_ns) == 0.0)) {
-    if (have_q) {
-      device_.write(0.0);
-      last_q_ = q;
-    }
+    device_.write(0.0);
+    if (have_q) last_q_ = q;
+    show_latch();
     safety_.zeroed();
     last_torque_nm_ = 0.0;
     status_.tau_device_nm = 0.0;
@@ -102,7 +101,22 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   // Mean |tau^l| with and without B: how much more the operator feels at a wall.
   tau_abs_sum_[status_.b ? 1 : 0] += std::abs(out.tau_l);
   ++tau_ticks_[status_.b ? 1 : 0];
+  show_latch();
   record(now_ns, q, out);
+}
+
+void LocalStation::trip(const char* reason, std::int64_t now_ns, bool fading) {
+  if (!latch_.latched()) ++faults_latched_;  // a latched device fails every read after: one fault
+  if (fading) {
+    latch_.trip_fading(reason, now_ns);
+  } else {
+    latch_.trip_now(reason, now_ns);
+  }
+}
+
+void LocalStation::show_latch() {
+  status_.device_fault = latch_.latched();
+  status_.device_fault_reason = latch_.latched() ? latch_.reason() : "";
 }
 
 bool LocalStation::read_device(std::int64_t now_ns, double& q) {
@@ -113,14 +127,7 @@ bool LocalStation::read_device(std::int64_t now_ns, double& q) {
     return true;
   }  // q stays the last good angle: the command carries it
   const char* why = device_.fault_reason();
-  if (!latch_.latched()) {
-    ++faults_latched_;
-    ++device_errors_;  // the errors that latched a fault (a latched device fails every read after)
-  }
-  latch_.trip_now(why ? why : (st == DeviceStatus::kOk ? "the device read a non-finite angle" : to_string(st)), now_ns);
-  device_.write(0.0);
-  status_.device_fault = true;
-  status_.device_fault_reason = latch_.reason();
+  trip(why ? why : (st == DeviceStatus::kOk ? "the device read a non-finite angle" : to_string(st)), now_ns, false);
   return false;
 }
 
@@ -139,8 +146,6 @@ void LocalStation::consider_rearm(std::int64_t now_ns) {
   latch_.rearm(now_ns);
   safety_.zeroed();
   ++rearms_;
-  status_.device_fault = false;
-  status_.device_fault_reason = "";
 }
 
 double LocalStation::write_torque(std::int64_t now_ns, double q, double tau_nm) {
@@ -148,25 +153,16 @@ double LocalStation::write_torque(std::int64_t now_ns, double q, double tau_nm) 
   const double tau = safety_.shape(q, tau_nm * gain);
   if (safety_.take_released() && !latch_.latched()) {
     ++releases_;
-    ++faults_latched_;
-    latch_.trip_fading("the handle was released (the joint ran free under the torque)", now_ns);
-    status_.device_fault = true;
-    status_.device_fault_reason = latch_.reason();
+    trip("the handle was released (the joint ran free under the torque)", now_ns, true);
   }
   if (!latch_.latched()) max_torque_step_nm_ = std::max(max_torque_step_nm_, std::abs(tau - last_torque_nm_));
   last_torque_nm_ = tau;
   status_.torque_gain = gain;
   if (device_.write(tau) != DeviceStatus::kOk) {
-    if (!latch_.latched()) {
-      ++faults_latched_;
-      ++device_errors_;
-    }
     const char* why = device_.fault_reason();
-    latch_.trip_now(why ? why : "the device refused the torque", now_ns);
+    trip(why ? why : "the device refused the torque", now_ns, false);
     device_.write(0.0);
     safety_.zeroed();
-    status_.device_fault = true;
-    status_.device_fault_reason = latch_.reason();
     return 0.0;
   }
   return tau;
@@ -304,7 +300,7 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("one_way_feedback_delay_fine_p99_us", link_.receiver().one_way_delay_fine().percentile_us(0.99))
       .add("link_lost_events", link_lost_events_)
       .add("bad_echo_fields", bad_echoes_)
-      .add("device_errors", device_errors_)
+      .add("device_errors", device_errors())
       .add("controller_faults", controller_faults_)
       .add("device_faults_latched", faults_latched_)
       .add("device_rearms", rearms_)

@@ -53,13 +53,20 @@ std::string hex(unsigned v) {
   return b;
 }
 
+// Empties the HD error stack; the most recent error on it (HD_SUCCESS when there was none).
+HDerror drain_errors() {
+  const HDErrorInfo newest = hdGetError();
+  if (HD_DEVICE_ERROR(newest)) {
+    while (HD_DEVICE_ERROR(hdGetError())) {
+    }
+  }
+  return newest.errorCode;
+}
+
 // Errors left on the stack at start, as one line (they stop the program).
 void throw_if_error(const std::string& what) {
-  const HDErrorInfo e = hdGetError();
-  if (!HD_DEVICE_ERROR(e)) return;
-  while (HD_DEVICE_ERROR(hdGetError())) {
-  }
-  throw ConfigError(what + ": " + hdGetErrorString(e.errorCode) + " (" + hex(e.errorCode) + ")");
+  const HDerror e = drain_errors();
+  if (e != HD_SUCCESS) throw ConfigError(what + ": " + hdGetErrorString(e) + " (" + hex(e) + ")");
 }
 
 // Calibrates where the device can (AUTO, INKWELL with the stylus in place), or with the
@@ -160,13 +167,11 @@ local::DeviceStatus PhantomDevice::write(double torque_nm) {
 }
 
 bool PhantomDevice::latch_from_error_stack() {
-  bool any = false;
-  for (HDErrorInfo e = hdGetError(); HD_DEVICE_ERROR(e); e = hdGetError()) {
-    if (!any && !latched_.load(std::memory_order_relaxed)) fault_reason_.store(reason_of(e.errorCode));
-    any = true;
-  }
-  if (any) latched_.store(true);
-  return any;
+  const HDerror e = drain_errors();
+  if (e == HD_SUCCESS) return false;
+  if (!latched_.load(std::memory_order_relaxed)) fault_reason_.store(reason_of(e));
+  latched_.store(true);
+  return true;
 }
 
 void PhantomDevice::hold_other_joints(const double q[3], const double g[3], double joint_mnm[3], double gimbal_mnm[3]) {
@@ -245,12 +250,12 @@ void PhantomDevice::servo_lost(const char* reason) {
 // and the forces enable. Then the servo is started again by DeviceClockedRun.
 local::DeviceStatus PhantomDevice::rearm() {
   if (!latched_.load()) return local::DeviceStatus::kOk;  // a station-level fault: the device is fine
-  bool errors = false;
-  for (HDErrorInfo e = hdGetError(); HD_DEVICE_ERROR(e); e = hdGetError()) {
-    fault_reason_.store(reason_of(e.errorCode));
-    errors = true;
-  }
-  if (errors) return local::DeviceStatus::kFault;
+  const auto still_failing = [this] {
+    const HDerror e = drain_errors();
+    if (e != HD_SUCCESS) fault_reason_.store(reason_of(e));
+    return e != HD_SUCCESS;
+  };
+  if (still_failing()) return local::DeviceStatus::kFault;
   if (hdCheckCalibration() != HD_CALIBRATION_OK) {
     HDint style = 0;
     hdGetIntegerv(HD_CALIBRATION_STYLE, &style);
@@ -261,11 +266,7 @@ local::DeviceStatus PhantomDevice::rearm() {
     }
   }
   hdEnable(HD_FORCE_OUTPUT);
-  for (HDErrorInfo e = hdGetError(); HD_DEVICE_ERROR(e); e = hdGetError()) {
-    fault_reason_.store(reason_of(e.errorCode));
-    errors = true;
-  }
-  if (errors) return local::DeviceStatus::kFault;
+  if (still_failing()) return local::DeviceStatus::kFault;
   fault_reason_.store(nullptr);
   latched_.store(false);
   wants_servo_ = true;

@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "telemanip/common/clock.hpp"
+#include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/latency_histogram.hpp"
 #include "telemanip/common/station_loop.hpp"
 #include "telemanip/local/servo_clocked_device.hpp"
@@ -43,7 +44,7 @@ class DeviceClockedRun {
   double ran_s() const { return ns_to_s(end_ns_ - start_ns_); }
   // The main thread's clock (while the callback was gone): wake-up lateness and overruns.
   const LatencyHistogram& lateness() const { return main_lateness_; }
-  std::uint64_t overruns() const { return main_overruns_; }
+  std::uint64_t overruns() const { return loop_.overruns(); }
   // The device's clock: the interval between two servo steps [ns].
   const LatencyHistogram& servo_period() const { return servo_period_; }
   std::uint64_t servo_steps() const { return servo_steps_.load(); }
@@ -62,7 +63,7 @@ class DeviceClockedRun {
   void take_clock_from_device(std::int64_t now_ns, std::int64_t last_frame_ns, bool still_scheduled);
 
   MonotonicClock clock_;
-  std::int64_t period_ns_;
+  FixedRateLoop loop_;  // the main thread's: the watch, and the station's clock while the callback is gone
   double duration_s_;
   ServoClockedDevice& device_;
   StepFn step_ = nullptr;
@@ -73,7 +74,7 @@ class DeviceClockedRun {
   std::atomic<std::uint64_t> servo_steps_{0};
   std::atomic<pid_t> servo_tid_{0};  // the servo thread (its first tick), for the watch
   std::uint64_t servo_starved_ = 0;
-  std::uint64_t main_steps_ = 0, callbacks_lost_ = 0, main_overruns_ = 0;
+  std::uint64_t main_steps_ = 0, callbacks_lost_ = 0;
   LatencyHistogram servo_period_{1'000};  // 1 us bins
   LatencyHistogram main_lateness_;
   LatencyHistogram loss_detection_{10'000};  // 10 us bins

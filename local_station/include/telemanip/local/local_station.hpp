@@ -75,7 +75,8 @@ class LocalStation {
   std::int64_t start_ns() const { return start_ns_; }
   const LatencyHistogram& round_trip() const { return rtt_hist_; }
   std::uint64_t link_lost_events() const { return link_lost_events_; }
-  std::uint64_t device_errors() const { return device_errors_; }
+  // Device errors that latched a fault (a released handle latches one too, but is no error).
+  std::uint64_t device_errors() const { return faults_latched_ - releases_; }
   std::uint64_t controller_faults() const { return controller_faults_; }
   std::uint64_t faults_latched() const { return faults_latched_; }
   std::uint64_t rearms() const { return rearms_; }
@@ -92,6 +93,10 @@ class LocalStation {
   void take_feedback();
   // Reads the device, latching a fault; false: no angle this tick (torque 0 already written).
   bool read_device(std::int64_t now_ns, double& q);
+  // Latches a fault (at once, or fading for a released handle); the first reason stands.
+  void trip(const char* reason, std::int64_t now_ns, bool fading);
+  // The status line's view of the latch.
+  void show_latch();
   void consider_rearm(std::int64_t now_ns);
   // The controller's torque through the latch's gain and the safety limits, written [Nm].
   double write_torque(std::int64_t now_ns, double q, double tau_nm);
@@ -112,7 +117,6 @@ class LocalStation {
   PeriodicTrigger log_schedule_;  // local.csv rows
   bool had_feedback_ = false;
   std::uint64_t link_lost_events_ = 0;
-  std::uint64_t device_errors_ = 0;
   std::uint64_t controller_faults_ = 0;
   FaultLatch latch_;
   TorqueSafety safety_;

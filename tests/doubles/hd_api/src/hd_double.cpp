@@ -44,6 +44,10 @@ struct Rotor {
   }
 };
 
+// Joints 1-2: inertia [kg m^2], damping [Nm s/rad], gravity's load [Nm]; the gimbal unloaded.
+constexpr std::array<Rotor, 2> kArmAtRest{{{4e-3, 0.01, -0.10}, {4e-3, 0.01, -0.06}}};
+constexpr std::array<Rotor, 3> kGimbalAtRest{{{1e-4, 1e-4, 0.0}, {1e-4, 1e-4, 0.0}, {1e-4, 1e-4, 0.0}}};
+
 struct Callback {
   HDSchedulerCallback fn = nullptr;
   void* data = nullptr;
@@ -56,8 +60,8 @@ struct Callback {
 struct Device {
   Config config;
   std::unique_ptr<telemanip::sim::SimulatedHapticDevice> base;
-  std::array<Rotor, 2> arm{{{4e-3, 0.01, -0.10}, {4e-3, 0.01, -0.06}}};
-  std::array<Rotor, 3> gimbal{{{1e-4, 1e-4, 0.0}, {1e-4, 1e-4, 0.0}, {1e-4, 1e-4, 0.0}}};
+  std::array<Rotor, 2> arm = kArmAtRest;
+  std::array<Rotor, 3> gimbal = kGimbalAtRest;
   bool initialised = false;
   bool forces_enabled = false;
   bool calibrated = true;
@@ -106,8 +110,8 @@ void reset_device(const Config& config) {
       telemanip::sim::OperatorProfile::from_name_or_file(config.operator_profile), config.fk_scale);
   d.base->configure(kDt);
   d.base->activate();
-  d.arm = {{{4e-3, 0.01, -0.10}, {4e-3, 0.01, -0.06}}};
-  d.gimbal = {{{1e-4, 1e-4, 0.0}, {1e-4, 1e-4, 0.0}, {1e-4, 1e-4, 0.0}}};
+  d.arm = kArmAtRest;
+  d.gimbal = kGimbalAtRest;
   d.forces_enabled = false;
   d.calibration_status = config.calibration_at_start;
   d.calibrated = config.calibration_at_start == HD_CALIBRATION_OK;
