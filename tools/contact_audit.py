@@ -129,15 +129,17 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--json", help="also write the figures to this file (tools/refresh_docs.py renders them)")
     ap.add_argument("--wall-stiffness", default=None, help="passed to the runner (0 = the paper's bare coupling)")
+    ap.add_argument("--sim-arg", action="append", default=[],
+                    help="one more runner option, e.g. --sim-arg=--noslip-iterations=4 (repeatable)")
     a = ap.parse_args()
     sim = os.path.join(a.build, "sim", "telemanip_sim")
     objs = a.objects or shipped_objects()
-    extra = ("--wall-stiffness", a.wall_stiffness) if a.wall_stiffness is not None else ()
+    extra = (("--wall-stiffness", a.wall_stiffness) if a.wall_stiffness is not None else ()) + tuple(a.sim_arg)
     name = lambda o: os.path.basename(o).removesuffix(".toml")
     with ThreadPoolExecutor(a.jobs) as pool:
         reach = list(pool.map(lambda o: audit_reach(sim, o, os.path.join(a.out, "reach_" + name(o)), extra), objs))
         wall = list(pool.map(lambda o: audit_wall(sim, o, os.path.join(a.out, "paper_" + name(o)), extra), objs))
-    data = {"meta": docs_meta.collect("tools/contact_audit.py" + (f" --wall-stiffness {a.wall_stiffness}" if extra else "")),
+    data = {"meta": docs_meta.collect("tools/contact_audit.py" + "".join(f" {x}" for x in extra)),
             "reach": reach, "wall": wall}
     print(render(data))
     if a.json:

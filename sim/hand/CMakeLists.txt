@@ -4,6 +4,9 @@ add_library(telemanip_sim_hand
   src/object_spec.cpp
   src/mujoco_model_xml.cpp
   src/mujoco_hand.cpp
+  src/pad_collider.cpp
+  src/column_contact.cpp
+  src/object_queries.cpp
   src/tactile_synthesizer.cpp
   src/simulated_remote.cpp)
 target_include_directories(telemanip_sim_hand PUBLIC include)

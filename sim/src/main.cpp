@@ -37,7 +37,7 @@ struct Options {
   std::string delay_l2r = "paper", delay_r2l = "paper", out_dir = "sim_out";
   double duration_s = 60.0;
   std::uint64_t seed = 1;
-  bool quiet = false, realtime = false;
+  bool quiet = false, realtime = false, profile = false;
   local::LocalControlOptions lctl;
   remote::RemoteControlOptions rctl;
   sim::SimulatedHandOptions hand;
@@ -53,6 +53,9 @@ void add_options(OptionTable& t, Options& o) {
   t.text("--out", o.out_dir, "DIR", "run folder: local.csv, remote.csv, their schemas and both summaries");
   t.flag("--quiet", o.quiet, "no progress line");
   t.flag("--realtime", o.realtime, "pace the virtual clock at 1x real time (for --console: watch a run as it happens)");
+  t.flag("--profile", o.profile,
+         "time each part of a step (local station, physics and its MuJoCo stages, remote station) into the summary; "
+         "the clock reads cost a few % of the speed");
   local::add_local_control_options(t, o.lctl);
   remote::add_remote_control_options(t, o.rctl);
   sim::add_simulated_hand_options(t, o.hand);
@@ -148,9 +151,22 @@ struct BothConsoles {
   console::ConsoleServer server;
 };
 
+// Wall time per part of a step (--profile) [s].
+struct StepProfile {
+  double local_s = 0, physics_s = 0, remote_station_s = 0;
+};
+
 // Each station ticks on its own period of a virtual clock that starts at 1 s: the local one at
 // --rate-hz, the remote's servo at Delta_r1. Returns the wall time it took [s].
-double run_virtual_time(const Options& o, Stations& s, BothConsoles* consoles, std::int64_t start) {
+double run_virtual_time(const Options& o, Stations& s, BothConsoles* consoles, std::int64_t start,
+                        StepProfile* profile) {
+  using Clock = std::chrono::steady_clock;
+  auto timed = [&](double* acc, auto&& f) {
+    if (!profile) return f();
+    const auto t0 = Clock::now();
+    f();
+    *acc += std::chrono::duration<double>(Clock::now() - t0).count();
+  };
   const std::int64_t end = start + s_to_ns(o.duration_s);
   const std::int64_t local_period = static_cast<std::int64_t>(1e9 / o.lctl.rate_hz);
   const std::int64_t servo_period = s_to_ns(remote::kServoPeriodS);
@@ -168,13 +184,19 @@ double run_virtual_time(const Options& o, Stations& s, BothConsoles* consoles, s
     if (now >= end) break;
     if (o.realtime) std::this_thread::sleep_until(wall_start + std::chrono::nanoseconds(now - start));
     if (now == next_local) {
-      local::step_local(s.local_parts, *s.local_station, now);  // the tick, then the device's period
+      timed(profile ? &profile->local_s : nullptr,
+            [&] { local::step_local(s.local_parts, *s.local_station, now); });  // the tick, then the device's period
       next_local += local_period;
       if (consoles) consoles->publish_local(now, s);
     }
     if (now == next_servo) {
       // The simulated hand's physics first, then the station (remote::step_remote).
-      remote::step_remote(s.remote_parts, *s.remote_station, now);
+      if (profile) {  // remote::step_remote's two parts, timed apart
+        timed(&profile->physics_s, [&] { s.remote_parts.simulation->step(now); });
+        timed(&profile->remote_station_s, [&] { s.remote_station->step(now); });
+      } else {
+        remote::step_remote(s.remote_parts, *s.remote_station, now);
+      }
       next_servo += servo_period;
       progress_s.store(ns_to_s(now - start));
       if (consoles) consoles->publish_remote(now, s);
@@ -184,7 +206,27 @@ double run_virtual_time(const Options& o, Stations& s, BothConsoles* consoles, s
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 }
 
-void write_summaries(const Options& o, Stations& s, double wall_s, std::optional<JsonObject> console_summary) {
+JsonObject profile_summary(const StepProfile& p, const Stations& s, double wall_s) {
+  JsonObject j;
+  j.add("wall_s", wall_s).add("local_station_s", p.local_s).add("physics_s", p.physics_s);
+  if (const auto* hand = dynamic_cast<const sim::MujocoHand*>(s.remote_parts.simulation)) {
+    const auto m = hand->stage_seconds();
+    j.add("mujoco_step_s", m.step)
+        .add("mujoco_collision_s", m.collision)
+        .add("mujoco_make_constraint_s", m.make_constraint)
+        .add("mujoco_project_constraint_s", m.project_constraint)
+        .add("mujoco_solver_s", m.solver)
+        .add("mujoco_kinematics_s", m.kinematics)
+        .add("mujoco_velocity_s", m.velocity)
+        .add("tactile_and_truth_s", p.physics_s - m.step);  // the hand's own work around mj_step
+  }
+  j.add("remote_station_s", p.remote_station_s)
+      .add("loop_and_console_s", wall_s - p.local_s - p.physics_s - p.remote_station_s);
+  return j;
+}
+
+void write_summaries(const Options& o, Stations& s, double wall_s, std::optional<JsonObject> console_summary,
+                     const StepProfile* profile) {
   s.local_csv.close();
   s.remote_csv.close();
   const LatencyHistogram no_lateness;  // virtual time: every tick is on time
@@ -195,6 +237,11 @@ void write_summaries(const Options& o, Stations& s, double wall_s, std::optional
       .add("wall_s", wall_s)
       .add("x_real_time", o.duration_s / wall_s)
       .add("seed", o.seed);
+  if (const auto* hand = dynamic_cast<const sim::MujocoHand*>(s.remote_parts.simulation)) {
+    const auto pairs = hand->pad_pair_counts();
+    sim.add("pad_pairs_analytic", pairs.analytic).add("pad_pairs_mujoco", pairs.mujoco);
+  }
+  if (profile) sim.add("profile", profile_summary(*profile, s, wall_s));
   lsum.add("virtual_time", sim);
   rsum.add("virtual_time", sim);
   if (console_summary) lsum.add("console", *console_summary);
@@ -231,11 +278,13 @@ int run(int argc, char** argv) {
   const std::int64_t start = kNsPerSecond;
   std::unique_ptr<BothConsoles> consoles;
   if (console_options) consoles = std::make_unique<BothConsoles>(*console_options, o, stations, start);
-  const double wall_s = run_virtual_time(o, stations, consoles.get(), start);
+  StepProfile profile;
+  if (o.profile) sim::MujocoHand::enable_stage_timers();
+  const double wall_s = run_virtual_time(o, stations, consoles.get(), start, o.profile ? &profile : nullptr);
   std::optional<JsonObject> console_summary;
   if (consoles) console_summary = consoles->server.summary();
   consoles.reset();
-  write_summaries(o, stations, wall_s, console_summary);
+  write_summaries(o, stations, wall_s, console_summary, o.profile ? &profile : nullptr);
   spdlog::info("telemanip_sim: {:.0f} s of '{}' with '{}' in {:.2f} s wall ({:.0f}x real time) -> {}", o.duration_s,
                o.lctl.operator_profile, stations.remote_parts.object_name, wall_s, o.duration_s / wall_s, o.out_dir);
   return 0;

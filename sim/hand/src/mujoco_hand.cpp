@@ -4,6 +4,7 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -11,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "mujoco_model_xml.hpp"
+#include "pad_collider.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
@@ -49,10 +51,12 @@ struct MujocoHand::Impl {
   double ref_yaw = 0.0;
   double start_pos[3] = {0, 0, 0};
   SlipTruthMonitor slip;
+  std::unique_ptr<PadCollider> pad_collider;  // null: MuJoCo's own narrow phase for the pads
 
   Impl(const MujocoHandParams& p)
       : params(p), synth{TactileSynthesizer(p.patch, p.seed), TactileSynthesizer(p.patch, p.seed + 1)} {}
   ~Impl() {
+    pad_collider.reset();  // unregisters the model before it is freed
     if (d) mj_deleteData(d);
     if (m) mj_deleteModel(m);
   }
@@ -102,18 +106,9 @@ double contact_height_for(const ObjectSpec& o, const MujocoHandParams& p) {
 MujocoHand::MujocoHand(const ObjectSpec& object, const MujocoHandParams& params)
     : impl_(std::make_unique<Impl>(params)) {
   xml_ = make_hand_xml(object, params, contact_height_for(object, params));
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  const char* fname = "sdh2_pinch.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), fname, static_cast<int>(xml_.size())) != 0) {
-    throw ConfigError("MuJoCo VFS is full");
-  }
-  std::memcpy(vfs->filedata[vfs->nfile - 1], xml_.data(), xml_.size());
-  char error[1000] = "";
-  impl_->m = mj_loadXML(fname, vfs.get(), error, sizeof error);
-  mj_deleteVFS(vfs.get());
-  if (!impl_->m) throw ConfigError(std::string("MuJoCo rejected the hand model: ") + error);
+  impl_->m = load_hand_model(xml_);
   impl_->d = mj_makeData(impl_->m);
+  if (params.analytic_pad_contacts) impl_->pad_collider = make_pad_collider(impl_->m, object);
   const char* joints[2][2] = {{"L_q1", "L_q2"}, {"R_q1", "R_q2"}};
   for (int f = 0; f < 2; ++f) {
     for (int j = 0; j < 2; ++j) {
@@ -374,6 +369,38 @@ void MujocoHand::mark_reference_orientation() {
 
 const SlipTruthMonitor& MujocoHand::slip() const {
   return impl_->slip;
+}
+
+PadPairCounts MujocoHand::pad_pair_counts() const {
+  if (!impl_->pad_collider) return {};
+  const auto& c = impl_->pad_collider->counts();
+  return {c.analytic, c.fallback};
+}
+
+namespace {
+mjtNum steady_clock_ns() {
+  return static_cast<mjtNum>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+          .count());
+}
+}  // namespace
+
+void MujocoHand::enable_stage_timers() {
+  mjcb_time = steady_clock_ns;
+}
+
+MujocoHand::StageSeconds MujocoHand::stage_seconds() const {
+  const mjTimerStat* t = impl_->d->timer;
+  auto s = [&](int i) { return 1e-9 * t[i].duration; };
+  StageSeconds out;
+  out.step = s(mjTIMER_STEP);
+  out.collision = s(mjTIMER_POS_COLLISION);
+  out.make_constraint = s(mjTIMER_POS_MAKE);
+  out.project_constraint = s(mjTIMER_POS_PROJECT);
+  out.solver = s(mjTIMER_CONSTRAINT);
+  out.kinematics = s(mjTIMER_POS_KINEMATICS) + s(mjTIMER_POS_INERTIA);
+  out.velocity = s(mjTIMER_VELOCITY);
+  return out;
 }
 
 double MujocoHand::sim_time_s() const {

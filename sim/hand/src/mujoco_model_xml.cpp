@@ -3,11 +3,14 @@
 #include "mujoco_model_xml.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <utility>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "telemanip/common/config_error.hpp"
 #include "telemanip/remote/finger_kinematics.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
 
@@ -30,7 +33,6 @@ namespace {
 // Why the ridge: against a face that is flat across the column, the collision test would
 // still put the column's contact anywhere in its 3.4 mm width; the ridge (0.5 deg of slope)
 // makes it the column's centre line, so a line contact is sampled at the texel centres.
-constexpr double kColumnCrown_m = 30e-6;
 
 std::string pad_column_vertices(double mirror, double w_lo, double w_hi, double s_end) {
   std::string v;
@@ -55,12 +57,10 @@ std::string pad_column_vertices(double mirror, double w_lo, double w_hi, double 
   return v;
 }
 
-// The pad's pieces: PadColumn c spans w in [w_lo, w_hi] and rows 1..rows.
-struct PadColumn {
-  double w_lo, w_hi, s_end;
-};
-std::vector<PadColumn> pad_columns() {
-  std::vector<PadColumn> cols;
+}  // namespace
+
+std::vector<PadColumnExtent> pad_column_extents() {
+  std::vector<PadColumnExtent> cols;
   const double h = kTexelPitch_m;
   const double wide = kPadWideRows * h, all = kPadRows * h;
   for (int c = 0; c < kPadColumns; ++c) {
@@ -70,6 +70,8 @@ std::vector<PadColumn> pad_columns() {
   }
   return cols;
 }
+
+namespace {
 
 std::string object_geom(const ObjectSpec& o) {
   const auto& s = o.size_mm;
@@ -99,12 +101,12 @@ std::string object_mesh_asset(const ObjectSpec& o) {
 
 std::string pad_mesh_assets() {
   std::string out;
-  const auto cols = pad_columns();
+  const auto cols = pad_column_extents();
   for (const auto& [prefix, mirror] : {std::pair{"L", 1.0}, std::pair{"R", -1.0}}) {
     for (std::size_t c = 0; c < cols.size(); ++c) {
       out += fmt::format(R"(    <mesh name="{}_pad{}_mesh" vertex="{}"/>
 )",
-                         prefix, c, pad_column_vertices(mirror, cols[c].w_lo, cols[c].w_hi, cols[c].s_end));
+                         prefix, c, pad_column_vertices(mirror, cols[c].w_lo_m, cols[c].w_hi_m, cols[c].s_end_m));
     }
   }
   return out;
@@ -112,7 +114,7 @@ std::string pad_mesh_assets() {
 
 std::string pad_geoms(const char* prefix) {
   std::string out;
-  const auto n = pad_columns().size();
+  const auto n = pad_column_extents().size();
   for (std::size_t c = 0; c < n; ++c) {
     out += fmt::format(
         R"(<geom name="{0}{1}{2}" type="mesh" mesh="{0}_pad{2}_mesh" mass="{3}" friction="0.1 0.005 0.0001" condim="4" solref="0.005 1" rgba="0.2 0.2 0.2 1"/>
@@ -180,6 +182,21 @@ std::string make_hand_xml(const ObjectSpec& o, const MujocoHandParams& p, double
                      fmt::arg("a2", actuator("L_q2", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)),
                      fmt::arg("a3", actuator("R_q1", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)),
                      fmt::arg("a4", actuator("R_q2", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)));
+}
+
+mjModel* load_hand_model(const std::string& xml) {
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* fname = "sdh2_pinch.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), fname, static_cast<int>(xml.size())) != 0) {
+    throw ConfigError("MuJoCo VFS is full");
+  }
+  std::memcpy(vfs->filedata[vfs->nfile - 1], xml.data(), xml.size());
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(fname, vfs.get(), error, sizeof error);
+  mj_deleteVFS(vfs.get());
+  if (!m) throw ConfigError(std::string("MuJoCo rejected the hand model: ") + error);
+  return m;
 }
 
 }  // namespace telemanip::sim

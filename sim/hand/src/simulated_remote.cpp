@@ -15,6 +15,11 @@ void add_simulated_hand_options(OptionTable& t, SimulatedHandOptions& o) {
            "simulated hand position servo damping");
   t.number("--tactile-noise", o.params.patch.noise_raw, "raw of 4095", Range::at_least(0),
            "texel noise, standard deviation");
+  t.integer("--noslip-iterations", o.params.noslip_iterations, "", Range::closed(0, 100),
+            "MuJoCo's noslip solver passes per step (README 'Simulation speed' measures them)");
+  t.choice("--pad-contacts", o.params.analytic_pad_contacts, {{"analytic", true}, {"mujoco", false}},
+           "pad-column contacts: analytic (closed forms per shape, MuJoCo's MPR where they do not apply) | mujoco "
+           "(MPR on the column meshes everywhere, as before)");
 }
 
 remote::RemoteParts prepare_simulated_remote(const remote::RemoteControlOptions& control,

@@ -12,6 +12,7 @@
 // is the only finger geometry in contact. Contact settings from PAPER-NOTES: elliptic cones,
 // condim 4, solref 0.005 1, noslip iterations, 1 ms step. The pads' friction is set low so
 // that MuJoCo's max-combination yields the object's own mu.
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -40,11 +41,21 @@ struct MujocoHandParams {
   double pregrasp_tilt_rad = sdh2::kPregraspTilt_rad;  // distal inward tilt (q1 + q2)
   double pregrasp_proximal_rad = sdh2::kPregraspProximal_rad;
   int noslip_iterations = 8;
+  // Pad-column contacts from the shapes' closed forms (pad_collider.hpp) instead of MuJoCo's
+  // MPR on the column meshes; false only to compare the two.
+  bool analytic_pad_contacts = true;
   // Texel noise 4 raw (1 mN, 0.1 % of full scale) by default: the SDH's own contact threshold
   // of 10 raw sits at 2.5 standard deviations, where the DSA firmware is set to reject its
   // noise floor; a noise-free pad is an idealisation no real sensor gives (--tactile-noise 0).
   PatchModel patch{.radius_at_5n_m = 0.0035, .noise_raw = 4.0};
   std::uint64_t seed = 1;
+};
+
+// Pad-column pairs the narrow phase was asked about: decided by the analytic collider, or
+// handed to MuJoCo's own MPR (poses it does not answer exactly; pad_collider.hpp).
+struct PadPairCounts {
+  std::int64_t analytic = 0;
+  std::int64_t mujoco = 0;
 };
 
 class MujocoHand final : public remote::HandDriver, public remote::HandSimulation {
@@ -87,6 +98,16 @@ class MujocoHand final : public remote::HandDriver, public remote::HandSimulatio
   HandJoints pregrasp_pose() const;
   const std::string& model_xml() const { return xml_; }
   double sim_time_s() const;
+  PadPairCounts pad_pair_counts() const;
+  // MuJoCo's own stage timers (collision, constraint assembly, the solver...), for a profile:
+  // turned on for every model of the process (MuJoCo's time callback is global), so never in
+  // a run whose speed matters otherwise. Seconds per stage since the timers were turned on.
+  static void enable_stage_timers();
+  struct StageSeconds {
+    double step = 0, collision = 0, make_constraint = 0, project_constraint = 0, solver = 0, kinematics = 0,
+           velocity = 0;
+  };
+  StageSeconds stage_seconds() const;
 
  private:
   void gather_contacts();

@@ -1,0 +1,200 @@
+#include "pad_collider.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "column_contact.hpp"
+#include "mujoco_model_xml.hpp"
+#include "telemanip/common/config_error.hpp"
+
+namespace telemanip::sim {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+namespace {
+
+// Models with a collider: a fixed table scanned by the hook (no lock, no allocation on the
+// physics step). 32 hands at once in one process is far more than any program here builds.
+constexpr int kSlots = 32;
+std::array<std::atomic<const mjModel*>, kSlots> g_models{};
+std::array<std::atomic<const PadCollider*>, kSlots> g_colliders{};
+mjfCollision g_mujoco[mjNGEOMTYPES][mjNGEOMTYPES];
+std::once_flag g_install_once;
+
+int pad_collision_hook(const mjModel* m, const mjData* d, mjContact* con, int g1, int g2, mjtNum margin) {
+  if (margin == 0.0) {
+    for (int i = 0; i < kSlots; ++i) {
+      if (g_models[static_cast<std::size_t>(i)].load(std::memory_order_acquire) != m) continue;
+      if (const PadCollider* c = g_colliders[static_cast<std::size_t>(i)].load(std::memory_order_acquire)) {
+        const int n = c->collide(d, con, g1, g2);
+        if (n >= 0) return n;
+      }
+      break;
+    }
+  }
+  return g_mujoco[m->geom_type[g1]][m->geom_type[g2]](m, d, con, g1, g2, margin);
+}
+
+void install_hook() {
+  std::call_once(g_install_once, [] {
+    for (int a = 0; a < mjNGEOMTYPES; ++a) {
+      for (int b = 0; b < mjNGEOMTYPES; ++b) g_mujoco[a][b] = mjCOLLISIONFUNC[a][b];
+    }
+    for (int t : {mjGEOM_SPHERE, mjGEOM_ELLIPSOID, mjGEOM_CYLINDER, mjGEOM_BOX, mjGEOM_MESH}) {
+      if (mjCOLLISIONFUNC[t][mjGEOM_MESH]) mjCOLLISIONFUNC[t][mjGEOM_MESH] = pad_collision_hook;
+      if (mjCOLLISIONFUNC[mjGEOM_MESH][t]) mjCOLLISIONFUNC[mjGEOM_MESH][t] = pad_collision_hook;
+    }
+  });
+}
+
+struct Pose {
+  Matrix3d R;  // body to world
+  Vector3d t;
+};
+Pose pose_of(const mjData* d, int body) {
+  Pose p;
+  p.R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * body);
+  p.t = Eigen::Map<const Vector3d>(d->xpos + 3 * body);
+  return p;
+}
+
+}  // namespace
+
+ObjectSolid object_solid_of(const ObjectSpec& spec, int geom, int body) {
+  ObjectSolid o;
+  o.geom = geom;
+  o.body = body;
+  const auto& s = spec.size_mm;
+  if (spec.shape == "box") {
+    o.shape = ObjectSolid::Shape::kBox;
+    o.half_m = {0.5e-3 * s[0], 0.5e-3 * s[1], 0.5e-3 * s[2]};
+  } else if (spec.shape == "sphere") {
+    o.shape = ObjectSolid::Shape::kSphere;
+    o.half_m = {1e-3 * s[0], 1e-3 * s[0], 1e-3 * s[0]};
+  } else if (spec.shape == "cylinder") {
+    o.shape = ObjectSolid::Shape::kCylinder;
+    o.half_m = {1e-3 * s[0], 1e-3 * s[0], 0.5e-3 * s[1]};
+  } else if (spec.shape == "ellipsoid") {
+    o.shape = ObjectSolid::Shape::kEllipsoid;
+    o.half_m = {1e-3 * s[0], 1e-3 * s[1], 1e-3 * s[2]};
+  } else if (spec.shape == "prism") {
+    o.shape = ObjectSolid::Shape::kPrism;
+    o.half_m = {0.0, 0.0, 0.5e-3 * s[0]};
+    for (const auto& [x, y] : spec.vertices_mm) o.polygon_m.push_back({1e-3 * x, 1e-3 * y});
+  } else {
+    throw ConfigError("pad collider: unknown object shape '" + spec.shape + "'");
+  }
+  return o;
+}
+
+PadCollider::PadCollider(const mjModel* m, std::vector<PadColumnSolid> columns, ObjectSolid object)
+    : model_(m),
+      columns_(std::move(columns)),
+      column_of_geom_(static_cast<std::size_t>(m->ngeom), -1),
+      object_(std::move(object)) {
+  for (std::size_t i = 0; i < columns_.size(); ++i)
+    column_of_geom_[static_cast<std::size_t>(columns_[i].geom)] = static_cast<int>(i);
+  install_hook();
+  for (int i = 0; i < kSlots; ++i) {
+    const mjModel* empty = nullptr;
+    auto& key = g_models[static_cast<std::size_t>(i)];
+    if (key.load() != nullptr) continue;
+    g_colliders[static_cast<std::size_t>(i)].store(this, std::memory_order_release);
+    if (key.compare_exchange_strong(empty, m, std::memory_order_acq_rel)) {
+      slot_ = i;
+      break;
+    }
+  }
+  // No free slot: this model keeps MuJoCo's own functions (slower, the same physics).
+}
+
+PadCollider::~PadCollider() {
+  if (slot_ < 0) return;
+  g_models[static_cast<std::size_t>(slot_)].store(nullptr, std::memory_order_release);
+}
+
+mjfCollision PadCollider::mujoco_function(int type1, int type2) {
+  install_hook();
+  return g_mujoco[type1][type2];
+}
+
+int PadCollider::column_index(int geom) const {
+  return geom >= 0 && geom < static_cast<int>(column_of_geom_.size()) ? column_of_geom_[static_cast<std::size_t>(geom)]
+                                                                      : -1;
+}
+
+int PadCollider::collide(const mjData* d, mjContact* con, int g1, int g2) const {
+  int col = column_index(g1);
+  bool pad_first = true;
+  if (col < 0 || g2 != object_.geom) {
+    col = column_index(g2);
+    pad_first = false;
+    if (col < 0 || g1 != object_.geom) return -1;
+  }
+  const int n = collide_column(d, columns_[static_cast<std::size_t>(col)], con, pad_first);
+  if (n < 0)
+    ++counts_.fallback;
+  else
+    ++counts_.analytic;
+  return n;
+}
+
+int PadCollider::collide_column(const mjData* d, const PadColumnSolid& col, mjContact* con, bool pad_first) const {
+  const Pose pad = pose_of(d, col.body), obj = pose_of(d, object_.body);
+  const ColumnPlacement place{obj.R.transpose() * pad.R, obj.R.transpose() * (pad.t - obj.t)};
+  ColumnContact c;
+  switch (column_contact(col, object_, place, c)) {
+    case ColumnAnswer::kApart:
+      return 0;
+    case ColumnAnswer::kNotAnswered:
+      return -1;
+    case ColumnAnswer::kContact:
+      break;
+  }
+  // MuJoCo's normal runs from geom1 to geom2.
+  const Vector3d n = obj.R * (pad_first ? c.normal : Vector3d(-c.normal));
+  const Vector3d p = obj.R * c.pos + obj.t;
+  con->dist = -c.depth_m;
+  for (int k = 0; k < 3; ++k) {
+    con->pos[k] = p[k];
+    con->frame[k] = n[k];
+    con->frame[3 + k] = 0.0;
+    con->frame[6 + k] = 0.0;
+  }
+  return 1;
+}
+
+std::unique_ptr<PadCollider> make_pad_collider(const mjModel* m, const ObjectSpec& object) {
+  auto id_of = [&](mjtObj type, const std::string& name) {
+    const int id = mj_name2id(m, type, name.c_str());
+    if (id < 0) throw ConfigError("pad collider: the hand model has no " + name);
+    return id;
+  };
+  const auto extents = pad_column_extents();
+  std::vector<PadColumnSolid> columns;
+  for (int f = 0; f < 2; ++f) {
+    const std::string side = f == 0 ? "L" : "R";
+    const int body = id_of(mjOBJ_BODY, side + "_dist");
+    for (std::size_t c = 0; c < extents.size(); ++c) {
+      PadColumnSolid col;
+      col.geom = id_of(mjOBJ_GEOM, side + kPadGeomInfix + std::to_string(c));
+      col.body = body;
+      col.mirror = f == 0 ? 1.0 : -1.0;
+      col.w_lo_m = extents[c].w_lo_m;
+      col.w_hi_m = extents[c].w_hi_m;
+      col.s_end_m = extents[c].s_end_m;
+      col.crown_m = kColumnCrown_m;
+      columns.push_back(col);
+    }
+  }
+  return std::make_unique<PadCollider>(
+      m, std::move(columns), object_solid_of(object, id_of(mjOBJ_GEOM, "object"), id_of(mjOBJ_BODY, "object")));
+}
+
+}  // namespace telemanip::sim

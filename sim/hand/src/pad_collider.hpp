@@ -1,0 +1,96 @@
+#pragma once
+// The narrow phase of a pad column against the object, computed from the shapes' own
+// geometry instead of MuJoCo's generic MPR on the column's mesh.
+//
+// Why: MPR on the 12 column meshes was 47 % of a physics step on box40 and 56 % on
+// cylinder_r20 (MuJoCo's timers, 2026-12-23). A column is a known solid: the pad profile
+// (planar part, then an arc of R = 60 mm about a fixed axis) extruded over the column's width,
+// with the 30 um ridge along its centre line (mujoco_model_xml.cpp says why the ridge).
+// Against a convex object, the deepest penetration on the arc is R plus the ridge minus the
+// distance from the arc's axis to the object, along the direction of the object's closest
+// point; on the planar part it is the object's support point. Both are closed forms per shape
+// (box, sphere, cylinder, ellipsoid, prism), so a contact costs a few closest-point queries.
+//
+// The collider answers only where its answer is exact: a contact on the arc or the planar
+// part, the pad's axis outside the object, no margin. Anything else (the object touching the
+// pad's tip, its start edge or its side, or a pose where the pads are pressed deep into the
+// object) goes to MuJoCo's own function, and is counted. pad_collider_test compares both on
+// random poses.
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "telemanip/sim/object_spec.hpp"
+
+namespace telemanip::sim {
+
+// One pad column's solid, in its distal body frame: a = mirror * x (inward), b = y (along
+// the link), w = z.
+struct PadColumnSolid {
+  int geom = -1;
+  int body = -1;
+  double mirror = 1.0;
+  double w_lo_m = 0.0, w_hi_m = 0.0;
+  double s_end_m = 0.0;  // arc length where the column ends
+  double crown_m = 0.0;  // ridge height along the column's centre line
+};
+
+// The object's solid in its body frame (the frame the shipped shapes are written in).
+struct ObjectSolid {
+  enum class Shape { kBox, kSphere, kCylinder, kEllipsoid, kPrism };
+  Shape shape = Shape::kBox;
+  int geom = -1;
+  int body = -1;
+  // box: half extents; sphere: radius; cylinder: radius, -, half length (z); ellipsoid:
+  // semi-axes; prism: -, -, half length (z) [m]
+  std::array<double, 3> half_m{0.0, 0.0, 0.0};
+  std::vector<std::array<double, 2>> polygon_m;  // prism: convex, counter-clockwise, in x-y
+};
+
+// Throws ConfigError for a shape the collider does not know.
+ObjectSolid object_solid_of(const ObjectSpec& spec, int geom, int body);
+
+struct PadColliderCounts {
+  std::int64_t analytic = 0;  // contacts (or their absence) decided here
+  std::int64_t fallback = 0;  // pairs handed to MuJoCo's own function
+};
+
+class PadCollider {
+ public:
+  // Registers for model m (it must outlive the collider) and installs the narrow-phase hook
+  // for pad-column pairs in MuJoCo's table (once per process; other models, or a model whose
+  // collider is not registered, keep MuJoCo's own functions).
+  PadCollider(const mjModel* m, std::vector<PadColumnSolid> columns, ObjectSolid object);
+  ~PadCollider();
+  PadCollider(const PadCollider&) = delete;
+  PadCollider& operator=(const PadCollider&) = delete;
+
+  // The contact between geoms g1 and g2, MuJoCo's convention (normal from g1 to g2, dist < 0
+  // when penetrating): 1 with con filled, 0 when apart, -1 when the pair is not a pad column
+  // with the object or the pose is one the collider does not answer (MuJoCo's function must).
+  int collide(const mjData* d, mjContact* con, int g1, int g2) const;
+  const PadColliderCounts& counts() const { return counts_; }
+
+  // MuJoCo's own function for a pair of geom types (as it was before any hook).
+  static mjfCollision mujoco_function(int type1, int type2);
+
+ private:
+  int column_index(int geom) const;
+  int collide_column(const mjData* d, const PadColumnSolid& col, mjContact* con, bool pad_first) const;
+
+  const mjModel* model_;
+  std::vector<PadColumnSolid> columns_;
+  std::vector<int> column_of_geom_;  // geom id -> index in columns_, or -1
+  ObjectSolid object_;
+  int slot_ = -1;
+  mutable PadColliderCounts counts_;  // one model is stepped by one thread
+};
+
+// The collider for a model made by make_hand_xml with this object (its pad geoms and bodies
+// found by name). Throws ConfigError if the model lacks them.
+std::unique_ptr<PadCollider> make_pad_collider(const mjModel* m, const ObjectSpec& object);
+
+}  // namespace telemanip::sim
