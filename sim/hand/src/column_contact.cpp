@@ -37,15 +37,15 @@ struct Ridge {
 // column), bounded from above: the profile's corners, the arc's farthest point, the ridge and
 // the width. Enough to prove a pair apart along u.
 double column_support_bound(const PadColumnSolid& col, const Vector3d& u) {
-  const double phi_end = (col.s_end_m - kPadPlanarLength_m) / kPadRadius_m;
-  const double b_end = kArc.centre_b_m + kPadRadius_m * std::sin(phi_end);
-  const double phi = std::clamp(std::atan2(u.y(), u.x()), 0.0, phi_end);
-  const double arc = kArc.centre_a_m * u.x() + kArc.centre_b_m * u.y() +
-                     kPadRadius_m * (std::cos(phi) * u.x() + std::sin(phi) * u.y());
+  // The arc's farthest point along u: u's own direction if it lies between the arc's end
+  // normals (1, 0) and (cos, sin)(phi_end), else the nearer end.
+  const double u2 = std::hypot(u.x(), u.y());
+  const bool within = u.y() >= 0.0 && col.cos_phi_end * u.y() - col.sin_phi_end * u.x() <= 0.0 && u.x() > 0.0;
+  const double reach = within ? u2 : std::max(u.x(), col.cos_phi_end * u.x() + col.sin_phi_end * u.y());
+  const double arc = kArc.centre_a_m * u.x() + kArc.centre_b_m * u.y() + kPadRadius_m * reach;
   const double corners =
-      std::max({kPadStartB_m * u.y(), kPadSurfaceOffset_m * u.x() + kPadStartB_m * u.y(), b_end * u.y()});
-  return std::max(arc, corners) + col.crown_m * std::hypot(u.x(), u.y()) +
-         std::max(col.w_lo_m * u.z(), col.w_hi_m * u.z());
+      std::max({kPadStartB_m * u.y(), kPadSurfaceOffset_m * u.x() + kPadStartB_m * u.y(), col.b_end_m * u.y()});
+  return std::max(arc, corners) + col.crown_m * u2 + std::max(col.w_lo_m * u.z(), col.w_hi_m * u.z());
 }
 
 class ColumnGeometry {
@@ -66,11 +66,12 @@ class ColumnGeometry {
     if (separated(probe)) return ColumnAnswer::kApart;
     AxisPoint where;
     if (!deepest_on(kArc, out, where)) return unanswered_unless_apart(where);
+    // Where the contact's normal points on the arc: beyond its end normal (the pad's tip),
+    // between its two end normals (on it), or below its start (the planar part).
     const Vector3d n = to_distal_dir(where.n);
-    const double phi = std::atan2(n.y(), n.x());
-    const double phi_end = (col_.s_end_m - kPadPlanarLength_m) / kPadRadius_m;
-    if (phi > phi_end) return unanswered_unless_apart(where);  // the pad's tip: its corner
-    if (phi >= 0.0) return out.depth_m > 0.0 ? ColumnAnswer::kContact : ColumnAnswer::kApart;
+    if (col_.cos_phi_end * n.y() - col_.sin_phi_end * n.x() > 0.0)
+      return unanswered_unless_apart(where);  // the pad's tip: its corner
+    if (n.y() >= 0.0 && n.x() > 0.0) return out.depth_m > 0.0 ? ColumnAnswer::kContact : ColumnAnswer::kApart;
     // Below the arc: the planar part.
     return flat_part(out, where);
   }
@@ -181,8 +182,11 @@ class ColumnGeometry {
       }
     } else {
       if (!at(part, ridge_.w_mid, best)) return false;
-      if (std::abs(best.along * best.dist) > kInPlaneOffset_m && !on_curved_object(part, best, shift, gain, tilt))
+      bool on_side_edge = false;
+      if (std::abs(best.along * best.dist) > kInPlaneOffset_m &&
+          !on_curved_object(part, best, shift, gain, tilt, out, on_side_edge))
         return false;
+      if (on_side_edge) return true;
     }
     fill(part, best, shift, gain, tilt, out);
     return true;
@@ -337,44 +341,88 @@ class ColumnGeometry {
   }
 
   // The column reaches beyond the object's end (a prism shorter than the pad is wide): the
-  // deepest candidate on that side is where the object ends along the axis, found by
-  // bisection between the ridge (on the face) and the column's edge (beyond it).
+  // deepest candidate on that side is where the axis crosses the object's end plane
+  // z = +-h (the axis is a line, its z linear in w), just inside.
   bool to_object_end(const Part& part, double w_side, AxisPoint& side) const {
-    double in = ridge_.w_mid, out = w_side;
-    for (int it = 0; it < 20; ++it) {  // 1.7 mm / 2^20: 2 nm
-      const double mid = 0.5 * (in + out);
-      AxisPoint x;
-      Feature f = Feature::kFace;
-      if (!at(part, mid, x, &f)) return false;
-      (f == Feature::kEnd ? out : in) = mid;
-    }
-    return at(part, in, side);
+    const double dz_dw = w_axis_.z();
+    if (std::abs(dz_dw) < 0.5) return false;  // not held with its z across the pad
+    const Vector3d q_mid = point(part.centre_a_m, part.centre_b_m, ridge_.w_mid);
+    const double end_z = std::copysign(object_.half_m[2], (w_side - ridge_.w_mid) * dz_dw);
+    const double w_end = ridge_.w_mid + (end_z - q_mid.z()) / dz_dw;
+    const double w_in = w_end - std::copysign(1e-9, w_side - ridge_.w_mid);    // 1 nm inside
+    if ((w_in - ridge_.w_mid) * (w_side - ridge_.w_mid) <= 0.0) return false;  // the ridge beyond the end
+    Feature f = Feature::kFace;
+    return at(part, w_in, side, &f) && f != Feature::kEnd;
   }
 
-  // Curved along w (sphere, ellipsoid): the contact is where the object's normal has no part
-  // along w, found by bisection on that part (none within the column: the object meets the
-  // column's side edge, false). Then the ridge's facet rises toward the centre line by its
+  // A sphere beside the column (its centre beyond a side of it): it meets the column's edge
+  // there, the part's ring at that w; the ring's point nearest the centre is the contact.
+  bool sphere_on_side_edge(const Part& part, const AxisPoint& lo, const AxisPoint& hi, ColumnContact& out) const {
+    const bool beyond_hi = hi.along > 0.0;  // the centre lies toward larger w
+    const double w = beyond_hi ? col_.w_hi_m : col_.w_lo_m;
+    const AxisPoint& edge = beyond_hi ? hi : lo;
+    const double r = object_.half_m[0];
+    const Vector3d centre = edge.p + r * edge.n;  // the sphere's centre (object frame)
+    const Vector3d c = point(part.centre_a_m, part.centre_b_m, w);
+    Vector3d radial = centre - c;
+    radial -= radial.dot(w_axis_) * w_axis_;
+    if (!(radial.norm() > 0.0)) return false;
+    radial.normalize();
+    const Vector3d ring = c + part.radius_m * radial;  // the ridge is 0 at the column's edge
+    const Vector3d to_centre = centre - ring;
+    const double dist = to_centre.norm();
+    if (!(dist > 0.0)) return false;
+    out.depth_m = r - dist;
+    out.normal = to_centre / dist;
+    out.pos = 0.5 * (ring + (centre - r * out.normal));
+    return true;
+  }
+
+  // Curved along w (sphere, ellipsoid): the object's point whose normal has no part along w
+  // lies at the root w0 of that part (bisection within the column, or extrapolated beyond
+  // it: the part is nearly linear in w). The ridge's facet rises toward the centre line by its
   // slope k while the object's surface, of radius r_w along w, recedes by dw^2 / 2 r_w: the
   // deepest point lies r_w k nearer the ridge (or on it), r_w k^2 / 2 deeper (4.6 um for
   // r_w = 30 mm), its normal turned by the shift / r_w. r_w from the change of the normal's
-  // part along w across the column: d(along)/dw = -1 / (dist + r_w) (exact for a sphere).
-  bool on_curved_object(const Part& part, AxisPoint& best, double& shift, double& gain, double& tilt) const {
+  // part along w across the column: d(along)/dw = -1 / (dist + r_w) (exact for a sphere). If
+  // that point lies beyond the column, the object meets the column's side edge: a sphere's
+  // contact there is closed-form, an ellipsoid's is MuJoCo's case.
+  bool on_curved_object(const Part& part, AxisPoint& best, double& shift, double& gain, double& tilt,
+                        ColumnContact& side_edge, bool& on_side_edge) const {
     AxisPoint lo, hi;
-    if (!at(part, col_.w_lo_m, lo) || !at(part, col_.w_hi_m, hi) || (lo.along > 0.0) == (hi.along > 0.0)) return false;
+    if (!at(part, col_.w_lo_m, lo) || !at(part, col_.w_hi_m, hi)) return false;
     const double dalong_dw = (hi.along - lo.along) / (hi.w - lo.w);
-    for (int it = 0; it < 20; ++it) {  // 3.4 mm / 2^20: 3 nm
-      AxisPoint mid;
-      if (!at(part, 0.5 * (lo.w + hi.w), mid)) return false;
-      ((mid.along > 0.0) == (lo.along > 0.0) ? lo : hi) = mid;
+    if (!(dalong_dw < 0.0)) return false;
+    if ((lo.along > 0.0) != (hi.along > 0.0)) {
+      for (int it = 0; it < 20; ++it) {  // 3.4 mm / 2^20: 3 nm
+        AxisPoint mid;
+        if (!at(part, 0.5 * (lo.w + hi.w), mid)) return false;
+        ((mid.along > 0.0) == (lo.along > 0.0) ? lo : hi) = mid;
+      }
+      best = std::abs(lo.along) < std::abs(hi.along) ? lo : hi;
+    } else {
+      double w0 = lo.w - lo.along / dalong_dw;
+      for (int it = 0; it < 3; ++it) {  // secant steps on the nearly linear part
+        if (!at(part, w0, best)) return false;
+        w0 -= best.along / dalong_dw;
+      }
+      if (!at(part, w0, best)) return false;
     }
-    best = std::abs(lo.along) < std::abs(hi.along) ? lo : hi;
     const double r_w = -1.0 / dalong_dw - best.dist;
-    if (!(dalong_dw < 0.0) || !(r_w > 0.0)) return true;  // no curvature to correct for
+    if (!(r_w > 0.0)) return false;
     const double k = ridge_.slope();
     const double to_ridge = ridge_.w_mid - best.w;
     const double s = std::min(r_w * k, std::abs(to_ridge));
-    gain = k * s - s * s / (2.0 * r_w);
-    shift = std::copysign(s, to_ridge);
+    const double w_t = best.w + std::copysign(s, to_ridge);
+    if (w_t < col_.w_lo_m - 1e-12 || w_t > col_.w_hi_m + 1e-12) {
+      if (object_.shape != ObjectSolid::Shape::kSphere) return false;
+      on_side_edge = sphere_on_side_edge(part, lo, hi, side_edge);
+      return on_side_edge;
+    }
+    // The tent of the ridge continued beyond the column (below 0 there) at the root.
+    const double tent_t = ridge_.crown * (1.0 - std::abs(w_t - ridge_.w_mid) / ridge_.half_width);
+    gain = tent_t - ridge_.height(best.w) - s * s / (2.0 * r_w);
+    shift = w_t - best.w;
     tilt = -shift / r_w;
     return true;
   }

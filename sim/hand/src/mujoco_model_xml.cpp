@@ -152,7 +152,7 @@ std::string actuator(const char* joint, double kp, double kv) {
 std::string make_hand_xml(const ObjectSpec& o, const MujocoHandParams& p, double object_y_m) {
   return fmt::format(R"(<mujoco model="sdh2_tip_pinch">
   <compiler angle="degree" autolimits="true"/>
-  <option timestep="0.001" cone="elliptic" noslip_iterations="{noslip}" gravity="0 0 0"/>
+  <option timestep="0.001" cone="{cone}" iterations="{iterations}" tolerance="{tolerance}" noslip_iterations="{noslip}" noslip_tolerance="{noslip_tolerance}" gravity="0 0 0"/>
   <asset>
 {pad_meshes}    {object_mesh}
   </asset>
@@ -174,10 +174,12 @@ std::string make_hand_xml(const ObjectSpec& o, const MujocoHandParams& p, double
   </actuator>
 </mujoco>
 )",
-                     fmt::arg("noslip", p.noslip_iterations), fmt::arg("pad_meshes", pad_mesh_assets()),
-                     fmt::arg("object_mesh", object_mesh_asset(o)), fmt::arg("left", finger("L", 1.0, p)),
-                     fmt::arg("right", finger("R", -1.0, p)), fmt::arg("object_y", object_y_m),
-                     fmt::arg("object_geom", object_geom(o)),
+                     fmt::arg("noslip", p.noslip_iterations), fmt::arg("noslip_tolerance", p.noslip_tolerance),
+                     fmt::arg("cone", p.elliptic_cones ? "elliptic" : "pyramidal"),
+                     fmt::arg("iterations", p.solver_iterations), fmt::arg("tolerance", p.solver_tolerance),
+                     fmt::arg("pad_meshes", pad_mesh_assets()), fmt::arg("object_mesh", object_mesh_asset(o)),
+                     fmt::arg("left", finger("L", 1.0, p)), fmt::arg("right", finger("R", -1.0, p)),
+                     fmt::arg("object_y", object_y_m), fmt::arg("object_geom", object_geom(o)),
                      fmt::arg("a1", actuator("L_q1", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)),
                      fmt::arg("a2", actuator("L_q2", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)),
                      fmt::arg("a3", actuator("R_q1", p.servo_kp_nm_per_rad, p.servo_kv_nms_per_rad)),

@@ -11,11 +11,13 @@
 #include "column_contact.hpp"
 #include "mujoco_model_xml.hpp"
 #include "telemanip/common/config_error.hpp"
+#include "telemanip/remote/sdh2_geometry.hpp"
 
 namespace telemanip::sim {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+using namespace remote::sdh2;
 
 namespace {
 
@@ -190,6 +192,10 @@ std::unique_ptr<PadCollider> make_pad_collider(const mjModel* m, const ObjectSpe
       col.w_hi_m = extents[c].w_hi_m;
       col.s_end_m = extents[c].s_end_m;
       col.crown_m = kColumnCrown_m;
+      const double phi_end = (col.s_end_m - kPadPlanarLength_m) / kPadRadius_m;
+      col.cos_phi_end = std::cos(phi_end);
+      col.sin_phi_end = std::sin(phi_end);
+      col.b_end_m = kPadStartB_m + kPadPlanarLength_m + kPadRadius_m * col.sin_phi_end;
       columns.push_back(col);
     }
   }

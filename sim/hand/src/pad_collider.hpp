@@ -36,6 +36,9 @@ struct PadColumnSolid {
   double w_lo_m = 0.0, w_hi_m = 0.0;
   double s_end_m = 0.0;  // arc length where the column ends
   double crown_m = 0.0;  // ridge height along the column's centre line
+  // The arc's end: its angle's cosine and sine, and where it ends along b [m] (from s_end_m,
+  // kept here so the physics step needs no trigonometry).
+  double cos_phi_end = 1.0, sin_phi_end = 0.0, b_end_m = 0.0;
 };
 
 // The object's solid in its body frame (the frame the shipped shapes are written in).

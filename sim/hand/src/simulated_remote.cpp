@@ -17,6 +17,14 @@ void add_simulated_hand_options(OptionTable& t, SimulatedHandOptions& o) {
            "texel noise, standard deviation");
   t.integer("--noslip-iterations", o.params.noslip_iterations, "", Range::closed(0, 100),
             "MuJoCo's noslip solver passes per step (README 'Simulation speed' measures them)");
+  t.number("--noslip-tolerance", o.params.noslip_tolerance, "", Range::closed(0, 1),
+           "MuJoCo's noslip solver: tolerance that ends its passes early");
+  t.integer("--solver-iterations", o.params.solver_iterations, "", Range::closed(1, 1000),
+            "MuJoCo's Newton solver: most iterations per step");
+  t.number("--solver-tolerance", o.params.solver_tolerance, "", Range::closed(0, 1),
+           "MuJoCo's Newton solver: tolerance that ends its iterations");
+  t.choice("--friction-cone", o.params.elliptic_cones, {{"elliptic", true}, {"pyramidal", false}},
+           "MuJoCo's friction cones");
   t.choice("--pad-contacts", o.params.analytic_pad_contacts, {{"analytic", true}, {"mujoco", false}},
            "pad-column contacts: analytic (closed forms per shape, MuJoCo's MPR where they do not apply) | mujoco "
            "(MPR on the column meshes everywhere, as before)");

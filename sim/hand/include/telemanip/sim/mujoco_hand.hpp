@@ -41,6 +41,12 @@ struct MujocoHandParams {
   double pregrasp_tilt_rad = sdh2::kPregraspTilt_rad;  // distal inward tilt (q1 + q2)
   double pregrasp_proximal_rad = sdh2::kPregraspProximal_rad;
   int noslip_iterations = 8;
+  double noslip_tolerance = 1e-6;  // MuJoCo's default
+  // MuJoCo's main solver (Newton): its iteration cap and tolerance, and the friction cone
+  // (elliptic or pyramidal). README 'Simulation speed' measures each against the truth.
+  int solver_iterations = 100;
+  double solver_tolerance = 1e-8;
+  bool elliptic_cones = true;
   // Pad-column contacts from the shapes' closed forms (pad_collider.hpp) instead of MuJoCo's
   // MPR on the column meshes; false only to compare the two.
   bool analytic_pad_contacts = true;
