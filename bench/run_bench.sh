@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks against the physical floor, measured side by side in one run on this machine.
-# Prints one table with the ratios. Takes about 5 minutes.
+# Prints one table with the ratios. Takes about 8 minutes.
 # Usage: bench/run_bench.sh [SECONDS] [--json PATH]
 #   --json PATH  also writes the figures (tools/bench_figures.py parses this run's output), from
 #                which tools/refresh_docs.py renders the README's benchmark table
@@ -33,7 +33,7 @@ echo "== software latency, shim 'none', vs a bare UDP ping-pong of the same size
 run_pair() {  # rate_hz seconds dir [remote options...]
   mkdir -p "$3"
   /usr/bin/time -f "%U %S %e" -o "$3/remote.time" ./build/remote_station/remote_station --key-file "$out/k.key" \
-    --bind 127.0.0.1:47061 --object ellipsoid_25x18 --duration 0 --log-dir "$3" "${@:4}" >"$3/remote.log" 2>&1 &
+    --bind 127.0.0.1:47061 --object "${OBJECT:-box40}" --duration 0 --log-dir "$3" "${@:4}" >"$3/remote.log" 2>&1 &
   local rpid=$!
   until grep -q "listening on" "$3/remote.log"; do sleep 0.1; done
   /usr/bin/time -f "%U %S %e" -o "$3/local.time" ./build/local_station/local_station --key-file "$out/k.key" \
@@ -76,6 +76,17 @@ def cpu(name):
 l = json.load(open(f"{d}/local_summary.json")); r = json.load(open(f"{d}/remote_summary.json"))
 print(f"rate {rate:>5} Hz: local CPU {cpu('local'):5.1f} % of a core, lateness p50 {l['loop']['lateness_p50_us']:.0f} us p99 {l['loop']['lateness_p99_us']:.0f} us; "
       f"remote CPU {cpu('remote'):5.1f} %, lateness p99 {r['loop']['lateness_p99_us']:.0f} us")
+PY
+done
+echo
+echo "== remote_station CPU at the default rates on every shipped object (held, 15 s each)"
+for o in $(ls remote_station/objects | sed 's/\.toml$//'); do
+  OBJECT=$o run_pair 1000 15 "$out/object-$o"
+  /usr/bin/python3 - "$out/object-$o" "$o" <<'PY'
+import sys
+d, o = sys.argv[1], sys.argv[2]
+u, s, e = map(float, open(f"{d}/remote.time").read().split()[-3:])
+print(f"remote CPU on {o}: {100 * (u + s) / e:.1f} % of a core")
 PY
 done
 echo

@@ -44,6 +44,7 @@ def parse(text):
                                  rf"bare loop's {FLOAT} / {FLOAT} us", text)}
     ticks = {m.group(1): {"p50_us": float(m.group(2)), "p99_us": float(m.group(3))}
              for m in re.finditer(rf"remote servo tick, (\w+) held, .*?p50 {FLOAT} us, p99 {FLOAT} us", text)}
+    object_cpu = {m.group(1): float(m.group(2)) for m in re.finditer(rf"remote CPU on (\w+): {FLOAT} % of a core", text)}
     runner = {int(m.group(1)): {"wall_s": float(m.group(2)), "x_each": float(m.group(3)), "x_aggregate": float(m.group(4))}
               for m in re.finditer(rf"(\d+) parallel: {FLOAT} s wall, {FLOAT}x real time each, {FLOAT}x aggregate", text)}
     components = {m.group(1): {"ns": float(m.group(2)) * {"ns": 1, "us": 1e3, "ms": 1e6}[m.group(3)],
@@ -65,7 +66,7 @@ def parse(text):
     return {"machine": machine.group(1) if machine else "unknown", "loops": loops,
             "one_way": {"floor_p50_us": floor_p50, "floor_p99_us": floor_p99, "command_p50_us": cmd50,
                         "command_p99_us": cmd99, "feedback_p50_us": fb50, "feedback_p99_us": fb99},
-            "rates": rates, "real_programs": real, "remote_tick": ticks, "runner": runner, "components": components,
+            "rates": rates, "real_programs": real, "remote_tick": ticks, "runner": runner, "object_cpu": object_cpu, "components": components,
             "feedback": feedback, "console": console}
 
 
@@ -79,6 +80,7 @@ def render(d):
     lo, ow, t = d["loops"], d["one_way"], d["remote_tick"]
     ratio = {m: lo[m]["station"]["p99_us"] / lo[m]["bare"]["p99_us"] for m in lo}
     c1k = d["rates"][1000]
+    oc = d.get("object_cpu", {})
     run1 = d["runner"][1]
     rows = [
         ("local loop lateness p99 within 1.5x of a bare `clock_nanosleep` loop run beside it",
@@ -93,9 +95,11 @@ def render(d):
          f"{ow['feedback_p99_us']:.0f} us",
          "command " + _status(ow["command_p50_us"] <= 2 * ow["floor_p50_us"] and ow["command_p99_us"] <= 200)
          + "; feedback " + _status(ow["feedback_p50_us"] <= 2 * ow["floor_p50_us"] and ow["feedback_p99_us"] <= 200)),
-        ("each station under 10 % of one core at the default rates (1 kHz)",
-         f"local {c1k['local_cpu_pct']:.1f} %, remote {c1k['remote_cpu_pct']:.1f} %",
-         _status(c1k["local_cpu_pct"] < 10 and c1k["remote_cpu_pct"] < 10)),
+        ("each station under 10 % of one core at the default rates (1 kHz); the remote on every shipped object",
+         f"local {c1k['local_cpu_pct']:.1f} %, remote {c1k['remote_cpu_pct']:.1f} % (`box40`, the default)"
+         + (f"; remote on every shipped object {min(oc.values()):.1f}-{max(oc.values()):.1f} % (highest `"
+            f"{max(oc, key=oc.get)}`)" if oc else ""),
+         _status(c1k["local_cpu_pct"] < 10 and c1k["remote_cpu_pct"] < 10 and all(v < 10 for v in oc.values()))),
         ("one remote servo tick with the object held under 200 us at p99",
          ", ".join(f"`{o}` p50 {v['p50_us']:.0f} / p99 {v['p99_us']:.0f} us" for o, v in t.items()),
          _status(all(v["p99_us"] < 200 for v in t.values()))),

@@ -13,7 +13,9 @@
         --real-hand-lateness tools/real_hand_lateness.py --figures: the remote loop's lateness, --hand sdh2
                   against --hand sim under the same load (about 10 minutes)
         --sweep   tools/sweep.py: the 105-run sweep, its CSV, figure and summary
-        --bench   bench/run_bench.sh: the benchmark goals table (about 5 minutes; run it on an idle machine)
+        --bench   bench/run_bench.sh: the benchmark goals table (about 8 minutes; run it on an idle machine)
+        --sim-settings tools/sim_settings.py: each simulator setting's cost and effect on the contact
+                  truth (about 4 minutes)
         --relay   tools/relay_figures.py: the relay's delay against its spec, stations through it
         --console tests/integration/test_console.py in headless Chromium: the console's screenshot
                   and its snapshot-to-screen latency
@@ -52,6 +54,7 @@ import real_hand_lateness  # noqa: E402
 import real_hand_run  # noqa: E402
 import relay_figures  # noqa: E402
 import stability_map  # noqa: E402
+import sim_settings  # noqa: E402
 import sweep  # noqa: E402
 
 PY = "/usr/bin/python3"
@@ -92,6 +95,7 @@ BLOCKS = {
     "real_hand_lateness": lambda: rendered_with_stamp("real_hand_lateness", real_hand_lateness.render),
     "sweep_summary": lambda: rendered_with_stamp("sweep_summary", sweep.render),
     "bench_table": lambda: rendered_with_stamp("bench", bench_figures.render),
+    "sim_settings": lambda: rendered_with_stamp("sim_settings", sim_settings.render),
     "relay_figures": lambda: rendered_with_stamp("relay_figures", relay_figures.render),
     "console_figures": lambda: rendered_with_stamp("console", render_console),
     "option_tables": lambda: rendered_with_stamp("options", option_tables.render),
@@ -178,6 +182,7 @@ MEASURES = {
                                         os.path.join(FIGURES, "real_hand_lateness.json")),
     "--sweep": measure_sweep,
     "--bench": lambda: run("bench/run_bench.sh", "--json", os.path.join(FIGURES, "bench.json")),
+    "--sim-settings": lambda: run(PY, "tools/sim_settings.py", "--json", os.path.join(FIGURES, "sim_settings.json")),
     "--relay": lambda: run(PY, "tools/relay_figures.py", "--json", os.path.join(FIGURES, "relay_figures.json")),
     "--console": measure_console,
     "--map": measure_map,

@@ -78,13 +78,18 @@ class Runner(unittest.TestCase):
     @staticmethod
     def ringing_while_the_operator_holds_deg(local):
         """Largest gamma^l peak-to-peak over 2 s windows in which the operator's target stays
-        put: the loop's own motion, measured from the CSV independently of the detector."""
+        put, from 0.5 s after it last moved: the loop's own motion, measured from the CSV
+        independently of the detector. (The first 0.5 s is the settling of the push, with a
+        wall's impact where the push meets one: which window that falls in moves with the
+        instant the wall is met, 20-150 ms between contact models; a loop that rings goes on
+        ringing after it.)"""
         worst = 0.0
-        for start in range(0, len(local), 100):
-            win = local[start:start + 400]  # 2 s at 200 rows/s
+        for start in range(100, len(local), 100):
+            win = local[start - 100:start + 400]  # 0.5 s before and the 2 s window, at 200 rows/s
             targets = [r["gamma_target_rad"] for r in win]
-            if len(win) < 400 or max(targets) - min(targets) > 1e-6:
+            if len(win) < 500 or max(targets) - min(targets) > 1e-6:
                 continue
+            win = win[100:]
             gl = [r["gamma_l_rad"] for r in win]
             worst = max(worst, (max(gl) - min(gl)) * scenario.RAD_TO_DEG)
         return worst

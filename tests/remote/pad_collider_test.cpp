@@ -308,109 +308,107 @@ double across_the_line(const Rig& r, int pad, const double* a, const double* b) 
   return std::max(across, std::abs(along) - 0.5 * kColumnWidth_m);
 }
 
-Stats against_mujoco(const ObjectSpec& spec, int poses, double max_tilt_deg, unsigned seed) {
+// Calls each(rig, finger, column, geom) for every pad column on `poses` random poses.
+template <class Each>
+void for_every_column(const ObjectSpec& spec, int poses, double max_tilt_deg, unsigned seed, Each&& each) {
   Rig r(spec);
   std::mt19937_64 rng(seed);
-  Stats st;
   for (int pose = 0; pose < poses; ++pose) {
     random_pose(r, rng, max_tilt_deg);
     for (int f = 0; f < 2; ++f) {
-      for (int g : r.pads[f]) {
-        mjContact mine{}, theirs{};
-        const int n_mine = r.mine(g, mine), n_theirs = r.mujoco(g, theirs);
-        ++st.pairs;
-        if (n_mine < 0) {
-          ++st.fallback;
-          continue;
-        }
-        const double d_mine = n_mine ? -mine.dist : 0.0, d_theirs = n_theirs ? -theirs.dist : 0.0;
-        const double depth_tol = kChordDepth_m + kMprDepthShare * std::max(d_mine, d_theirs);
-        if (n_mine != n_theirs) {  // only a graze may be seen by one and not the other
-          if (std::max(d_mine, d_theirs) > depth_tol) ++st.failures;
-          continue;
-        }
-        if (!n_mine) continue;
-        ++st.compared;
-        const double dd = std::abs(d_mine - d_theirs), dn = angle_between(mine.frame, theirs.frame),
-                     dp = across_the_line(r, g, mine.pos, theirs.pos);
-        st.worst_depth_m = std::max(st.worst_depth_m, dd);
-        st.worst_normal_rad = std::max(st.worst_normal_rad, dn);
-        st.worst_position_m = std::max(st.worst_position_m, dp);
-        const bool smooth = spec.shape == "sphere" || spec.shape == "cylinder" || spec.shape == "ellipsoid";
-        if (dd > depth_tol || (smooth && dn > kMprNormal_rad) || dp > kMprPosition_m) {
-          ++st.failures;
-          std::fprintf(stderr,
-                       "%s pose %d geom %d: mine %.1f um n(%.3f %.3f %.3f) p(%.2f %.2f %.2f) | MuJoCo %.1f um n(%.3f "
-                       "%.3f %.3f) p(%.2f %.2f %.2f)\n",
-                       spec.name.c_str(), pose, g, d_mine * 1e6, mine.frame[0], mine.frame[1], mine.frame[2],
-                       mine.pos[0] * 1e3, mine.pos[1] * 1e3, mine.pos[2] * 1e3, d_theirs * 1e6, theirs.frame[0],
-                       theirs.frame[1], theirs.frame[2], theirs.pos[0] * 1e3, theirs.pos[1] * 1e3, theirs.pos[2] * 1e3);
-        }
-      }
+      for (int c = 0; c < 6; ++c) each(r, pose, f, c, r.pads[f][static_cast<std::size_t>(c)]);
     }
   }
+}
+
+Stats against_mujoco(const ObjectSpec& spec, int poses, double max_tilt_deg, unsigned seed) {
+  Stats st;
+  for_every_column(spec, poses, max_tilt_deg, seed, [&](Rig& r, int pose, int, int, int g) {
+    mjContact mine{}, theirs{};
+    const int n_mine = r.mine(g, mine), n_theirs = r.mujoco(g, theirs);
+    ++st.pairs;
+    if (n_mine < 0) {
+      ++st.fallback;
+      return;
+    }
+    const double d_mine = n_mine ? -mine.dist : 0.0, d_theirs = n_theirs ? -theirs.dist : 0.0;
+    const double depth_tol = kChordDepth_m + kMprDepthShare * std::max(d_mine, d_theirs);
+    if (n_mine != n_theirs) {  // only a graze may be seen by one and not the other
+      if (std::max(d_mine, d_theirs) > depth_tol) ++st.failures;
+      return;
+    }
+    if (!n_mine) return;
+    ++st.compared;
+    const double dd = std::abs(d_mine - d_theirs), dn = angle_between(mine.frame, theirs.frame),
+                 dp = across_the_line(r, g, mine.pos, theirs.pos);
+    st.worst_depth_m = std::max(st.worst_depth_m, dd);
+    st.worst_normal_rad = std::max(st.worst_normal_rad, dn);
+    st.worst_position_m = std::max(st.worst_position_m, dp);
+    const bool smooth = spec.shape == "sphere" || spec.shape == "cylinder" || spec.shape == "ellipsoid";
+    if (dd > depth_tol || (smooth && dn > kMprNormal_rad) || dp > kMprPosition_m) {
+      ++st.failures;
+      std::fprintf(stderr,
+                   "%s pose %d geom %d: mine %.1f um n(%.3f %.3f %.3f) p(%.2f %.2f %.2f) | MuJoCo %.1f um n(%.3f "
+                   "%.3f %.3f) p(%.2f %.2f %.2f)\n",
+                   spec.name.c_str(), pose, g, d_mine * 1e6, mine.frame[0], mine.frame[1], mine.frame[2],
+                   mine.pos[0] * 1e3, mine.pos[1] * 1e3, mine.pos[2] * 1e3, d_theirs * 1e6, theirs.frame[0],
+                   theirs.frame[1], theirs.frame[2], theirs.pos[0] * 1e3, theirs.pos[1] * 1e3, theirs.pos[2] * 1e3);
+    }
+  });
   report("MuJoCo", spec, st);
   return st;
 }
 
 Stats against_exact(const ObjectSpec& spec, int poses, double max_tilt_deg, unsigned seed) {
-  Rig r(spec);
-  std::mt19937_64 rng(seed);
   Stats st;
-  for (int pose = 0; pose < poses; ++pose) {
-    random_pose(r, rng, max_tilt_deg);
-    for (int f = 0; f < 2; ++f) {
-      for (int c = 0; c < 6; ++c) {
-        const int g = r.pads[f][static_cast<std::size_t>(c)];
-        mjContact mine{};
-        const int n_mine = r.mine(g, mine);
-        ++st.pairs;
-        if (n_mine < 0) {
-          ++st.fallback;
-          continue;
-        }
-        const Deepest ref = exact_deepest(r, f, c);
-        const double d_mine = n_mine ? -mine.dist : 0.0;
-        if ((n_mine > 0) != (ref.depth_m > 0.0)) {
-          if (std::max(d_mine, ref.depth_m) > kExactDepth_m) {
-            ++st.failures;
-            std::fprintf(stderr, "%s pose %d column %d/%d: mine %d (%.2f um), exact %.2f um\n", spec.name.c_str(), pose,
-                         f, c, n_mine, d_mine * 1e6, ref.depth_m * 1e6);
-          }
-          continue;
-        }
-        if (!n_mine) continue;
-        ++st.compared;
-        const double dd = std::abs(d_mine - ref.depth_m);
-        // The collider's point is midway between the surfaces: the pad's deepest point moved
-        // half the depth along the normal (from geom1 to geom2; into the object when the pad
-        // is geom1).
-        const double sign = r.ordered(g).first == g ? 1.0 : -1.0;
-        double pad_point[3];
-        for (int k = 0; k < 3; ++k) pad_point[k] = mine.pos[k] + sign * 0.5 * d_mine * mine.frame[k];
-        const double dp = ref.spread_m > kExactPosition_m ? 0.0 : across_the_line(r, g, pad_point, ref.at_world.data());
-
-        double into[3];
-        for (int k = 0; k < 3; ++k) into[k] = sign * mine.frame[k];
-        // An area contact (points within 0.5 um of the deepest spread beyond the position
-        // tolerance): the reference's point is any of them, and with it its nearest face.
-        const bool area = ref.spread_m > kExactPosition_m;
-        const double dn = area ? 0.0 : angle_between(into, ref.normal_world.data());
-        st.worst_depth_m = std::max(st.worst_depth_m, dd);
-        st.worst_position_m = std::max(st.worst_position_m, dp);
-        st.worst_normal_rad = std::max(st.worst_normal_rad, dn);
-        if (dd > kExactDepth_m || dp > kExactPosition_m || dn > (ref.edge ? kExactEdgeNormal_rad : kExactNormal_rad)) {
-          ++st.failures;
-          std::fprintf(stderr,
-                       "%s pose %d column %d/%d: depth %.2f vs exact %.2f um, point %.3f mm off: pad point (%.3f %.3f "
-                       "%.3f) exact (%.3f %.3f %.3f) spread %.3f\n",
-                       spec.name.c_str(), pose, f, c, d_mine * 1e6, ref.depth_m * 1e6, dp * 1e3, pad_point[0] * 1e3,
-                       pad_point[1] * 1e3, pad_point[2] * 1e3, ref.at_world.x() * 1e3, ref.at_world.y() * 1e3,
-                       ref.at_world.z() * 1e3, ref.spread_m * 1e3);
-        }
-      }
+  for_every_column(spec, poses, max_tilt_deg, seed, [&](Rig& r, int pose, int f, int c, int g) {
+    mjContact mine{};
+    const int n_mine = r.mine(g, mine);
+    ++st.pairs;
+    if (n_mine < 0) {
+      ++st.fallback;
+      return;
     }
-  }
+    const Deepest ref = exact_deepest(r, f, c);
+    const double d_mine = n_mine ? -mine.dist : 0.0;
+    if ((n_mine > 0) != (ref.depth_m > 0.0)) {
+      if (std::max(d_mine, ref.depth_m) > kExactDepth_m) {
+        ++st.failures;
+        std::fprintf(stderr, "%s pose %d column %d/%d: mine %d (%.2f um), exact %.2f um\n", spec.name.c_str(), pose, f,
+                     c, n_mine, d_mine * 1e6, ref.depth_m * 1e6);
+      }
+      return;
+    }
+    if (!n_mine) return;
+    ++st.compared;
+    const double dd = std::abs(d_mine - ref.depth_m);
+    // The collider's point is midway between the surfaces: the pad's deepest point moved
+    // half the depth along the normal (from geom1 to geom2; into the object when the pad
+    // is geom1).
+    const double sign = r.ordered(g).first == g ? 1.0 : -1.0;
+    double pad_point[3];
+    for (int k = 0; k < 3; ++k) pad_point[k] = mine.pos[k] + sign * 0.5 * d_mine * mine.frame[k];
+    const double dp = ref.spread_m > kExactPosition_m ? 0.0 : across_the_line(r, g, pad_point, ref.at_world.data());
+
+    double into[3];
+    for (int k = 0; k < 3; ++k) into[k] = sign * mine.frame[k];
+    // An area contact (points within 0.5 um of the deepest spread beyond the position
+    // tolerance): the reference's point is any of them, and with it its nearest face.
+    const bool area = ref.spread_m > kExactPosition_m;
+    const double dn = area ? 0.0 : angle_between(into, ref.normal_world.data());
+    st.worst_depth_m = std::max(st.worst_depth_m, dd);
+    st.worst_position_m = std::max(st.worst_position_m, dp);
+    st.worst_normal_rad = std::max(st.worst_normal_rad, dn);
+    if (dd > kExactDepth_m || dp > kExactPosition_m || dn > (ref.edge ? kExactEdgeNormal_rad : kExactNormal_rad)) {
+      ++st.failures;
+      std::fprintf(stderr,
+                   "%s pose %d column %d/%d: depth %.2f vs exact %.2f um, point %.3f mm off: pad point (%.3f %.3f "
+                   "%.3f) exact (%.3f %.3f %.3f) spread %.3f\n",
+                   spec.name.c_str(), pose, f, c, d_mine * 1e6, ref.depth_m * 1e6, dp * 1e3, pad_point[0] * 1e3,
+                   pad_point[1] * 1e3, pad_point[2] * 1e3, ref.at_world.x() * 1e3, ref.at_world.y() * 1e3,
+                   ref.at_world.z() * 1e3, ref.spread_m * 1e3);
+    }
+  });
   report("exact", spec, st);
   return st;
 }
