@@ -123,25 +123,11 @@ class ColumnGeometry {
   }
   // Apart along one of the object's face normals (box, prism).
   bool separated_by_object_faces() const {
-    auto misses = [&](const Vector3d& e, double lo, double hi) {
-      const Vector3d u = to_distal_dir(e);
-      const double shift = place_.t.dot(e);
-      return column_support_bound(col_, u) + shift < lo || -column_support_bound(col_, -u) + shift > hi;
-    };
-    const auto& h = object_.half_m;
-    if (object_.shape == ObjectSolid::Shape::kBox) {
-      return misses(Vector3d::UnitX(), -h[0], h[0]) || misses(Vector3d::UnitY(), -h[1], h[1]) ||
-             misses(Vector3d::UnitZ(), -h[2], h[2]);
-    }
-    if (object_.shape == ObjectSolid::Shape::kPrism) {
-      const auto& poly = object_.polygon_m;
-      for (std::size_t i = 0; i < poly.size(); ++i) {
-        const auto& a = poly[i];
-        const auto& b = poly[(i + 1) % poly.size()];
-        const Vector3d e = Vector3d(b[1] - a[1], a[0] - b[0], 0.0).normalized();  // outward (ccw)
-        if (misses(e, -INFINITY, e.x() * a[0] + e.y() * a[1])) return true;
-      }
-      return misses(Vector3d::UnitZ(), -h[2], h[2]);
+    for (const auto& f : object_.faces) {
+      const Vector3d u = to_distal_dir(f.normal);
+      const double shift = place_.t.dot(f.normal);
+      if (column_support_bound(col_, u) + shift < f.lo_m || -column_support_bound(col_, -u) + shift > f.hi_m)
+        return true;
     }
     return false;
   }
@@ -285,29 +271,15 @@ class ColumnGeometry {
                                  point(kPadSurfaceOffset_m, kPadStartB_m, col_.w_hi_m),
                                  point(kPadSurfaceOffset_m, kPadStartB_m + kPadPlanarLength_m, col_.w_lo_m),
                                  point(kPadSurfaceOffset_m, kPadStartB_m + kPadPlanarLength_m, col_.w_hi_m), deepest};
-    auto overlaps = [&](const Vector3d& e, double obj_min, double obj_max) {
+    for (const auto& f : object_.faces) {
       double col_min = INFINITY, col_max = -INFINITY;
       for (const auto& x : samples) {
-        col_min = std::min(col_min, x.dot(e));
-        col_max = std::max(col_max, x.dot(e));
+        col_min = std::min(col_min, x.dot(f.normal));
+        col_max = std::max(col_max, x.dot(f.normal));
       }
-      return std::min(col_max - obj_min, obj_max - col_min) >= depth;
-    };
-    const auto& h = object_.half_m;
-    if (object_.shape == ObjectSolid::Shape::kBox) {
-      return overlaps(Vector3d::UnitX(), -h[0], h[0]) && overlaps(Vector3d::UnitY(), -h[1], h[1]) &&
-             overlaps(Vector3d::UnitZ(), -h[2], h[2]);
+      if (std::min(col_max - f.lo_m, f.hi_m - col_min) < depth) return false;
     }
-    const auto& poly = object_.polygon_m;  // a prism
-    for (std::size_t i = 0; i < poly.size(); ++i) {
-      const auto& a = poly[i];
-      const auto& b = poly[(i + 1) % poly.size()];
-      const Vector3d e = Vector3d(b[1] - a[1], a[0] - b[0], 0.0).normalized();  // outward (ccw)
-      double lo = INFINITY;
-      for (const auto& v : poly) lo = std::min(lo, e.x() * v[0] + e.y() * v[1]);
-      if (!overlaps(e, lo, e.x() * a[0] + e.y() * a[1])) return false;
-    }
-    return overlaps(Vector3d::UnitZ(), -h[2], h[2]);
+    return true;
   }
 
   // A curved object meets a facet, a plane: its deepest point into it is its lowest point

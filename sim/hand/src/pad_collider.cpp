@@ -92,6 +92,22 @@ ObjectSolid object_solid_of(const ObjectSpec& spec, int geom, int body) {
   } else {
     throw ConfigError("pad collider: unknown object shape '" + spec.shape + "'");
   }
+  const auto& h = o.half_m;
+  if (o.shape == ObjectSolid::Shape::kBox) {
+    for (int i = 0; i < 3; ++i)
+      o.faces.push_back({Vector3d::Unit(i), -h[static_cast<std::size_t>(i)], h[static_cast<std::size_t>(i)]});
+  } else if (o.shape == ObjectSolid::Shape::kPrism) {
+    const auto& poly = o.polygon_m;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const auto& a = poly[i];
+      const auto& b = poly[(i + 1) % poly.size()];
+      const Vector3d e = Vector3d(b[1] - a[1], a[0] - b[0], 0.0).normalized();  // outward (ccw)
+      double lo = INFINITY;
+      for (const auto& v : poly) lo = std::min(lo, e.x() * v[0] + e.y() * v[1]);
+      o.faces.push_back({e, lo, e.x() * a[0] + e.y() * a[1]});
+    }
+    o.faces.push_back({Vector3d::UnitZ(), -h[2], h[2]});
+  }
   return o;
 }
 

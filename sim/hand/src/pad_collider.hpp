@@ -23,6 +23,8 @@
 #include <memory>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "telemanip/sim/object_spec.hpp"
 
 namespace telemanip::sim {
@@ -51,6 +53,13 @@ struct ObjectSolid {
   // semi-axes; prism: -, -, half length (z) [m]
   std::array<double, 3> half_m{0.0, 0.0, 0.0};
   std::vector<std::array<double, 2>> polygon_m;  // prism: convex, counter-clockwise, in x-y
+  // Box and prism: each face's outward normal (unit) and the solid's extent along it [m]
+  // (the axes two tests of the collider project on; none for the smooth solids).
+  struct FaceAxis {
+    Eigen::Vector3d normal;
+    double lo_m, hi_m;
+  };
+  std::vector<FaceAxis> faces;
 };
 
 // Throws ConfigError for a shape the collider does not know.
