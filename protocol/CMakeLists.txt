@@ -12,6 +12,9 @@ add_library(telemanip_protocol
   src/channel_model.cpp
   src/delay_shim.cpp
   src/udp_transport.cpp
-  src/security_options.cpp)
+  src/security_options.cpp
+  src/station_identity.cpp
+  src/source_budgets.cpp
+  src/cookie_jar.cpp)
 target_include_directories(telemanip_protocol PUBLIC include)
 target_link_libraries(telemanip_protocol PUBLIC telemanip_common PkgConfig::SODIUM Boost::headers)

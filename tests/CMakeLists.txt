@@ -5,6 +5,7 @@ add_executable(protocol_tests
   protocol/codec_test.cpp
   protocol/auth_test.cpp
   protocol/handshake_test.cpp
+  protocol/handshake_v5_test.cpp
   protocol/wire_vectors_test.cpp
   protocol/channel_model_test.cpp
   protocol/delay_shim_test.cpp
@@ -37,7 +38,7 @@ add_executable(common_tests
   common/option_table_test.cpp)
 target_link_libraries(common_tests PRIVATE telemanip_common GTest::gtest_main nlohmann_json::nlohmann_json)
 gtest_discover_tests(common_tests DISCOVERY_TIMEOUT 30)
-target_compile_definitions(protocol_tests PRIVATE WIRE_VECTORS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/protocol/wire_v4_vectors.txt")
+target_compile_definitions(protocol_tests PRIVATE WIRE_VECTORS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/protocol/wire_v5_vectors.txt")
 gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 30)
 
 if(TELEMANIP_FUZZ)
@@ -126,7 +127,7 @@ add_test(NAME format_check COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/ch
 set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
-foreach(suite stations runner controllers python_client contact_truth relay netem_scripts netns bad_config attacks faults package console
+foreach(suite stations runner controllers python_client contact_truth relay netem_scripts netns bad_config attacks session_attacks faults package console
       sweep_engine real_hand phantom)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)

@@ -73,7 +73,7 @@ void add_options(OptionTable& t, Options& o) {
   t.flag("--phantom-reset-encoders", o.device.reset_encoders,
          "the arm is held in its reset pose now: reset the encoders (once per power-up)");
   add_station_run_options(t, o.run, "local->remote", "local");
-  protocol::add_security_options(t, o.sec);
+  protocol::add_security_options(t, o.sec, protocol::Role::kInitiator);
   local::add_local_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.controller.ports);
   console::add_console_options(t, o.console);
@@ -309,7 +309,7 @@ int run(int argc, char** argv) {
   protocol::wipe_key(key);  // the Authenticator holds the only copy now
   // A HELLO is resent once its WELCOME is overdue by the delay bounds; a session silent for
   // two such intervals is re-keyed (seamlessly: it stays live until the new one is).
-  protocol::HandshakeConfig handshake;
+  protocol::HandshakeConfig handshake = protocol::handshake_config(o.sec, protocol::Role::kInitiator);
   handshake.hello_retry_ns = protocol::hello_retry_for(parts.config.tbar_l_s + parts.config.tbar_r_s);
   handshake.rekey_after_silence_ns = 2 * handshake.hello_retry_ns;
   protocol::LocalLink link(auth, protocol::random_session_id(), std::move(outgoing), transport, false, shim_slots,

@@ -106,7 +106,7 @@ std::uint64_t random_session_id() {
 
 namespace {
 constexpr char kHandshakeContext[crypto_kdf_CONTEXTBYTES + 1] = "TMhshake";
-constexpr char kSessionContext[crypto_kdf_CONTEXTBYTES + 1] = "TMsessn2";
+constexpr char kSessionContext[crypto_kdf_CONTEXTBYTES + 1] = "TMsessn5";
 constexpr std::uint64_t kSubkeyInitiatorToResponder = 1;
 constexpr std::uint64_t kSubkeyResponderToInitiator = 2;
 constexpr std::uint64_t kSubkeySessionId = 3;
@@ -138,14 +138,19 @@ bool Authenticator::verify_handshake_mac(std::span<const std::uint8_t> d) const 
 }
 
 void Authenticator::derive_session(std::span<const std::uint8_t, 32> shared_secret,
-                                   std::span<const std::uint8_t, kHashSize> transcript, SessionKeys& out) const {
-  // master = BLAKE2b-256(key = PSK, shared secret || transcript): needs both the PSK and the
-  // ephemerals' secret, so a PSK stolen later opens no recorded session (forward secrecy).
+                                   std::span<const std::uint8_t, kHashSize> transcript,
+                                   std::span<const std::uint8_t, 32> initiator,
+                                   std::span<const std::uint8_t, 32> responder, SessionKeys& out) const {
+  // master = BLAKE2b-256(key = PSK, shared secret || transcript || initiator || responder):
+  // needs both the PSK and the ephemerals' secret, so a PSK stolen later opens no recorded
+  // session (forward secrecy); the identities bind the keys to the two stations named.
   Key master{};
   crypto_generichash_state st;
   crypto_generichash_init(&st, psk_->data(), psk_->size(), master.size());
   crypto_generichash_update(&st, shared_secret.data(), shared_secret.size());
   crypto_generichash_update(&st, transcript.data(), transcript.size());
+  crypto_generichash_update(&st, initiator.data(), initiator.size());
+  crypto_generichash_update(&st, responder.data(), responder.size());
   crypto_generichash_final(&st, master.data(), master.size());
   sodium_memzero(&st, sizeof st);
   crypto_kdf_derive_from_key(out.initiator_to_responder.data(), kKeySize, kSubkeyInitiatorToResponder, kSessionContext,

@@ -76,6 +76,10 @@ const char* to_string(DecodeStatus s) {
       return "bad_key";
     case DecodeStatus::kTooLate:
       return "too_late";
+    case DecodeStatus::kWrongIdentity:
+      return "wrong_identity";
+    case DecodeStatus::kCookieRequired:
+      return "cookie_required";
     case DecodeStatus::kCount:
       break;
   }

@@ -55,6 +55,10 @@ HelloBytes build_hello(const Authenticator& auth, const Hello& m) {
   w.bytes(m.nonce);
   w.bytes(m.ephemeral);
   w.i64(m.timestamp_ns);
+  w.u64(m.rekeys_session);
+  w.bytes(m.initiator);
+  w.bytes(m.responder);
+  w.bytes(m.cookie);
   append_mac(auth, d);
   return d;
 }
@@ -66,6 +70,7 @@ WelcomeBytes build_welcome(const Authenticator& auth, const Welcome& m) {
   w.bytes(m.nonce);
   w.bytes(m.ephemeral);
   w.bytes(m.hello_hash);
+  w.u64(m.continues_session);
   append_mac(auth, d);
   return d;
 }
@@ -75,7 +80,17 @@ RetryBytes build_retry(const Authenticator& auth, const Retry& m) {
   ByteWriter w(d);
   write_prefix(w, kTypeRetry);
   w.u64(m.session_id);
-  w.bytes(m.nonce);
+  w.bytes(m.cookie);
+  append_mac(auth, d);
+  return d;
+}
+
+CookieBytes build_cookie(const Authenticator& auth, const CookieReply& m) {
+  CookieBytes d{};
+  ByteWriter w(d);
+  write_prefix(w, kTypeCookie);
+  w.bytes(m.hello_hash);
+  w.bytes(m.cookie);
   append_mac(auth, d);
   return d;
 }
@@ -86,6 +101,10 @@ DecodeStatus parse_hello(const Authenticator& auth, std::span<const std::uint8_t
   r.bytes(out.nonce);
   r.bytes(out.ephemeral);
   out.timestamp_ns = r.i64();
+  out.rekeys_session = r.u64();
+  r.bytes(out.initiator);
+  r.bytes(out.responder);
+  r.bytes(out.cookie);
   return DecodeStatus::kOk;
 }
 
@@ -95,6 +114,7 @@ DecodeStatus parse_welcome(const Authenticator& auth, std::span<const std::uint8
   r.bytes(out.nonce);
   r.bytes(out.ephemeral);
   r.bytes(out.hello_hash);
+  out.continues_session = r.u64();
   return DecodeStatus::kOk;
 }
 
@@ -102,12 +122,21 @@ DecodeStatus parse_retry(const Authenticator& auth, std::span<const std::uint8_t
   if (auto s = check(auth, d, kTypeRetry, kRetrySize); s != DecodeStatus::kOk) return s;
   ByteReader r(d, 4);
   out.session_id = r.u64();
-  r.bytes(out.nonce);
+  r.bytes(out.cookie);
+  return DecodeStatus::kOk;
+}
+
+DecodeStatus parse_cookie(const Authenticator& auth, std::span<const std::uint8_t> d, CookieReply& out) {
+  if (auto s = check(auth, d, kTypeCookie, kCookieMessageSize); s != DecodeStatus::kOk) return s;
+  ByteReader r(d, 4);
+  r.bytes(out.hello_hash);
+  r.bytes(out.cookie);
   return DecodeStatus::kOk;
 }
 
 bool derive_session_keys(const Authenticator& auth, const SecretKey& own_secret, const PublicKey& peer_public,
-                         std::span<const std::uint8_t> hello, std::span<const std::uint8_t> welcome, SessionKeys& out) {
+                         std::span<const std::uint8_t> hello, std::span<const std::uint8_t> welcome,
+                         const Identity& initiator, const Identity& responder, SessionKeys& out) {
   std::array<std::uint8_t, crypto_scalarmult_BYTES> shared{};
   // libsodium returns -1 when the result is all zeros (a low-order peer key).
   if (crypto_scalarmult(shared.data(), own_secret.data(), peer_public.data()) != 0) {
@@ -120,7 +149,7 @@ bool derive_session_keys(const Authenticator& auth, const SecretKey& own_secret,
   crypto_generichash_update(&st, hello.data(), hello.size());
   crypto_generichash_update(&st, welcome.data(), welcome.size());
   crypto_generichash_final(&st, transcript.data(), transcript.size());
-  auth.derive_session(shared, transcript, out);
+  auth.derive_session(shared, transcript, initiator, responder, out);
   sodium_memzero(shared.data(), shared.size());
   return true;
 }

@@ -30,6 +30,7 @@ void SessionKeys::wipe() {
 
 void SessionCipher::assign(SessionKeys& keys, Role role) {
   id_ = keys.id;
+  sealed_ = 0;
   const bool initiator = role == Role::kInitiator;
   send_key_ = initiator ? keys.initiator_to_responder : keys.responder_to_initiator;
   receive_key_ = initiator ? keys.responder_to_initiator : keys.initiator_to_responder;
@@ -38,6 +39,7 @@ void SessionCipher::assign(SessionKeys& keys, Role role) {
 
 void SessionCipher::take(SessionCipher& other) {
   id_ = other.id_;
+  sealed_ = other.sealed_;
   send_key_ = other.send_key_;
   receive_key_ = other.receive_key_;
   other.clear();
@@ -47,9 +49,11 @@ void SessionCipher::clear() {
   sodium_memzero(send_key_.data(), send_key_.size());
   sodium_memzero(receive_key_.data(), receive_key_.size());
   id_ = 0;
+  sealed_ = 0;
 }
 
 void SessionCipher::seal(std::span<std::uint8_t> d) const {
+  ++sealed_;
   const Nonce nonce = nonce_of(d);
   std::uint8_t* payload = d.data() + kHeaderSize;
   const std::size_t payload_size = d.size() - kHeaderSize - kTagSize;

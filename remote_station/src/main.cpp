@@ -62,7 +62,7 @@ void add_options(OptionTable& t, Options& o) {
            "bound of the incoming delay *T^l: a command delayed more than this beyond the session's smallest "
            "delay is refused (too_late; 0: off)");
   t.flag("--allow-unsafe-gains", o.allow_unsafe_gains, "start even if --delay can exceed --tbar-r");
-  protocol::add_security_options(t, o.sec);
+  protocol::add_security_options(t, o.sec, protocol::Role::kResponder);
   remote::add_remote_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.ports);
   t.group("hand");
@@ -234,8 +234,14 @@ int run(int argc, char** argv) {
 
   protocol::Authenticator auth(key);
   protocol::wipe_key(key);  // the Authenticator holds the only copy now
+  // A re-keyed session's predecessor opens for one handshake retry interval; a session silent
+  // for as long as the local station waits before re-keying on its own is dead at both ends
+  // and is wiped (not at the watchdog's timeout: an outage that long must not cost a handshake).
+  protocol::HandshakeConfig handshake = protocol::handshake_config(o.sec, protocol::Role::kResponder);
+  handshake.hello_retry_ns = protocol::hello_retry_for(o.tbar_l_s + o.tbar_r_s);
+  handshake.retire_after_silence_ns = 2 * handshake.hello_retry_ns;
   protocol::RemoteLink link(auth, protocol::random_session_id(), protocol::ChannelModel(delay_spec, 2), transport,
-                            !peer_ep.has_value());
+                            !peer_ep.has_value(), protocol::kDefaultShimCapacity, handshake);
   // Condition (3) is proven for delays up to the bound only: later commands are lost, not used.
   link.receiver().set_delay_bound(o.tbar_l_s);
   const RunFiles files = claim_run_files(o.run.log_dir, "remote");  // never over an earlier run

@@ -1,16 +1,19 @@
 // libFuzzer target: the session state machines of both ends, fed SEQUENCES. An initiator and
 // a responder channel (with their receivers) live for the whole input, which is read as a
 // program of operations: commands and feedback under the live session, handshakes (delivered,
-// lost, or held back and delivered later), a second initiator that handshakes in between (a
-// restarted operator station), replays, reorders and bit-flips of anything sent so far,
-// forgeries under another PSK, junk, and jumps of the clock (rate limits, re-key on silence).
-// Randomness and the wall clock are deterministic per input. Findings: a crash or sanitizer
-// report, or a broken invariant:
+// lost, or held back and delivered later, with their cookie rounds), a second initiator that
+// handshakes in between from another address (a restarted operator station), replays,
+// reorders and bit-flips of anything sent so far, forgeries under another PSK, junk, and jumps
+// of the clock of up to 5 s (rate limits, re-key on silence and after 2 s, sessions ending at
+// 3 s and retired after 1.5 s of silence, cookie secrets renewed every 2 s, late delivery
+// past the 0.65 s delay bound). Randomness and the wall clock are deterministic per input.
+// Findings: a crash or sanitizer report, or a broken invariant:
 //   - an accepted message has a non-finite field;
 //   - a byte-identical data datagram is accepted twice;
 //   - within a session, an accepted sequence is not above the last accepted one;
 //   - a session the responder replaced is accepted again;
 //   - a forgery (other PSK) or a bit-flipped datagram is accepted;
+//   - an accepted data datagram was delayed past the bound beyond any session's first delay;
 //   - the counters do not add up (datagrams = accepted + rejected).
 #include <array>
 #include <cmath>
@@ -70,8 +73,23 @@ HandshakeConfig config() {
   // enough that X25519 (4 per handshake) does not dominate the execution rate.
   c.hello_retry_ns = 150'000'000;
   c.rekey_after_silence_ns = 400'000'000;
+  c.rekey_after_ns = 2'000'000'000;
+  c.reject_after_ns = 3'000'000'000;
+  c.retire_after_silence_ns = 1'500'000'000;
+  c.cookie_rotation_ns = 2'000'000'000;
   return c;
 }
+constexpr double kDelayBoundS = 0.65;
+constexpr std::int64_t kDelayBoundNs = 650'000'000;
+
+PeerAddress address_of(std::uint8_t n) {
+  PeerAddress a;
+  a.bytes[0] = 2;
+  a.bytes[1] = n;
+  a.size = 16;
+  return a;
+}
+const PeerAddress kLocalAddress = address_of(1), kSecondAddress = address_of(2), kForgerAddress = address_of(3);
 
 // Reads the input front to back; past its end every read gives zeros.
 struct Reader {
@@ -138,7 +156,9 @@ void trace(const char* what, const Bytes& d, int status = -1) {
 // One end: a channel and the receiver of what the other end sends.
 template <typename RxMsg>
 struct End {
-  End(const Authenticator& a, Role role) : channel(a, role, config()), rx(channel), tx(channel, 0) {}
+  End(const Authenticator& a, Role role) : channel(a, role, config()), rx(channel), tx(channel, 0) {
+    rx.set_delay_bound(kDelayBoundS);
+  }
   SecureChannel channel;
   MessageReceiver<RxMsg> rx;
   MessageSender tx;
@@ -147,17 +167,21 @@ struct End {
   std::map<std::uint64_t, std::uint64_t> last_seq;
   std::set<std::uint64_t> superseded;
   std::uint64_t stream = 0;
+  std::set<std::uint64_t> sessions_seen;
+  std::int64_t largest_first_delay_ns = 0;  // over every session's first accepted datagram
 
-  // Delivers d; returns what the end answers (WELCOME, RETRY) or nothing; aborts on a broken invariant.
-  Bytes deliver(const Bytes& d, std::int64_t now_ns, bool must_reject) {
+  // Delivers d from `from`; returns what the end answers (WELCOME, RETRY, COOKIE) or nothing;
+  // aborts on a broken invariant.
+  Bytes deliver(const Bytes& d, std::int64_t now_ns, bool must_reject, const PeerAddress& from) {
     if (d.size() >= 4 && d[0] == kMagic0 && d[1] == kMagic1 &&
-        (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry)) {
+        (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry || d[3] == kTypeCookie)) {
       std::span<const std::uint8_t> reply;
-      const auto s = channel.on_handshake(d, now_ns, reply);
+      const auto s = channel.on_handshake(d, from, now_ns, reply);
       trace("  handshake delivered", d, static_cast<int>(s));
-      if (s == DecodeStatus::kOk && must_reject) fail("a forged or flipped handshake message was accepted");
+      const bool taken = s == DecodeStatus::kOk || s == DecodeStatus::kCookieRequired;
+      if (taken && must_reject) fail("a forged or flipped handshake message was accepted");
       ++handshake_datagrams;
-      handshake_rejected += s != DecodeStatus::kOk;
+      handshake_rejected += !taken;
       return copy(reply);
     }
     const auto before = rx.counters().accepted;
@@ -166,7 +190,7 @@ struct End {
     if (s != DecodeStatus::kOk) {
       if (rx.counters().accepted != before) fail("a rejected datagram was counted as accepted");
       if (s == DecodeStatus::kUnknownSession)
-        return copy(channel.on_unknown_session(rx.last_unknown_session(), now_ns));
+        return copy(channel.on_unknown_session(rx.last_unknown_session(), from, now_ns));
       return {};
     }
     if (must_reject) fail("a forged or flipped data datagram was accepted");
@@ -183,6 +207,13 @@ struct End {
       fail("a sequence not above the last accepted one of its session was accepted");
     }
     last_seq[id] = m.header.sequence;
+    // The send clock is this process's too: the delay is exact. The floor is at most the first
+    // accepted delay of some session, so nothing accepted is later than the bound past that
+    // (plus the floor's drift allowance over the run, 200 ppm of at most 256 x 5 s).
+    const std::int64_t delay = now_ns - m.header.send_time_ns;
+    if (sessions_seen.insert(id).second) largest_first_delay_ns = std::max(largest_first_delay_ns, delay);
+    if (delay > kDelayBoundNs + largest_first_delay_ns + 300'000'000)
+      fail("a datagram past the delay bound was accepted");
     if (stream != 0 && id != stream) superseded.insert(stream);
     stream = id;
     return {};
@@ -211,7 +242,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto send_to_remote = [&](const Bytes& d, bool must_reject) {
     if (d.empty()) return;
     to_remote.push_back(d);
-    const Bytes reply = remote.deliver(d, now_ns, must_reject);
+    const Bytes reply = remote.deliver(d, now_ns, must_reject, kLocalAddress);
     if (!reply.empty()) {
       genuine.insert(reply);
       to_local.push_back(reply);
@@ -221,7 +252,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto send_to_local = [&](const Bytes& d, bool must_reject) {
     if (d.empty()) return;
     to_local.push_back(d);
-    local.deliver(d, now_ns, must_reject);
+    local.deliver(d, now_ns, must_reject, kLocalAddress);
   };
   for (int op_count = 0; !in.done() && op_count < 256; ++op_count) {
     now_ns += 1'000'000;
@@ -252,6 +283,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         break;
       }
       case 2: {  // the initiator's tick: maybe a HELLO, delivered now or held back
+        local.channel.tick(now_ns);
+        remote.channel.tick(now_ns);
         const Bytes hello = copy(local.channel.poll(now_ns));
         if (hello.empty()) break;
         genuine.insert(hello);
@@ -306,15 +339,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         break;
       }
       case 6: {  // the restarted operator station: handshake, then commands
+        second_local.tick(now_ns);
         const Bytes hello = copy(second_local.poll(now_ns));
         if (!hello.empty()) {
           genuine.insert(hello);
           to_remote.push_back(hello);
           std::span<const std::uint8_t> reply;
-          if (remote.channel.on_handshake(hello, now_ns, reply) == DecodeStatus::kOk) {
-            const Bytes welcome = copy(reply);
+          const auto s = remote.channel.on_handshake(hello, kSecondAddress, now_ns, reply);
+          if (s == DecodeStatus::kOk || s == DecodeStatus::kCookieRequired) {
+            const Bytes answer = copy(reply);  // a WELCOME, or a COOKIE (its HELLO goes next time)
+            genuine.insert(answer);
             std::span<const std::uint8_t> none;
-            second_local.on_handshake(welcome, now_ns, none);
+            second_local.on_handshake(answer, kSecondAddress, now_ns, none);
           }
         }
         const Bytes d = copy(second_tx.seal(CommandMsg{}, now_ns));
@@ -346,9 +382,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         break;
       }
-      case 9:  // the clock jumps (rate limits, HELLO retries, re-key on silence)
-        now_ns += static_cast<std::int64_t>(in.u8()) * 2'000'000;
+      case 9: {  // the clock jumps (rate limits, HELLO retries, re-keys, lifetimes, late delivery)
+        const std::uint8_t b = in.u8();
+        now_ns += static_cast<std::int64_t>(in.u8()) * (b & 1 ? 20'000'000 : 2'000'000);
         break;
+      }
     }
   }
   local.check_counters();

@@ -134,18 +134,19 @@ class Attacks(unittest.TestCase):
             cap.join(timeout=10)
             commands, hellos = of_type(cap.payloads, TYPE_COMMAND), of_type(cap.payloads, TYPE_HELLO)
             self.assertGreater(len(commands), 50, "captured nothing to replay")
-            # (on lo a tap sees every datagram twice: leaving and arriving)
-            self.assertEqual(len(set(hellos)), 1, "the local station's HELLO was not captured")
+            # (on lo a tap sees every datagram twice: leaving and arriving); two HELLOs: the first is
+            # answered with a COOKIE, the second carries it
+            self.assertEqual(len(set(hellos)), 2, "the local station's HELLOs were not captured")
             deadline = time.monotonic() + scenario.DURATION_S - 4
             while time.monotonic() < deadline:
                 c = rng.choice(commands)
                 burst = [
                     ("bad_mac", flipped(c, rng.randrange(12, len(c)))),          # live session, forged body or tag
-                    ("bad_mac", hellos[0][:60] + bytes(rng.getrandbits(8) for _ in range(32))),  # HELLO, wrong MAC
+                    ("bad_mac", hellos[0][:148] + bytes(rng.getrandbits(8) for _ in range(32))),  # HELLO, wrong MAC
                     ("replay", c),                                                # captured, replayed
                     ("handshake_replay", hellos[0]),                              # the captured HELLO again
                     ("truncated", c[:rng.randrange(1, len(c))]),
-                    ("truncated", hellos[0][:rng.randrange(4, 92)]),
+                    ("truncated", hellos[0][:rng.randrange(4, 180)]),
                     ("oversized", bytes(rng.randrange(257, 1400))),
                     ("bad_magic", bytes(rng.getrandbits(8) for _ in range(60)).replace(b"TM", b"XX")),
                     ("bad_version", c[:2] + bytes([1]) + c[3:]),                  # the v1 format
@@ -251,10 +252,11 @@ class Attacks(unittest.TestCase):
               f"({replayed['higher_clock']} with a send clock 1000 s ahead), 0 accepted; B linked again "
               f"{relinked[0]['t_s'] - cont_at:.3f} s after SIGCONT")
 
-    def withhold_and_inject(self, run_dir, remote_args):
-        """local -> relay -> remote. The relay withholds the live commands for 3 s, the local is
-        killed (kill -9), and 20 s later the withheld commands are sent to the remote from another
-        address, at their own pace. Returns (withheld, injected, feedback to the attacker, summary)."""
+    def withhold_and_inject(self, run_dir, remote_args, withhold_s, inject_after_s):
+        """local -> relay -> remote. The relay withholds the live commands for withhold_s, the
+        local is killed (kill -9), and inject_after_s later the withheld commands are sent to the
+        remote from another address, at their own pace. Returns (withheld, feedback datagrams
+        to the attacker, other datagrams to it, summary)."""
         os.makedirs(run_dir)
         rlog = open(os.path.join(run_dir, "remote.log"), "w")
         remote = subprocess.Popen([REMOTE, "--bind", "127.0.0.1:0", "--delay", "constant:delay=0.05", "--object",
@@ -291,12 +293,12 @@ class Attacks(unittest.TestCase):
             wait_for_line(os.path.join(run_dir, "local.log"), "with the remote is live", local)
             time.sleep(6)
             state["withhold"] = True
-            time.sleep(3)
+            time.sleep(withhold_s)
             local.kill()
             local.wait(timeout=10)
             state["stop"] = True
             t.join(timeout=5)
-            time.sleep(20)
+            time.sleep(inject_after_s)
             attacker = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             attacker.bind(("127.0.0.1", 0))
             attacker.settimeout(0.0)
@@ -305,46 +307,60 @@ class Attacks(unittest.TestCase):
                 attacker.sendto(d, ("127.0.0.1", port))
                 time.sleep(max(0.0, t0 + i * 0.001 - time.monotonic()))
             time.sleep(1.0)
-            feedback = 0
+            feedback = other = 0
             while True:
                 try:
-                    attacker.recvfrom(2048)
-                    feedback += 1
+                    d = attacker.recvfrom(2048)[0]
+                    feedback += len(d) >= 4 and d[3] == TYPE_FEEDBACK
+                    other += not (len(d) >= 4 and d[3] == TYPE_FEEDBACK)
                 except BlockingIOError:
                     break
         finally:
             state["stop"] = True
             stop(local, remote)
         with open(os.path.join(run_dir, "remote_summary.json")) as f:
-            return withheld, feedback, json.load(f)
+            return withheld, feedback, other, json.load(f)
 
-    def test_commands_withheld_and_injected_20_s_later_are_too_late(self):
+    def test_commands_withheld_and_injected_later_are_refused_and_draw_no_feedback(self):
         """Issue #29's first attack, which is also a network fault: a route that holds packets back.
-        With the delay bound (the remote's --tbar-l, 0.65 s) none of the withheld commands is
-        accepted and no feedback goes to the injecting address; the same run with the bound off
-        (--tbar-l 0, the code before it) accepts them all, which shows the test can fail."""
+        As the issue ran it (3 s withheld, injected 20 s after the local was killed), the remote
+        has wiped the silent session (3.6 s without an authentic datagram), so none opens:
+        unknown_session, and at most a RETRY goes back, never feedback. Injected at once (1.5 s
+        withheld), the session still lives and the delay bound (--tbar-l, 0.65 s) refuses every
+        one as too_late; the same run with the bound off (--tbar-l 0, the code before it) takes
+        them and sends feedback to the injector, which shows the test can fail."""
         results = {}
 
-        def run(name, args):
-            results[name] = self.withhold_and_inject(os.path.join(self.tmp.name, "withheld_" + name), args)
+        def run(name, args, withhold_s, inject_after_s):
+            results[name] = self.withhold_and_inject(os.path.join(self.tmp.name, "withheld_" + name), args,
+                                                     withhold_s, inject_after_s)
 
-        threads = [threading.Thread(target=run, args=("bound", [])),
-                   threading.Thread(target=run, args=("off", ["--tbar-l", "0"]))]
+        threads = [threading.Thread(target=run, args=("20s_later", [], 3.0, 20.0)),
+                   threading.Thread(target=run, args=("bound", [], 1.5, 0.0)),
+                   threading.Thread(target=run, args=("off", ["--tbar-l", "0"], 1.5, 0.0))]
         for th in threads:
             th.start()
         for th in threads:
             th.join()
-        withheld, feedback, rsum = results["bound"]
+        withheld, feedback, other, rsum = results["20s_later"]
         self.assertGreater(len(withheld), 2000, "the relay withheld too little to mean anything")
         by_reason = rsum["packets"]["rejected_by_reason"]
-        self.assertEqual(by_reason["too_late"], len(withheld))
+        self.assertEqual(by_reason["unknown_session"], len(withheld))
+        self.assertEqual(rsum["packets"]["handshake"]["sessions_retired"], 1)
         self.assertEqual(feedback, 0, "feedback went to the injecting address")
-        off_withheld, off_feedback, off_sum = results["off"]
-        self.assertEqual(off_sum["packets"]["rejected_by_reason"]["too_late"], 0)
+        self.assertLessEqual(other, 3 / 0.25 + 1, "more RETRYs than the injector's own interval allows")
+        b_withheld, b_feedback, _, b_sum = results["bound"]
+        self.assertGreater(len(b_withheld), 1000)
+        self.assertEqual(b_sum["packets"]["rejected_by_reason"]["too_late"], len(b_withheld))
+        self.assertEqual(b_feedback, 0, "feedback went to the injecting address")
+        off_withheld, off_feedback, _, off_sum = results["off"]
+        self.assertEqual(off_sum["packets"]["rejected_by_reason"].get("too_late", 0), 0)
         self.assertGreater(off_feedback, 0, "the control run (bound off) did not take the injected commands")
-        print(f"\nwithheld 3 s and injected 20 s later: {len(withheld)} commands, {by_reason['too_late']} refused "
-              f"too_late, {feedback} feedback datagrams to the injector; with --tbar-l 0: "
-              f"{len(off_withheld)} injected, {off_feedback} feedback datagrams to the injector")
+        print(f"\nwithheld 3 s, injected 20 s later: {len(withheld)} commands, {by_reason['unknown_session']} refused "
+              f"(the silent session was wiped), {feedback} feedback datagrams and {other} RETRYs to the injector; "
+              f"withheld 1.5 s, injected at once: {len(b_withheld)} commands, "
+              f"{b_sum['packets']['rejected_by_reason']['too_late']} refused too_late, {b_feedback} feedback to the "
+              f"injector; with --tbar-l 0: {len(off_withheld)} injected, {off_feedback} feedback datagrams to the injector")
 
     def test_a_captured_datagram_carries_none_of_its_values(self):
         """Every field of every captured command and feedback is read as a double where the

@@ -2,7 +2,9 @@
 """The Python client's initiator state machine (docs/PROTOCOL.md 5.1) on an injected clock,
 against a responder played here with the client's own wire functions over a localhost socket:
 the HELLO retry and the two answerable HELLOs, WELCOMEs and RETRYs that answer nothing, the
-RETRY re-key and its rate, the silence re-key, and the feedback's session and replay checks.
+RETRY re-key and its rate (with the RETRY's cookie echoed), a COOKIE answered at once, the
+silence re-key, the re-key after rekey_after_s (the old session still opens feedback), and
+the feedback's session and replay checks.
 Exit 77 when python3-nacl is missing."""
 import os
 import socket
@@ -54,9 +56,9 @@ class Responder:
         finally:
             self.sock.settimeout(1.0)
 
-    def welcome(self, hello):
+    def welcome(self, hello, continues=0):
         secret = os.urandom(32)
-        w = wire.build_welcome(self.hs, os.urandom(16), wire.public_key(secret), hello)
+        w = wire.build_welcome(self.hs, os.urandom(16), wire.public_key(secret), hello, continues)
         keys = wire.derive_session(self.psk, secret, hello[20:52], hello, w)
         return w, keys
 
@@ -72,7 +74,7 @@ class ClientStates(unittest.TestCase):
         self.remote = Responder(self.psk)
         self.clock = FakeClock()
         self.client = OperatorClient(self.remote.address, self.psk, hello_retry_s=1.8, rekey_after_silence_s=3.6,
-                                     retry_interval_s=0.25, bind=("127.0.0.1", 0), clock_ns=self.clock,
+                                     retry_interval_s=0.25, rekey_after_s=10.0, bind=("127.0.0.1", 0), clock_ns=self.clock,
                                      wall_clock_ns=lambda: 1_800_000_000 * S)
         self.client_address = self.client.sock.getsockname()
         self.addCleanup(self.client.close)
@@ -92,12 +94,55 @@ class ClientStates(unittest.TestCase):
         return self.client.poll()
 
     def establish(self):
-        """The client's first HELLO answered: the live session's keys."""
+        """The client's first HELLO answered with a COOKIE, the second with a WELCOME: the live
+        session's keys."""
         self.client.poll()
-        hello, _ = self.remote.receive(wire.TYPE_HELLO)
+        first, _ = self.remote.receive(wire.TYPE_HELLO)
+        self.assertEqual(first[132:148], bytes(16))  # no cookie yet
+        self.deliver(wire.build_cookie(self.remote.hs, first, b"C" * 16))
+        hello, _ = self.remote.receive(wire.TYPE_HELLO)  # at once, on the same poll
+        self.assertEqual(hello[132:148], b"C" * 16)
+        self.assertEqual(hello[68:100], wire.identity("local"))
+        self.assertEqual(hello[100:132], wire.identity("remote"))
         welcome, keys = self.remote.welcome(hello)
         self.deliver(welcome)
         return keys
+
+    def test_a_cookie_answers_only_the_newest_hello_once(self):
+        self.client.poll()
+        first, _ = self.remote.receive(wire.TYPE_HELLO)
+        cookie = wire.build_cookie(self.remote.hs, first, b"C" * 16)
+        self.deliver(cookie)
+        self.remote.receive(wire.TYPE_HELLO)
+        self.deliver(cookie)  # replayed: it answers nothing outstanding now
+        self.assertTrue(self.remote.nothing_waiting())
+        self.assertEqual(self.client.counters["cookies_accepted"], 1)
+        self.assertEqual(self.client.counters["rejected_handshake_replay"], 1)
+
+    def test_a_re_key_after_its_time_keeps_the_old_session_for_feedback_in_flight(self):
+        keys = self.establish()
+        for seq in range(1, 10):  # feedback every second: no silence re-key
+            self.clock.now += S
+            self.assertIsNotNone(self.deliver(self.remote.feedback(keys, seq)))
+        self.clock.now += int(0.9 * S)
+        self.client.poll()
+        self.assertTrue(self.remote.nothing_waiting())
+        self.clock.now += int(0.1 * S)  # 10 s: due
+        self.client.poll()
+        hello, _ = self.remote.receive(wire.TYPE_HELLO)
+        self.assertEqual(struct.unpack_from("<Q", hello, 60)[0], keys.session_id)  # it names what it re-keys
+        welcome, keys2 = self.remote.welcome(hello, continues=keys.session_id)
+        self.deliver(welcome)
+        self.assertEqual(self.client.keys, keys2)
+        self.assertEqual(self.client.counters["rekeys"], 1)
+        self.assertIsNotNone(self.deliver(self.remote.feedback(keys, 10)))  # sent before the remote saw it
+        self.assertIsNotNone(self.deliver(self.remote.feedback(keys2, 11)))
+        self.assertIsNone(self.deliver(self.remote.feedback(keys, 12)))  # the stream moved on: stale
+        self.assertTrue(self.client.send(0.1))
+        cmd, _ = self.remote.receive(wire.TYPE_COMMAND)
+        self.assertEqual(struct.unpack_from("<Q", cmd, 4)[0], keys2.session_id)
+        self.clock.now += int(15.1 * S)  # no re-key answered for 1.5 x 10 s: the session ends
+        self.assertFalse(self.client.send(0.1))
 
     def test_an_unanswered_hello_is_resent_after_the_retry_time_and_both_stay_answerable(self):
         self.client.poll()
@@ -131,11 +176,12 @@ class ClientStates(unittest.TestCase):
     def test_a_retry_for_the_live_session_re_keys_at_once_within_its_rate(self):
         keys = self.establish()
         self.clock.now += int(0.1 * S)  # 0.1 s after the HELLO: inside retry_interval
-        self.deliver(wire.build_retry(self.remote.hs, keys.session_id, os.urandom(16)))
+        self.deliver(wire.build_retry(self.remote.hs, keys.session_id, b"R" * 16))
         self.assertTrue(self.remote.nothing_waiting())
         self.clock.now += int(0.2 * S)
         self.client.poll()
         again, _ = self.remote.receive(wire.TYPE_HELLO)
+        self.assertEqual(again[132:148], b"R" * 16)  # the RETRY's cookie: no COOKIE round
         welcome2, keys2 = self.remote.welcome(again)
         self.deliver(welcome2)
         self.assertEqual(self.client.keys, keys2)

@@ -48,7 +48,7 @@ TEST(Codec, CommandGoldenBytes) {
   ASSERT_EQ(n, kCommandDatagramSize);
   seal_insecure(std::span(buf.data(), n));
   EXPECT_EQ(hexify(std::span(buf.data(), n)),
-            "544d0401"
+            "544d0501"
             "0807060504030201"
             "0300000000000000"
             "e803000000000000"
@@ -66,7 +66,7 @@ TEST(Codec, FeedbackGoldenBytes) {
   ASSERT_EQ(n, kFeedbackDatagramSize);
   seal_insecure(std::span(buf.data(), n));
   EXPECT_EQ(hexify(std::span(buf.data(), n)),
-            "544d0402"
+            "544d0502"
             "1817161514131211"
             "0b0a000000000000"
             "feffffffffffffff"

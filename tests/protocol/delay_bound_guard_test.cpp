@@ -86,3 +86,38 @@ TEST(DelayBoundGuard, ANewSessionStartsItsOwnFloor) {
   EXPECT_TRUE(guard.accept(-50 * kS, 300 * kMs));
   EXPECT_TRUE(guard.accept(-50 * kS + 100 * kMs, 400 * kMs));
 }
+
+TEST(DelayBoundGuard, TheRoundTripRaisesAFloorThatDriftLeftTooLow) {
+  // The local's clock gains 1000 ppm on the remote's (five times the drift allowance): against
+  // the floor alone the feedback looks later and later. Each feedback's round trip (its echo,
+  // on the local's clock alone) bounds its delay, so the floor is raised and none is refused:
+  // the excess stays below this delay plus the other direction's smallest (0.3 + 0.1 s).
+  for (const bool with_round_trip : {true, false}) {
+    DelayBoundGuard guard(0.65);
+    const PeerClock remote{40 * kS, -1000.0};
+    int refused = 0;
+    for (std::int64_t t = 0, i = 0; t < 1800 * kS; t += 10 * kMs, ++i) {
+      const std::int64_t down = 100 * kMs + (i * 7919 % 201) * kMs;  // 0.1-0.3 s each way
+      const std::int64_t up = 100 * kMs + (i * 104729 % 201) * kMs;
+      const std::int64_t rtt = with_round_trip ? up + down : -1;
+      if (!guard.accept(remote.at(t - down), t, rtt)) ++refused;
+    }
+    if (with_round_trip) {
+      EXPECT_EQ(refused, 0);
+      EXPECT_GT(guard.floor_rebased(), 0u);
+    } else {
+      EXPECT_GT(refused, 1000);  // the check is what keeps them
+    }
+  }
+}
+
+TEST(DelayBoundGuard, AFeedbackReallyHeldBackIsStillRefusedWithItsRoundTrip) {
+  DelayBoundGuard guard(0.65);
+  const PeerClock remote{-9 * kS};
+  std::int64_t t = 0;
+  for (; t < 10 * kS; t += 10 * kMs) ASSERT_TRUE(guard.accept(remote.at(t - 100 * kMs), t, 200 * kMs));
+  // Feedback held back 5 s: it echoes a command of 5 s before, so its round trip is >= 5 s.
+  const std::int64_t sent = t - 5 * kS;
+  EXPECT_FALSE(guard.accept(remote.at(sent), t, (t - sent) + 100 * kMs));
+  EXPECT_EQ(guard.floor_rebased(), 0u);
+}

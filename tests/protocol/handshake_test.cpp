@@ -1,6 +1,8 @@
-// The handshake state machine on an injected clock: establishment, what a replayed, truncated
-// or wrongly keyed handshake message does (nothing but a counted rejection), a live session
-// that stays until its successor is confirmed, re-keying after a restart of either side.
+// The handshake state machine on an injected clock: establishment (with its cookie round),
+// what a replayed, truncated or wrongly keyed handshake message does (nothing but a counted
+// rejection), a live session that stays until its successor is confirmed, re-keying after a
+// restart of either side. Cookies, per-source budgets, identities and session lifetimes are
+// in handshake_v5_test.cpp.
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -10,6 +12,7 @@
 #include "telemanip/protocol/message_sender.hpp"
 
 using namespace telemanip::protocol;
+using telemanip::protocol::testing::address_for_test;
 using telemanip::protocol::testing::key_of;
 using telemanip::protocol::testing::KeyedPair;
 
@@ -19,6 +22,8 @@ using Bytes = std::vector<std::uint8_t>;
 Bytes copy(std::span<const std::uint8_t> s) {
   return {s.begin(), s.end()};
 }
+
+const PeerAddress kFrom = address_for_test(1);
 
 std::int64_t fake_wall_ns = 1'700'000'000'000'000'000;
 std::int64_t fake_wall() {
@@ -30,17 +35,27 @@ HandshakeConfig fake_wall_config() {
   return c;
 }
 
-// One handshake on the wire between two channels at now_ns; returns the WELCOME.
+// One handshake on the wire between two channels at now_ns, from the initiator's address;
+// returns the WELCOME. A responder that has given this initiator no cookie yet answers the
+// first HELLO with a COOKIE, and the initiator sends the HELLO again at once with it.
 Bytes handshake(SecureChannel& initiator, SecureChannel& responder, std::int64_t now_ns, Bytes* hello_out = nullptr) {
-  const Bytes hello = copy(initiator.poll(now_ns));
-  EXPECT_EQ(hello.size(), kHelloSize);
-  std::span<const std::uint8_t> reply;
-  EXPECT_EQ(responder.on_handshake(hello, now_ns, reply), DecodeStatus::kOk);
-  const Bytes welcome = copy(reply);
-  std::span<const std::uint8_t> none;
-  EXPECT_EQ(initiator.on_handshake(welcome, now_ns, none), DecodeStatus::kOk);
-  if (hello_out) *hello_out = hello;
-  return welcome;
+  std::span<const std::uint8_t> reply, none;
+  for (int round = 0; round < 2; ++round) {
+    const Bytes hello = copy(initiator.poll(now_ns));
+    EXPECT_EQ(hello.size(), kHelloSize);
+    const DecodeStatus s = responder.on_handshake(hello, kFrom, now_ns, reply);
+    if (s == DecodeStatus::kCookieRequired) {
+      EXPECT_EQ(initiator.on_handshake(copy(reply), kFrom, now_ns, none), DecodeStatus::kOk);
+      continue;
+    }
+    EXPECT_EQ(s, DecodeStatus::kOk);
+    const Bytes welcome = copy(reply);
+    EXPECT_EQ(initiator.on_handshake(welcome, kFrom, now_ns, none), DecodeStatus::kOk);
+    if (hello_out) *hello_out = hello;
+    return welcome;
+  }
+  ADD_FAILURE() << "no WELCOME after a cookie round";
+  return {};
 }
 
 Bytes command(MessageSender& tx, std::int64_t now_ns, double gamma = 0.1) {
@@ -79,20 +94,19 @@ TEST(Handshake, ReplayedTruncatedOrWronglyKeyedMessagesAreRejectedAndChangeNothi
   ASSERT_EQ(rx.on_datagram(command(tx, 1), 1), DecodeStatus::kOk);
   const std::uint64_t live = responder.live().id();
   std::span<const std::uint8_t> reply;
-  EXPECT_EQ(responder.on_handshake(hello, 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
+  EXPECT_EQ(responder.on_handshake(hello, kFrom, 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
   EXPECT_TRUE(reply.empty());
-  EXPECT_EQ(responder.on_handshake(std::span(hello).first(50), 10 * kMs, reply), DecodeStatus::kTruncated);
+  EXPECT_EQ(responder.on_handshake(std::span(hello).first(50), kFrom, 10 * kMs, reply), DecodeStatus::kTruncated);
   SecureChannel impostor(wrong, Role::kInitiator);
-  EXPECT_EQ(responder.on_handshake(copy(impostor.poll(0)), 10 * kMs, reply), DecodeStatus::kBadMac);
+  EXPECT_EQ(responder.on_handshake(copy(impostor.poll(0)), kFrom, 10 * kMs, reply), DecodeStatus::kBadMac);
   Bytes flipped = hello;
   flipped[60] ^= 1;  // the MAC
-  EXPECT_EQ(responder.on_handshake(flipped, 10 * kMs, reply), DecodeStatus::kBadMac);
-  EXPECT_EQ(initiator.on_handshake(welcome, 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
+  EXPECT_EQ(responder.on_handshake(flipped, kFrom, 10 * kMs, reply), DecodeStatus::kBadMac);
+  EXPECT_EQ(initiator.on_handshake(welcome, kFrom, 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
   // A WELCOME to somebody else's HELLO is refused too.
   SecureChannel someone(auth, Role::kInitiator), their_responder(auth, Role::kResponder);
-  std::span<const std::uint8_t> theirs;
-  ASSERT_EQ(their_responder.on_handshake(copy(someone.poll(0)), 0, theirs), DecodeStatus::kOk);
-  EXPECT_EQ(initiator.on_handshake(copy(theirs), 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
+  const Bytes theirs = handshake(someone, their_responder, 0);
+  EXPECT_EQ(initiator.on_handshake(theirs, kFrom, 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
   EXPECT_EQ(responder.live().id(), live);
   EXPECT_EQ(responder.counters().hellos_accepted, 1u);
   EXPECT_EQ(rx.on_datagram(command(tx, 20 * kMs), 20 * kMs), DecodeStatus::kOk);
@@ -103,31 +117,55 @@ TEST(Handshake, ALowOrderEphemeralKeyIsRefused) {
   SecureChannel responder(auth, Role::kResponder);
   Hello h;
   h.timestamp_ns = 5;  // ephemeral all zeros: a point of small order, shared secret would be 0
-  const HelloBytes hello = build_hello(auth, h);
+  h.initiator = identity_from_name(kDefaultLocalIdentity, "test");
+  h.responder = identity_from_name(kDefaultRemoteIdentity, "test");
   std::span<const std::uint8_t> reply;
-  EXPECT_EQ(responder.on_handshake(hello, 0, reply), DecodeStatus::kBadKey);
+  ASSERT_EQ(responder.on_handshake(build_hello(auth, h), kFrom, 0, reply), DecodeStatus::kCookieRequired);
+  CookieReply c;
+  ASSERT_EQ(parse_cookie(auth, reply, c), DecodeStatus::kOk);
+  h.cookie = c.cookie;
+  h.timestamp_ns = 6;
+  EXPECT_EQ(responder.on_handshake(build_hello(auth, h), kFrom, 0, reply), DecodeStatus::kBadKey);
   EXPECT_TRUE(reply.empty());
 }
 
-TEST(Handshake, HellosAreRateLimited) {
+TEST(Handshake, HellosAreRateLimitedPerSourceAndX25519OverAll) {
   Authenticator auth(key_of(1));
   HandshakeConfig cfg;
   cfg.hello_burst = 4;
   cfg.hello_interval_ns = 100 * kMs;
+  cfg.per_source.hello_burst = 4;
+  cfg.per_source.hello_interval_ns = 100 * kMs;
   SecureChannel responder(auth, Role::kResponder, cfg);
-  int ok = 0, limited = 0;
-  for (int i = 0; i < 20; ++i) {  // 20 authentic, fresh HELLOs from restarting initiators at once
+  // 20 authentic, fresh HELLOs from one address at once: that address's own budget.
+  int answered = 0, limited = 0;
+  for (int i = 0; i < 20; ++i) {
     SecureChannel initiator(auth, Role::kInitiator);
     std::span<const std::uint8_t> reply;
-    const auto s = responder.on_handshake(copy(initiator.poll(0)), 0, reply);
-    ok += s == DecodeStatus::kOk;
+    const auto s = responder.on_handshake(copy(initiator.poll(0)), kFrom, 0, reply);
+    answered += s == DecodeStatus::kCookieRequired;
     limited += s == DecodeStatus::kRateLimited;
   }
-  EXPECT_EQ(ok, 4);
+  EXPECT_EQ(answered, 4);
   EXPECT_EQ(limited, 16);
-  SecureChannel late(auth, Role::kInitiator);
-  std::span<const std::uint8_t> reply;
-  EXPECT_EQ(responder.on_handshake(copy(late.poll(0)), 100 * kMs, reply), DecodeStatus::kOk);  // one more per 100 ms
+  // Another address is not touched by it, and with its cookie completes its handshake.
+  SecureChannel other(auth, Role::kInitiator);
+  const PeerAddress elsewhere = address_for_test(2);
+  std::span<const std::uint8_t> reply, none;
+  ASSERT_EQ(responder.on_handshake(copy(other.poll(0)), elsewhere, 0, reply), DecodeStatus::kCookieRequired);
+  ASSERT_EQ(other.on_handshake(copy(reply), elsewhere, 0, none), DecodeStatus::kOk);
+  EXPECT_EQ(responder.on_handshake(copy(other.poll(0)), elsewhere, 0, reply), DecodeStatus::kOk);
+  EXPECT_EQ(responder.counters().hellos_accepted, 1u);
+  // X25519 itself is bounded over all sources: 20 initiators with cookies at once, 3 more.
+  int x25519 = 0;
+  for (int i = 0; i < 20; ++i) {
+    SecureChannel initiator(auth, Role::kInitiator);
+    const PeerAddress from = address_for_test(static_cast<std::uint8_t>(10 + i));
+    ASSERT_EQ(responder.on_handshake(copy(initiator.poll(0)), from, 0, reply), DecodeStatus::kCookieRequired);
+    ASSERT_EQ(initiator.on_handshake(copy(reply), from, 0, none), DecodeStatus::kOk);
+    x25519 += responder.on_handshake(copy(initiator.poll(0)), from, 0, reply) == DecodeStatus::kOk;
+  }
+  EXPECT_EQ(x25519, 3);
 }
 
 TEST(Handshake, TheLiveSessionStaysUntilANewOneIsConfirmedByData) {
@@ -164,19 +202,20 @@ TEST(Handshake, ARestartedResponderAsksForANewHandshakeWithARetry) {
   MessageReceiver<CommandMsg> rx(restarted);
   const Bytes cmd = command(tx, 10 * kMs);
   ASSERT_EQ(rx.on_datagram(cmd, 10 * kMs), DecodeStatus::kUnknownSession);
-  const Bytes retry = copy(restarted.on_unknown_session(rx.last_unknown_session(), 10 * kMs));
+  const Bytes retry = copy(restarted.on_unknown_session(rx.last_unknown_session(), kFrom, 10 * kMs));
   ASSERT_EQ(retry.size(), kRetrySize);
-  EXPECT_TRUE(restarted.on_unknown_session(rx.last_unknown_session(), 11 * kMs).empty());  // rate-limited
-  EXPECT_TRUE(initiator.poll(20 * kMs).empty());                                           // nothing to do yet
+  EXPECT_TRUE(restarted.on_unknown_session(rx.last_unknown_session(), kFrom, 11 * kMs).empty());  // rate-limited
+  EXPECT_TRUE(initiator.poll(20 * kMs).empty());                                                  // nothing to do yet
   std::span<const std::uint8_t> reply;
-  ASSERT_EQ(initiator.on_handshake(retry, 20 * kMs, reply), DecodeStatus::kOk);
+  ASSERT_EQ(initiator.on_handshake(retry, kFrom, 20 * kMs, reply), DecodeStatus::kOk);
   EXPECT_TRUE(initiator.poll(249 * kMs).empty());  // at most one RETRY-triggered HELLO per 250 ms
   const std::uint64_t before = initiator.live().id();
   handshake(initiator, restarted, 250 * kMs);
   EXPECT_NE(initiator.live().id(), before);
+  EXPECT_EQ(restarted.counters().cookies_sent, 0u);  // the RETRY carried the cookie: one round trip
   EXPECT_EQ(rx.on_datagram(command(tx, 251 * kMs), 251 * kMs), DecodeStatus::kOk);
   // A RETRY about a session no longer in use is a replay.
-  EXPECT_EQ(initiator.on_handshake(retry, 260 * kMs, reply), DecodeStatus::kHandshakeReplay);
+  EXPECT_EQ(initiator.on_handshake(retry, kFrom, 260 * kMs, reply), DecodeStatus::kHandshakeReplay);
 }
 
 TEST(Handshake, ASilentPeerIsReKeyedAndAnUnansweredHelloResent) {
@@ -185,20 +224,23 @@ TEST(Handshake, ASilentPeerIsReKeyedAndAnUnansweredHelloResent) {
   cfg.hello_retry_ns = 100 * kMs;
   cfg.rekey_after_silence_ns = 300 * kMs;
   SecureChannel initiator(auth, Role::kInitiator, cfg), responder(auth, Role::kResponder, cfg);
-  const Bytes first = copy(initiator.poll(0));
+  std::span<const std::uint8_t> cookie;
+  ASSERT_EQ(responder.on_handshake(copy(initiator.poll(0)), kFrom, 0, cookie), DecodeStatus::kCookieRequired);
+  ASSERT_EQ(initiator.on_handshake(copy(cookie), kFrom, 0, cookie), DecodeStatus::kOk);
+  const Bytes first = copy(initiator.poll(0));  // at once, with the cookie
   EXPECT_TRUE(initiator.poll(99 * kMs).empty());
   const Bytes second = copy(initiator.poll(100 * kMs));  // the first went unanswered
   ASSERT_EQ(second.size(), kHelloSize);
   EXPECT_NE(first, second);
   // The WELCOME to the FIRST hello still counts (it may simply have been slow) ...
   std::span<const std::uint8_t> welcome, none;
-  ASSERT_EQ(responder.on_handshake(first, 150 * kMs, welcome), DecodeStatus::kOk);
-  ASSERT_EQ(initiator.on_handshake(copy(welcome), 150 * kMs, none), DecodeStatus::kOk);
+  ASSERT_EQ(responder.on_handshake(first, kFrom, 150 * kMs, welcome), DecodeStatus::kOk);
+  ASSERT_EQ(initiator.on_handshake(copy(welcome), kFrom, 150 * kMs, none), DecodeStatus::kOk);
   // ... and the wall clock standing still does not make the next HELLO look like a replay.
   EXPECT_TRUE(initiator.poll(400 * kMs).empty());
   const Bytes rekey = copy(initiator.poll(451 * kMs));  // 300 ms without anything authentic
   ASSERT_EQ(rekey.size(), kHelloSize);
-  EXPECT_EQ(responder.on_handshake(rekey, 451 * kMs, welcome), DecodeStatus::kOk);
+  EXPECT_EQ(responder.on_handshake(rekey, kFrom, 451 * kMs, welcome), DecodeStatus::kOk);
 }
 
 TEST(Handshake, InsecureChannelsNeverHandshake) {
@@ -208,5 +250,5 @@ TEST(Handshake, InsecureChannelsNeverHandshake) {
   std::span<const std::uint8_t> reply;
   Authenticator auth(key_of(1));
   SecureChannel keyed(auth, Role::kInitiator);
-  EXPECT_EQ(initiator.on_handshake(copy(keyed.poll(0)), 0, reply), DecodeStatus::kBadType);
+  EXPECT_EQ(initiator.on_handshake(copy(keyed.poll(0)), kFrom, 0, reply), DecodeStatus::kBadType);
 }

@@ -48,16 +48,17 @@ TEST(Link, CommandsAndFeedbackCrossAMemoryPipeWithDelay) {
   EXPECT_EQ(local.receiver().counters().rejected_total(), 0u);
 }
 
-TEST(Link, TheHandshakeCostsOneRoundTripThroughTheShims) {
-  // HELLO 100 ms out, WELCOME 200 ms back, then the command's 100 ms: it arrives at 401 ms
-  // (the extra 1 ms: in this loop the local side is serviced before the remote releases the
-  // WELCOME). The remote holds a session from then; its first feedback is back at 602 ms.
+TEST(Link, TheFirstHandshakeCostsTwoRoundTripsThroughTheShims) {
+  // HELLO 100 ms out, COOKIE 200 ms back, the HELLO again with the cookie 100 ms out (sent at
+  // 301 ms: in this loop the local side is serviced before the remote releases what is due),
+  // WELCOME 200 ms back, then the command's 100 ms: it arrives at 702 ms. The remote holds a
+  // session from then; its first feedback is back at 903 ms.
   Authenticator auth(test_key());
   MemoryPipe pipe;
   LocalLink local(auth, 1, ChannelModel(parse_channel_spec("constant:delay=0.1")), pipe.a(), false);
   RemoteLink remote(auth, 2, ChannelModel(parse_channel_spec("constant:delay=0.2")), pipe.b(), true);
   std::int64_t first_command_ns = -1, first_feedback_ns = -1;
-  for (std::int64_t t = 0; t <= 700 * kNsPerMs; t += kNsPerMs) {
+  for (std::int64_t t = 0; t <= 1000 * kNsPerMs; t += kNsPerMs) {
     local.service(t);
     local.send(CommandMsg{}, t);
     remote.service(t);
@@ -65,9 +66,11 @@ TEST(Link, TheHandshakeCostsOneRoundTripThroughTheShims) {
     if (first_command_ns < 0 && remote.receiver().has_message()) first_command_ns = t;
     if (first_feedback_ns < 0 && local.receiver().has_message()) first_feedback_ns = t;
   }
-  EXPECT_EQ(first_command_ns, 401 * kNsPerMs);
-  EXPECT_EQ(first_feedback_ns, 602 * kNsPerMs);
-  EXPECT_EQ(local.channel().counters().hellos_sent, 1u);
+  EXPECT_EQ(first_command_ns, 702 * kNsPerMs);
+  EXPECT_EQ(first_feedback_ns, 903 * kNsPerMs);
+  EXPECT_EQ(local.channel().counters().hellos_sent, 2u);
+  EXPECT_EQ(remote.channel().counters().cookies_sent, 1u);
+  EXPECT_EQ(remote.channel().counters().hellos_accepted, 1u);
   EXPECT_EQ(remote.channel().counters().sessions_confirmed, 1u);
   EXPECT_EQ(remote.receiver().counters().rejected_total(), 0u);
   EXPECT_EQ(local.receiver().counters().rejected_total(), 0u);

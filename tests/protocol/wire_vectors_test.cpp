@@ -1,6 +1,6 @@
-// The v3 wire format pinned byte for byte: a handshake with fixed secrets, the session keys it
+// The v5 wire format pinned byte for byte: a handshake with fixed secrets, the session keys it
 // derives, and a command and a feedback sealed under them. The expected bytes live in
-// wire_v4_vectors.txt, which tests/protocol/check_wire_vectors.py recomputes with an
+// wire_v5_vectors.txt, which tests/protocol/check_wire_vectors.py recomputes with an
 // independent implementation (Python: hashlib BLAKE2b, python3-cryptography X25519 and
 // ChaCha20-Poly1305), so the format is what the documentation says, not what this code does.
 #include <gtest/gtest.h>
@@ -46,13 +46,22 @@ Computed compute() {
   Authenticator auth(counting_from<kKeySize>(0x00));  // PSK 00 01 .. 1f
   const SecretKey ei = counting_from<kSecretKeySize>(0x20);
   const SecretKey er = counting_from<kSecretKeySize>(0x60);
-  Hello h{counting_from<kHandshakeNonceSize>(0x40), public_key_of(ei), 1'700'000'000'123'456'789};
+  constexpr std::uint64_t kRekeys = 0x1122334455667788;
+  const Identity local = identity_from_name("local", "test"), remote = identity_from_name("remote", "test");
+  Hello h{
+      counting_from<kHandshakeNonceSize>(0x40), public_key_of(ei), 1'700'000'000'123'456'789, kRekeys, local, remote,
+      counting_from<kCookieSize>(0xc0)};
   const HelloBytes hello = build_hello(auth, h);
-  Welcome w{counting_from<kHandshakeNonceSize>(0x80), public_key_of(er), hash_of(hello)};
+  Welcome w{counting_from<kHandshakeNonceSize>(0x80), public_key_of(er), hash_of(hello), kRekeys};
   const WelcomeBytes welcome = build_welcome(auth, w);
   SessionKeys ki, kr;
-  EXPECT_TRUE(derive_session_keys(auth, ei, w.ephemeral, hello, welcome, ki));
-  EXPECT_TRUE(derive_session_keys(auth, er, h.ephemeral, hello, welcome, kr));
+  EXPECT_TRUE(derive_session_keys(auth, ei, w.ephemeral, hello, welcome, local, remote, ki));
+  EXPECT_TRUE(derive_session_keys(auth, er, h.ephemeral, hello, welcome, local, remote, kr));
+  // Another pair's identities under the same PSK and transcript give other keys.
+  SessionKeys other;
+  EXPECT_TRUE(
+      derive_session_keys(auth, ei, w.ephemeral, hello, welcome, local, identity_from_name("remote-b", "test"), other));
+  EXPECT_NE(other.initiator_to_responder, ki.initiator_to_responder);
   EXPECT_EQ(ki.id, kr.id);
   EXPECT_EQ(ki.initiator_to_responder, kr.initiator_to_responder);
   EXPECT_EQ(ki.responder_to_initiator, kr.responder_to_initiator);
@@ -61,7 +70,8 @@ Computed compute() {
   c.values["key_initiator_to_responder"] = hexify(ki.initiator_to_responder);
   c.values["key_responder_to_initiator"] = hexify(ki.responder_to_initiator);
   c.values["session_id"] = std::to_string(ki.id);
-  c.values["retry"] = hexify(build_retry(auth, Retry{ki.id, counting_from<kHandshakeNonceSize>(0xa0)}));
+  c.values["retry"] = hexify(build_retry(auth, Retry{ki.id, counting_from<kCookieSize>(0xa0)}));
+  c.values["cookie"] = hexify(build_cookie(auth, CookieReply{hash_of(hello), counting_from<kCookieSize>(0xd0)}));
 
   SessionCipher initiator, responder;
   initiator.assign(ki, Role::kInitiator);
@@ -117,7 +127,8 @@ TEST(WireVectors, TheSealedVectorsOpen) {
   const auto hello = unhexify(v.at("hello")), welcome = unhexify(v.at("welcome"));
   PublicKey ei_pub{};
   std::copy_n(hello.begin() + 20, kPublicKeySize, ei_pub.begin());
-  ASSERT_TRUE(derive_session_keys(auth, er, ei_pub, hello, welcome, k));
+  ASSERT_TRUE(derive_session_keys(auth, er, ei_pub, hello, welcome, identity_from_name("local", "test"),
+                                  identity_from_name("remote", "test"), k));
   SessionCipher responder;
   responder.assign(k, Role::kResponder);
   DatagramBuffer plain{};

@@ -1,4 +1,4 @@
-"""The telemanip wire protocol, version 4, written from docs/PROTOCOL.md alone: the datagram
+"""The telemanip wire protocol, version 5, written from docs/PROTOCOL.md alone: the datagram
 layouts (section 2-3), the key schedule (section 4) and the AEAD (section 2.4). Pure functions;
 PyNaCl (Debian python3-nacl) for X25519 and ChaCha20-Poly1305, hashlib for BLAKE2b."""
 import dataclasses
@@ -8,11 +8,12 @@ import struct
 
 from nacl import bindings
 
-VERSION = 4
-TYPE_COMMAND, TYPE_FEEDBACK, TYPE_HELLO, TYPE_WELCOME, TYPE_RETRY = 1, 2, 3, 4, 5
+VERSION = 5
+TYPE_COMMAND, TYPE_FEEDBACK, TYPE_HELLO, TYPE_WELCOME, TYPE_RETRY, TYPE_COOKIE = 1, 2, 3, 4, 5, 6
 HEADER_SIZE, TAG_SIZE, MAC_SIZE = 28, 16, 32
 COMMAND_SIZE, FEEDBACK_SIZE = 70, 128
-HELLO_SIZE, WELCOME_SIZE, RETRY_SIZE = 92, 116, 60
+HELLO_SIZE, WELCOME_SIZE, RETRY_SIZE, COOKIE_SIZE = 180, 124, 60, 84
+IDENTITY_SIZE, COOKIE_BYTES = 32, 16
 MAX_DATAGRAM = 256
 PORT_POSITION, PORT_WAVE, PORT_ENERGY = 0, 1, 2
 GRASP_STATES = ("idle", "closing", "raising-force", "holding", "LOST")
@@ -61,8 +62,17 @@ class SessionKeys:
     session_id: int
 
 
+def identity(name):
+    """Section 4.5: 1-32 characters of A-Z a-z 0-9 . _ -, zero-padded to 32 bytes."""
+    raw = name.encode("ascii")
+    if not 1 <= len(raw) <= IDENTITY_SIZE or any(not (chr(c).isalnum() or chr(c) in "._-") for c in raw):
+        raise ValueError(f"an identity must be 1-32 characters of A-Z a-z 0-9 . _ -, got {name!r}")
+    return raw.ljust(IDENTITY_SIZE, b"\0")
+
+
 def derive_session(psk, own_secret, peer_public, hello, welcome):
-    """Section 4.2-4.4; raises Rejected('bad_key') for a low-order peer key."""
+    """Section 4.2-4.4; raises Rejected('bad_key') for a low-order peer key. The identities are
+    the HELLO's own (bytes 68-131)."""
     try:
         shared = bindings.crypto_scalarmult(own_secret, peer_public)
     except Exception as e:  # libsodium refuses an all-zero result
@@ -70,25 +80,32 @@ def derive_session(psk, own_secret, peer_public, hello, welcome):
     if shared == bytes(32):
         raise Rejected("bad_key")
     transcript = blake2b(hello + welcome)
-    master = blake2b(shared + transcript, key=psk)
-    i2r = kdf(master, 1, b"TMsessn2", 32)
-    r2i = kdf(master, 2, b"TMsessn2", 32)
-    sid = struct.unpack("<Q", kdf(master, 3, b"TMsessn2", 16)[:8])[0]
+    master = blake2b(shared + transcript + bytes(hello[68:132]), key=psk)
+    i2r = kdf(master, 1, b"TMsessn5", 32)
+    r2i = kdf(master, 2, b"TMsessn5", 32)
+    sid = struct.unpack("<Q", kdf(master, 3, b"TMsessn5", 16)[:8])[0]
     return SessionKeys(i2r, r2i, sid or 1)
 
 
-def build_hello(hs_key, nonce, ephemeral_public, timestamp_ns):
-    body = prefix(TYPE_HELLO) + nonce + ephemeral_public + struct.pack("<q", timestamp_ns)
+def build_hello(hs_key, nonce, ephemeral_public, timestamp_ns, rekeys_session=0, initiator=identity("local"),
+                responder=identity("remote"), cookie=bytes(COOKIE_BYTES)):
+    body = (prefix(TYPE_HELLO) + nonce + ephemeral_public + struct.pack("<qQ", timestamp_ns, rekeys_session) + initiator
+            + responder + cookie)
     return body + mac(hs_key, body)
 
 
-def build_welcome(hs_key, nonce, ephemeral_public, hello):
-    body = prefix(TYPE_WELCOME) + nonce + ephemeral_public + blake2b(hello)
+def build_welcome(hs_key, nonce, ephemeral_public, hello, continues_session=0):
+    body = prefix(TYPE_WELCOME) + nonce + ephemeral_public + blake2b(hello) + struct.pack("<Q", continues_session)
     return body + mac(hs_key, body)
 
 
-def build_retry(hs_key, session_id, nonce):
-    body = prefix(TYPE_RETRY) + struct.pack("<Q", session_id) + nonce
+def build_retry(hs_key, session_id, cookie):
+    body = prefix(TYPE_RETRY) + struct.pack("<Q", session_id) + cookie
+    return body + mac(hs_key, body)
+
+
+def build_cookie(hs_key, hello, cookie):
+    body = prefix(TYPE_COOKIE) + blake2b(hello) + cookie
     return body + mac(hs_key, body)
 
 
@@ -119,17 +136,24 @@ def check_mac(hs_key, d):
 
 
 def parse_welcome(hs_key, d):
-    """Returns (responder public key, hash of the HELLO it answers)."""
+    """Returns (responder public key, hash of the HELLO it answers, the session it continues)."""
     check_prefix(d, TYPE_WELCOME, WELCOME_SIZE)
     check_mac(hs_key, d)
-    return d[20:52], d[52:84]
+    return d[20:52], d[52:84], struct.unpack_from("<Q", d, 84)[0]
 
 
 def parse_retry(hs_key, d):
-    """Returns the session id the responder could not open."""
+    """Returns (the session id the responder could not open, its cookie for this address)."""
     check_prefix(d, TYPE_RETRY, RETRY_SIZE)
     check_mac(hs_key, d)
-    return struct.unpack_from("<Q", d, 4)[0]
+    return struct.unpack_from("<Q", d, 4)[0], bytes(d[12:28])
+
+
+def parse_cookie(hs_key, d):
+    """Returns (hash of the HELLO it answers, the cookie to echo)."""
+    check_prefix(d, TYPE_COOKIE, COOKIE_SIZE)
+    check_mac(hs_key, d)
+    return bytes(d[4:36]), bytes(d[36:52])
 
 
 def nonce_of(d):

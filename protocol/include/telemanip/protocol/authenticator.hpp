@@ -60,9 +60,11 @@ class Authenticator {
   void handshake_mac(std::span<const std::uint8_t> message, std::span<std::uint8_t, kHandshakeMacSize> mac) const;
   // Constant-time check of the last kHandshakeMacSize bytes of a handshake datagram.
   bool verify_handshake_mac(std::span<const std::uint8_t> datagram) const;
-  // The session's keys and id from the X25519 shared secret and the transcript hash.
+  // The session's keys and id from the X25519 shared secret, the transcript hash and the two
+  // stations' identities (32 bytes each, handshake.hpp).
   void derive_session(std::span<const std::uint8_t, 32> shared_secret,
-                      std::span<const std::uint8_t, kHashSize> transcript, SessionKeys& out) const;
+                      std::span<const std::uint8_t, kHashSize> transcript, std::span<const std::uint8_t, 32> initiator,
+                      std::span<const std::uint8_t, 32> responder, SessionKeys& out) const;
 
  private:
   std::optional<Key> psk_;

@@ -1,10 +1,10 @@
 #pragma once
-// Wire format of the data datagrams (version 4): explicit little-endian, no struct memcpy.
+// Wire format of the data datagrams (version 5): explicit little-endian, no struct memcpy.
 //
 //   offset size field
 //   0      2    magic 0x54 0x4D ("TM")
 //   2      1    version (kWireVersion)
-//   3      1    type (1 = command, 2 = feedback; 3-5 are the handshake, see handshake.hpp)
+//   3      1    type (1 = command, 2 = feedback; 3-6 are the handshake, see handshake.hpp)
 //   4      8    session id (u64): which session's keys sealed it (derived by the handshake)
 //   12     8    sequence (u64): strictly increasing per sender; also the AEAD nonce
 //   20     8    send time [ns] (i64)
@@ -18,7 +18,8 @@
 //                    beta2 f64, alpha f64, d_k f64, echo_sequence u64, echo_send_time i64,
 //                    echo_hold i64 (>= 0), port_value f64
 // Version 3 added the two port fields (the wave and TDPA schemes, README "Controllers");
-// version 4 the command's flags (the operator's device faulted: the remote holds).
+// version 4 the command's flags (the operator's device faulted: the remote holds); version 5
+// changed only the handshake (identities, cookies, re-keying; handshake.hpp).
 //
 // Sealing (session_cipher.hpp): ChaCha20-Poly1305-IETF with the sender's direction key,
 // nonce = 4 zero bytes || sequence (u64 LE), associated data = the 28 header bytes, the
@@ -37,12 +38,13 @@ namespace telemanip::protocol {
 
 constexpr std::uint8_t kMagic0 = 0x54;  // 'T'
 constexpr std::uint8_t kMagic1 = 0x4D;  // 'M'
-constexpr std::uint8_t kWireVersion = 4;
+constexpr std::uint8_t kWireVersion = 5;
 constexpr std::uint8_t kTypeCommand = 1;
 constexpr std::uint8_t kTypeFeedback = 2;
 constexpr std::uint8_t kTypeHello = 3;    // handshake: initiator -> responder
 constexpr std::uint8_t kTypeWelcome = 4;  // handshake: responder -> initiator
 constexpr std::uint8_t kTypeRetry = 5;    // responder -> initiator: "I hold no session, re-key"
+constexpr std::uint8_t kTypeCookie = 6;   // responder -> initiator: "send that HELLO again with this cookie"
 
 constexpr std::size_t kHeaderSize = 28;
 constexpr std::size_t kTagSize = 16;  // Poly1305
@@ -75,6 +77,8 @@ enum class DecodeStatus : std::uint8_t {
   kRateLimited,      // an authentic HELLO beyond the responder's handshake rate
   kBadKey,           // an ephemeral public key of low order (the shared secret would be zero)
   kTooLate,          // delayed beyond the configured bound (delay_bound_guard.hpp): counted as lost
+  kWrongIdentity,    // a HELLO addressed to another responder, or from an initiator not accepted here
+  kCookieRequired,   // an authentic HELLO without a valid cookie: answered with a COOKIE, no X25519
   kCount
 };
 

@@ -12,6 +12,16 @@
 // lower offset. What it cannot see: a delay that was there from the session's first datagram
 // on (it is in the floor), and a delay that grows slower than drift_ppm. Pure: no clock, no
 // allocation; the session's first datagram starts the floor.
+//
+// The round trip check (feedback only: its echo fields give receive - the echoed command's
+// send - the remote's hold, on the receiver's own clock alone). A datagram's one-way delay is
+// at most its round trip, so (1) a datagram whose round trip is within the bound is within it,
+// whatever the floor says, and (2) offset - round trip is a lower bound of the true floor: a
+// floor below it (left behind by clocks drifting apart faster than drift_ppm) is raised to it,
+// which holds the excess to at most this datagram's delay plus the other direction's smallest
+// delay. A datagram really held back keeps its old echo, so its round trip is at least its
+// delay and the check never lets it through. Commands carry no echo: the remote has the floor
+// and the drift allowance only.
 #include <cstdint>
 
 namespace telemanip::protocol {
@@ -25,13 +35,16 @@ class DelayBoundGuard {
   void restart() { have_floor_ = false; }
   // True when the datagram sent at send_ns [peer clock] and received at receive_ns [own
   // clock] is within the bound; false (too late) otherwise. Only accepted datagrams move the
-  // floor.
-  bool accept(std::int64_t send_ns, std::int64_t receive_ns);
+  // floor, but for the round trip check. round_trip_ns: the datagram's round trip [ns] where
+  // it carries one, else -1.
+  bool accept(std::int64_t send_ns, std::int64_t receive_ns, std::int64_t round_trip_ns = -1);
 
   bool enabled() const { return bound_ns_ > 0; }
   // How far the last datagram's offset was above the floor [ns] (0 at a new floor).
   std::int64_t last_excess_ns() const { return last_excess_ns_; }
   std::int64_t largest_accepted_excess_ns() const { return largest_accepted_excess_ns_; }
+  // How often the round trip check raised the floor.
+  std::uint64_t floor_rebased() const { return floor_rebased_; }
 
  private:
   std::int64_t bound_ns_;
@@ -41,6 +54,7 @@ class DelayBoundGuard {
   std::int64_t floor_at_ns_ = 0;  // the receive time the floor was set at
   std::int64_t last_excess_ns_ = 0;
   std::int64_t largest_accepted_excess_ns_ = 0;
+  std::uint64_t floor_rebased_ = 0;
 };
 
 }  // namespace telemanip::protocol

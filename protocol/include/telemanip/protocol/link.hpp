@@ -74,6 +74,7 @@ class Link {
   // One loop tick: releases due datagrams, checks what is left to receive within this tick's
   // budget, sends a HELLO when the initiator needs one, and opens the budget of the next tick.
   void service(std::int64_t now_ns) {
+    channel_.tick(now_ns);
     shim_.release_due(now_ns, [this](std::span<const std::uint8_t> b, std::int64_t, std::int64_t,
                                      const PeerAddress* to) { transmit(b, to); });
     receive_pending(now_ns);
@@ -104,7 +105,7 @@ class Link {
  private:
   static bool is_handshake(std::span<const std::uint8_t> d) {
     return d.size() >= 4 && d.size() <= kMaxDatagramSize && d[0] == kMagic0 && d[1] == kMagic1 &&
-           (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry);
+           (d[3] == kTypeHello || d[3] == kTypeWelcome || d[3] == kTypeRetry || d[3] == kTypeCookie);
   }
 
   // At most `at_most` datagrams (and what is left of the tick's budget); false once the
@@ -120,15 +121,18 @@ class Link {
       const std::span<const std::uint8_t> d(rx_buffer_.data(), n);
       if (channel_.secure() && is_handshake(d)) {
         std::span<const std::uint8_t> reply;
-        const auto status = channel_.on_handshake(d, now_ns, reply);
-        receiver_.count_other(status);
+        const auto status = channel_.on_handshake(d, transport_.last_sender(), now_ns, reply);
+        // A HELLO answered with a COOKIE is the handshake's first round, not a rejection: it is
+        // counted in the handshake's cookies_sent.
+        receiver_.count_other(status == DecodeStatus::kCookieRequired ? DecodeStatus::kOk : status);
         if (!reply.empty()) reply_to_sender_of_last(reply, now_ns);
         continue;
       }
       const auto status = receiver_.on_datagram(d, now_ns);
       if (status == DecodeStatus::kOk && reply_to_sender_) transport_.reply_to_last_sender();
       if (status == DecodeStatus::kUnknownSession) {
-        const auto retry = channel_.on_unknown_session(receiver_.last_unknown_session(), now_ns);
+        const auto retry =
+            channel_.on_unknown_session(receiver_.last_unknown_session(), transport_.last_sender(), now_ns);
         if (!retry.empty()) reply_to_sender_of_last(retry, now_ns);
       }
     }

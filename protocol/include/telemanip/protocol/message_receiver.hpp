@@ -107,6 +107,8 @@ class MessageReceiver {
   const LatencyHistogram& one_way_delay() const { return one_way_delay_; }
   // The same at 1 us resolution up to 20 ms (software latency with no shim delay).
   const LatencyHistogram& one_way_delay_fine() const { return one_way_fine_; }
+  // How often the round trip check raised the delay floor (delay_bound_guard.hpp).
+  std::uint64_t delay_floor_rebased() const { return delay_guard_.floor_rebased(); }
   // The scratch buffer the payload is opened into (all zeros between datagrams; for its test).
   const DatagramBuffer& plaintext_scratch() const { return plain_; }
 
@@ -124,18 +126,31 @@ class MessageReceiver {
     const DecodeStatus decoded = decode(std::span<const std::uint8_t>(plain_.data(), d.size()), msg);
     wipe_bytes(std::span(plain_.data(), d.size()));  // the plaintext lives on only in msg
     if (decoded != DecodeStatus::kOk) return decoded;
-    if (slot != SecureChannel::Slot::kLive) channel_.confirm(slot);
+    if (slot == SecureChannel::Slot::kPrevious && id != stream_session_) {
+      // The session a re-key replaced, after the stream moved on to its successor: older than
+      // everything accepted since (sample and hold), like any reordered datagram.
+      ++counters_.stale;
+      return DecodeStatus::kReplay;
+    }
+    if (slot == SecureChannel::Slot::kPending0 || slot == SecureChannel::Slot::kPending1)
+      channel_.confirm(slot, now_ns);
     if (id != stream_session_) {  // the first datagram of a newly live session
+      // A re-key continues the same two processes' stream: the sequence goes on (one counter
+      // per sender) and so do the clocks, so the delay floor is kept; any other new session
+      // (a restarted peer) starts both again.
+      if (channel_.live_continues() == 0 || channel_.live_continues() != stream_session_) {
+        newest_sequence_ = 0;
+        delay_guard_.restart();
+      }
       stream_session_ = id;
-      newest_sequence_ = 0;
-      delay_guard_.restart();
       ++counters_.sessions_adopted;
     }
     if (msg.header.sequence <= newest_sequence_) {
       ++(msg.header.sequence == newest_sequence_ ? counters_.duplicate : counters_.stale);
       return DecodeStatus::kReplay;
     }
-    if (!delay_guard_.accept(msg.header.send_time_ns, now_ns)) return DecodeStatus::kTooLate;
+    if (!delay_guard_.accept(msg.header.send_time_ns, now_ns, round_trip_of(msg, now_ns)))
+      return DecodeStatus::kTooLate;
     newest_sequence_ = msg.header.sequence;
     channel_.note_authentic(now_ns);
     return DecodeStatus::kOk;
@@ -170,6 +185,21 @@ class MessageReceiver {
     }
     stream_session_ = msg.header.session_id;
     return DecodeStatus::kOk;
+  }
+
+  // A feedback's round trip [ns] from its echo (receive - echoed send - the remote's hold, all
+  // on this station's clock), or -1 where it carries none.
+  static std::int64_t round_trip_of(const Msg& msg, std::int64_t now_ns) {
+    if constexpr (requires { msg.echo_hold_ns; }) {
+      std::int64_t since_send = 0;
+      std::int64_t rtt = 0;
+      if (msg.echo_sequence == 0 || __builtin_sub_overflow(now_ns, msg.echo_send_time_ns, &since_send) ||
+          __builtin_sub_overflow(since_send, msg.echo_hold_ns, &rtt) || rtt < 0)
+        return -1;
+      return rtt;
+    } else {
+      return -1;
+    }
   }
 
   SecureChannel& channel_;

@@ -38,6 +38,8 @@ class SessionCipher {
   void clear();
   bool empty() const { return id_ == 0; }
   std::uint64_t id() const { return id_; }
+  // How many datagrams this session has sealed (the re-key rule counts them).
+  std::uint64_t sealed() const { return sealed_; }
 
   // datagram: a whole encoded data datagram, payload in clear; encrypts it and writes the tag.
   void seal(std::span<std::uint8_t> datagram) const;
@@ -47,6 +49,7 @@ class SessionCipher {
 
  private:
   std::uint64_t id_ = 0;
+  mutable std::uint64_t sealed_ = 0;  // a count, not state of the keys: sealing stays a const use of them
   Key send_key_{};
   Key receive_key_{};
 };
