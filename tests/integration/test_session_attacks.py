@@ -9,7 +9,9 @@
   remote restart: no X25519 and no WELCOME for the attacker, and the real local re-keys within
   100 ms (cookies, per-source HELLO budgets);
 - a handshake spliced between two station pairs that share one key is refused (identities);
-- re-keying every 2 s during a run loses no command and no feedback.
+- re-keying every 2 s during a run loses no command and no feedback;
+- a delay that grows to 95 % of the bound and stays is never refused (and past a tighter bound
+  it is: the control).
 Each of the first three fails on the code before wire v5 (README "Threat model"): to see it,
 run this file with TELEMANIP_BUILD naming a build of that code and TELEMANIP_WIRE_VERSION=4
 (the splice then needs its --identity options left out: TELEMANIP_NO_IDENTITIES=1)."""
@@ -320,6 +322,43 @@ class SessionAttacks(unittest.TestCase):
         # Commands came every millisecond through every re-key (20 Hz samples of their age while
         # the local ran; a VM stall of a few ms may show).
         self.assertLess(max(after_first), 0.02)
+
+    def test_a_delay_that_grows_to_95_percent_of_the_bound_and_stays_is_never_refused(self):
+        """Both stations' shims delay their datagrams 0 s, then growing over 6 s to 0.6175 s
+        (95 % of T^l = T^r = 0.65 s) and staying there: nothing is refused too_late. The
+        control, the same channel against a remote bound of 0.5 s, refuses commands."""
+        run_dir = os.path.join(self.tmp.name, "growing_delay")
+        trace = os.path.join(self.tmp.name, "ramp_to_95_percent.csv")
+        with open(trace, "w") as f:
+            f.write("t_s,delay_s\n0,0\n3,0\n9,0.6175\n60,0.6175\n")
+        spec = f"trace:file={trace},end=hold"
+        results = {}
+        for name, tbar_l in (("bound", "0.65"), ("control", "0.5")):
+            d = os.path.join(run_dir, name)
+            os.makedirs(d)
+            log = os.path.join(d, "remote.log")
+            remote = subprocess.Popen([REMOTE, "--key-file", self.key, "--bind", "127.0.0.1:0", "--delay", spec,
+                                       "--object", "ellipsoid_25x18", "--duration", "0", "--log-dir", d,
+                                       "--tbar-l", tbar_l, *self.rt], stdout=open(log, "w"), stderr=subprocess.STDOUT)
+            port = listening_port(log, remote)
+            local = subprocess.Popen([LOCAL, "--key-file", self.key, "--remote", f"127.0.0.1:{port}", "--delay", spec,
+                                      "--operator", "hold", "--duration", "16", "--log-dir", d, *self.rt],
+                                     stdout=open(os.path.join(d, "local.log"), "w"), stderr=subprocess.STDOUT)
+            results[name] = (remote, local, d)
+        for remote, local, _ in results.values():
+            try:
+                local.wait(timeout=60)
+            finally:
+                stop(local, remote)
+        _, _, lsum, rsum = scenario.load(results["bound"][2])
+        _, _, _, csum = scenario.load(results["control"][2])
+        late = (rsum["packets"]["rejected_by_reason"]["too_late"], lsum["packets"]["rejected_by_reason"]["too_late"])
+        print(f"\ndelay growing to 95 % of the bound and staying: {late[0]} commands and {late[1]} feedback refused "
+              f"too_late of {rsum['packets']['command_accepted']} and {lsum['packets']['feedback_accepted']} accepted; "
+              f"the control (remote bound 0.5 s) refused {csum['packets']['rejected_by_reason']['too_late']} commands")
+        self.assertEqual(late, (0, 0))
+        self.assertGreater(rsum["packets"]["command_accepted"], 10000)
+        self.assertGreater(csum["packets"]["rejected_by_reason"]["too_late"], 1000)
 
 
 if __name__ == "__main__":
