@@ -62,6 +62,7 @@ def main():
     ap.add_argument("--out")
     a = ap.parse_args()
     out = a.out or tempfile.mkdtemp(prefix="telemanip_rekey_soak_")
+    os.makedirs(out, exist_ok=True)
     key = os.path.join(out, "k.key")
     if not os.path.exists(key):
         subprocess.run([LOCAL, "--keygen", key], check=True, stdout=subprocess.DEVNULL)

@@ -156,22 +156,25 @@ class SessionAttacks(unittest.TestCase):
         for everyone, the stranger takes nearly every RETRY slot): they spend their own
         address's RETRY budget only."""
         def flood(port, stop_event):
+            # Evenly spaced, one frame every 50 us (a busy wait): whenever the new remote's
+            # socket opens, the next datagram to arrive is the stranger's 19 times in 20.
             s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             s.setblocking(False)
             sent = retries = 0
-            t0 = time.monotonic()
+            t0 = time.perf_counter()
             while not stop_event.is_set():
-                for _ in range(20):
-                    s.sendto(command_shaped(int.from_bytes(os.urandom(8), "little") | 1), ("127.0.0.1", port))
-                    sent += 1
-                try:
-                    while True:
-                        d = s.recv(512)
-                        retries += len(d) >= 4 and d[3] == TYPE_RETRY
-                except (BlockingIOError, ConnectionRefusedError):
+                s.sendto(command_shaped(int.from_bytes(os.urandom(8), "little") | 1), ("127.0.0.1", port))
+                sent += 1
+                if sent % 20 == 0:
+                    try:
+                        while True:
+                            d = s.recv(512)
+                            retries += len(d) >= 4 and d[3] == TYPE_RETRY
+                    except (BlockingIOError, ConnectionRefusedError):
+                        pass
+                while time.perf_counter() < t0 + sent / 20000:
                     pass
-                time.sleep(max(0.0, t0 + sent / 20000 - time.monotonic()))
-            return {"sent": sent, "retries": retries, "seconds": time.monotonic() - t0}
+            return {"sent": sent, "retries": retries, "seconds": time.perf_counter() - t0}
 
         rekey_s, restart_s, lsum, rsum, attack = self.restart_under_attack(
             os.path.join(self.tmp.name, "retry_starvation"), flood)
@@ -202,7 +205,9 @@ class SessionAttacks(unittest.TestCase):
                     r.start()
                     d = os.path.join(rec_dir, f"run{batch}_{i}")
                     os.makedirs(d)
-                    locals_.append(self.local(d, r.port, 1))
+                    # 3 s: a first HELLO refused because a newer one of a run beside it came first
+                    # (the newest-timestamp rule is over all initiators) is resent after 1.8 s
+                    locals_.append(self.local(d, r.port, 3))
                 for p in locals_:
                     p.wait(timeout=30)
                 for r in relays:
