@@ -40,6 +40,8 @@ find_package(nlohmann_json 3 REQUIRED)  # the console's JSON frames
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # recordings: MCAP chunks
+find_package(ZLIB REQUIRED)                             # recordings: CRC-32
 
 # Debian's libmujoco-dev ships no pkg-config and a CMake config that needs extra packages:
 # locate the header and library directly (PAPER-NOTES, "MuJoCo facts").
@@ -52,6 +54,7 @@ target_link_libraries(mujoco_debian INTERFACE ${MUJOCO_LIBRARY})
 add_subdirectory(common)
 add_subdirectory(devices)
 add_subdirectory(protocol)
+add_subdirectory(recording)
 add_subdirectory(console)
 # The PHANTOM adapter before the program that may link it (TELEMANIP_PHANTOM_SDK_FOUND), and
 # the HD API double it is always built and tested against.

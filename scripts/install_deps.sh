@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libboost-dev libspdlog-dev libfmt-dev libcli11-dev libsodium-dev
   libmujoco-dev libtomlplusplus-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libzstd-dev zlib1g-dev
   clang libclang-rt-dev clang-format
   python3 python3-matplotlib python3-cryptography python3-nacl python3-evdev python3-websocket python3-pil
   python3-distributed chromium
@@ -22,12 +23,20 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install_deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  echo "install_deps: installing ${missing[*]}"
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "install_deps: installing ${missing[*]}"
-sudo_cmd=()
-if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
-export DEBIAN_FRONTEND=noninteractive
-"${sudo_cmd[@]}" apt-get update -qq
-"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The reference readers the tests check the project's writers against (tools/node: @mcap/core
+# and the pure-JS zstd it decompresses chunks with), at the versions package-lock.json pins.
+# Nothing here is used at build time.
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+if command -v npm >/dev/null && [ ! -d "$here/tools/node/node_modules/@mcap/core" ]; then
+  echo "install_deps: npm ci in tools/node"
+  (cd "$here/tools/node" && npm ci --no-audit --no-fund --silent)
+fi

@@ -14,6 +14,15 @@ add_executable(protocol_tests
   protocol/scheme_ports_test.cpp)
 target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_main)
 
+add_executable(recording_tests recording/mcap_writer_test.cpp)
+target_link_libraries(recording_tests PRIVATE telemanip_recording ZLIB::ZLIB PkgConfig::ZSTD GTest::gtest_main)
+gtest_discover_tests(recording_tests DISCOVERY_TIMEOUT 30)
+add_executable(mcap_sample recording/mcap_sample.cpp)
+target_link_libraries(mcap_sample PRIVATE telemanip_recording)
+add_test(NAME mcap_reference_reader
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/recording/check_reference_reader.py $<TARGET_FILE:mcap_sample>)
+set_tests_properties(mcap_reference_reader PROPERTIES SKIP_RETURN_CODE 77)
+
 add_executable(device_tests
   devices/dsa_protocol_test.cpp
   devices/sdh2_protocol_test.cpp
