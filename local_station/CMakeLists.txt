@@ -24,7 +24,7 @@ target_link_libraries(telemanip_local PUBLIC telemanip_protocol PRIVATE nlohmann
 # The program, with --device phantom where the OpenHaptics SDK was found (devices/phantom);
 # the same main against the HD API double is tests' local_station_hd_double.
 add_executable(local_station src/main.cpp)
-target_link_libraries(local_station PRIVATE telemanip_sim_haptic telemanip_console)
+target_link_libraries(local_station PRIVATE telemanip_sim_haptic telemanip_console telemanip_recording)
 if(TELEMANIP_PHANTOM_SDK_FOUND)
   target_link_libraries(local_station PRIVATE telemanip_phantom)
   target_compile_definitions(local_station PRIVATE TELEMANIP_WITH_PHANTOM=1)

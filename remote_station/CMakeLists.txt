@@ -23,7 +23,7 @@ target_include_directories(telemanip_remote PUBLIC include)
 target_link_libraries(telemanip_remote PUBLIC telemanip_protocol telemanip_devices Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(remote_station src/main.cpp)
-target_link_libraries(remote_station PRIVATE telemanip_remote telemanip_console)
+target_link_libraries(remote_station PRIVATE telemanip_remote telemanip_console telemanip_recording)
 # --hand sim links the simulated hand (and MuJoCo); OFF builds a remote_station for real hands
 # only, with no MuJoCo in it.
 if(TELEMANIP_REMOTE_SIM_HAND)

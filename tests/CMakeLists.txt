@@ -93,7 +93,8 @@ target_link_libraries(phantom_tests PRIVATE telemanip_phantom_double telemanip_h
                                             GTest::gtest_main)
 gtest_discover_tests(phantom_tests DISCOVERY_TIMEOUT 30)
 add_executable(local_station_hd_double ${CMAKE_SOURCE_DIR}/local_station/src/main.cpp)
-target_link_libraries(local_station_hd_double PRIVATE telemanip_sim_haptic telemanip_console telemanip_phantom_double)
+target_link_libraries(local_station_hd_double PRIVATE telemanip_sim_haptic telemanip_console telemanip_phantom_double
+                      telemanip_recording)
 target_compile_definitions(local_station_hd_double PRIVATE TELEMANIP_WITH_PHANTOM=1)
 
 add_executable(remote_tests
@@ -137,7 +138,7 @@ set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
 foreach(suite stations runner controllers python_client contact_truth relay netem_scripts netns bad_config attacks session_attacks faults package console
-      sweep_engine real_hand phantom)
+      sweep_engine real_hand phantom recording)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
   set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"

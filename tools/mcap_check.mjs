@@ -52,6 +52,7 @@ const stream = new mcap.McapStreamReader({ validateCrcs: true, decompressHandler
 stream.append(bytes);
 const channels = new Map();
 const streamed = {};
+const last = {};  // the last message of each topic, decoded (a JSON channel)
 let chunks = 0, schemas = 0, footer = false;
 const metadata = [];
 for (let rec; (rec = stream.nextRecord()); ) {
@@ -62,6 +63,11 @@ for (let rec; (rec = stream.nextRecord()); ) {
   else if (rec.type === "Message") {
     const topic = channels.get(rec.channelId);
     streamed[topic] = (streamed[topic] ?? 0) + 1;
+    try {
+      last[topic] = JSON.parse(new TextDecoder().decode(rec.data));
+    } catch {
+      last[topic] = null;
+    }
   } else if (rec.type === "Footer") footer = true;
 }
 if (!stream.done()) throw new Error("the stream reader did not reach the end of the file");
@@ -82,6 +88,6 @@ const agree = JSON.stringify(Object.entries(streamed).sort()) === JSON.stringify
 console.log(JSON.stringify({
   messages: Object.values(streamed).reduce((a, b) => a + b, 0), topics: streamed, chunks, schemas, metadata, footer,
   indexed_agree: agree, chunk_indexes: indexed.chunkIndexes.length,
-  statistics_messages: stats ? Number(stats.messageCount) : null,
+  statistics_messages: stats ? Number(stats.messageCount) : null, last,
 }));
 process.exit(agree && footer ? 0 : 1);

@@ -50,6 +50,7 @@ void CsvRecorder::push(std::span<const double> values) {
 }
 
 void CsvRecorder::write_row(const double* row) {
+  if (RowTap* tap = tap_.load(std::memory_order_acquire)) tap->on_row({row, columns_.size()});
   line_.clear();
   for (std::size_t i = 0; i < columns_.size(); ++i) {
     if (i) line_ += ',';

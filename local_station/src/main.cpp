@@ -34,6 +34,7 @@
 #include "telemanip/protocol/scheme_ports.hpp"
 #include "telemanip/protocol/security_options.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
+#include "telemanip/recording/mcap_recording.hpp"
 #include "telemanip/sim/simulated_local.hpp"
 #ifdef TELEMANIP_WITH_PHANTOM
 #include "telemanip/devices/phantom/phantom_device.hpp"
@@ -55,6 +56,7 @@ struct Options {
   DeviceOptions device;
   StationRunOptions run;
   protocol::SecurityOptions sec;
+  std::string record;
   local::LocalControlOptions ctl;
   console::ConsoleCli console;
 };
@@ -73,6 +75,8 @@ void add_options(OptionTable& t, Options& o) {
   t.flag("--phantom-reset-encoders", o.device.reset_encoders,
          "the arm is held in its reset pose now: reset the encoders (once per power-up)");
   add_station_run_options(t, o.run, "local->remote", "local");
+  t.group("run").text("--record", o.record, "FILE.mcap",
+                      "also record the telemetry rows and the run's schema in an MCAP file (never overwritten)");
   protocol::add_security_options(t, o.sec, protocol::Role::kInitiator);
   local::add_local_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.controller.ports);
@@ -321,6 +325,8 @@ int run(int argc, char** argv) {
   CsvRecorder recorder(files.csv, column_names<local::LocalRow>());
   write_telemetry_schema<local::LocalRow>(files.schema, files.csv,
                                           local::local_schema_context(parts.config, parts.rate_hz));
+  const auto recording = recording::record_station(o.record, "local_station", "/local", column_specs<local::LocalRow>(),
+                                                   recorder, files.schema);
   auto station_ptr = local::make_local(parts, link, &recorder);
   local::LocalStation& station = *station_ptr;
   log_start(o, parts, transport, auth);
@@ -328,7 +334,13 @@ int run(int argc, char** argv) {
   const auto& st = parts.config;
   LocalConsole console(console_options, {st.controller, st.tbar_l_s, st.tbar_r_s, o.ctl.rate_hz},
                        local::local_console_hello, local::local_console_frame);
-  return finish_run("local_station", files, recorder, loop_until_done(o, parts, link, transport, station, console));
+  const int rc =
+      finish_run("local_station", files, recorder, loop_until_done(o, parts, link, transport, station, console));
+  if (recording && !recording->close()) {
+    spdlog::error("local_station: writing the recording {} failed", o.record);
+    return kExitRunFailed;
+  }
+  return rc;
 }
 
 }  // namespace

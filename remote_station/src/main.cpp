@@ -24,6 +24,7 @@
 #include "telemanip/protocol/scheme_ports.hpp"
 #include "telemanip/protocol/security_options.hpp"
 #include "telemanip/protocol/udp_transport.hpp"
+#include "telemanip/recording/mcap_recording.hpp"
 #include "telemanip/remote/remote_assembly.hpp"
 #include "telemanip/remote/remote_console.hpp"
 #include "telemanip/remote/remote_options.hpp"
@@ -43,6 +44,7 @@ struct Options {
   bool allow_unsafe_gains = false;
   StationRunOptions run;
   protocol::SecurityOptions sec;
+  std::string record;
   remote::RemoteControlOptions ctl;
   console::ConsoleCli console;
   remote::RealHandOptions real;
@@ -62,6 +64,8 @@ void add_options(OptionTable& t, Options& o) {
            "bound of the incoming delay *T^l: a command delayed more than this beyond the session's smallest "
            "delay is refused (too_late; 0: off)");
   t.flag("--allow-unsafe-gains", o.allow_unsafe_gains, "start even if --delay can exceed --tbar-r");
+  t.group("run").text("--record", o.record, "FILE.mcap",
+                      "also record the telemetry rows and the run's schema in an MCAP file (never overwritten)");
   protocol::add_security_options(t, o.sec, protocol::Role::kResponder);
   remote::add_remote_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.ports);
@@ -250,6 +254,8 @@ int run(int argc, char** argv) {
   remote::RemoteStation& station = *station_ptr;
   write_telemetry_schema<remote::RemoteRow>(files.schema, files.csv,
                                             remote::remote_schema_context(station, parts.object_name));
+  const auto recording = recording::record_station(o.record, "remote_station", "/remote",
+                                                   column_specs<remote::RemoteRow>(), recorder, files.schema);
   spdlog::info("remote_station: {} with {}, listening on {}, delay '{}', estimator {}, {}", parts.hand->name(),
                parts.object_description, Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.run.delay,
                remote::to_string(o.ctl.station.estimator),
@@ -258,7 +264,13 @@ int run(int argc, char** argv) {
   RemoteConsole console(console_options,
                         {parts.object_name, station.f_d_n(), station.force_band_n(), station.alpha_rad(), o.tbar_r_s},
                         remote::remote_console_hello, remote::remote_console_frame);
-  return finish_run("remote_station", files, recorder, loop_until_done(o, parts, link, transport, station, console));
+  const int rc =
+      finish_run("remote_station", files, recorder, loop_until_done(o, parts, link, transport, station, console));
+  if (recording && !recording->close()) {
+    spdlog::error("remote_station: writing the recording {} failed", o.record);
+    return kExitRunFailed;
+  }
+  return rc;
 }
 
 }  // namespace

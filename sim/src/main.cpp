@@ -10,6 +10,7 @@
 #include <optional>
 #include <thread>
 
+#include "telemanip/common/build_info.hpp"
 #include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/config_error.hpp"
@@ -23,18 +24,22 @@
 #include "telemanip/local/local_telemetry.hpp"
 #include "telemanip/protocol/memory_transport.hpp"
 #include "telemanip/protocol/scheme_ports.hpp"
+#include "telemanip/recording/mcap_recording.hpp"
 #include "telemanip/remote/remote_assembly.hpp"
 #include "telemanip/remote/remote_console.hpp"
 #include "telemanip/remote/remote_telemetry.hpp"
 #include "telemanip/sim/simulated_local.hpp"
 #include "telemanip/sim/simulated_remote.hpp"
 
+#include <fstream>
+#include <iterator>
+
 using namespace telemanip;
 
 namespace {
 
 struct Options {
-  std::string delay_l2r = "paper", delay_r2l = "paper", out_dir = "sim_out";
+  std::string delay_l2r = "paper", delay_r2l = "paper", out_dir = "sim_out", record;
   double duration_s = 60.0;
   std::uint64_t seed = 1;
   bool quiet = false, realtime = false, profile = false;
@@ -51,6 +56,9 @@ void add_options(OptionTable& t, Options& o) {
   t.number("--duration", o.duration_s, "s", Range::positive(), "virtual run time");
   t.count("--seed", o.seed, "seed for the channel models (unless a spec sets its own) and tactile noise");
   t.text("--out", o.out_dir, "DIR", "run folder: local.csv, remote.csv, their schemas and both summaries");
+  t.text("--record", o.record, "FILE.mcap",
+         "also record both stations' telemetry rows (/local, /remote) and their schemas in an MCAP file (never "
+         "overwritten)");
   t.flag("--quiet", o.quiet, "no progress line");
   t.flag("--realtime", o.realtime, "pace the virtual clock at 1x real time (for --console: watch a run as it happens)");
   t.flag("--profile", o.profile,
@@ -249,6 +257,24 @@ void write_summaries(const Options& o, Stations& s, double wall_s, std::optional
   write_text_file_atomically(o.out_dir + "/remote_summary.json", rsum.str() + "\n");
 }
 
+std::string file_text(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// --record: the same rows as the CSVs, tapped on their way to them, and the schemas beside them.
+std::unique_ptr<recording::McapRecording> start_recording(const Options& o, Stations& s) {
+  if (o.record.empty()) return nullptr;
+  auto rec = std::make_unique<recording::McapRecording>(o.record);
+  s.local_csv.set_tap(&rec->add_rows("/local", column_specs<local::LocalRow>()));
+  s.remote_csv.set_tap(&rec->add_rows("/remote", column_specs<remote::RemoteRow>()));
+  rec->add_metadata("run", {{"program", "telemanip_sim"},
+                            {"build_commit", build_commit()},
+                            {"local_schema", file_text(o.out_dir + "/local_schema.json")},
+                            {"remote_schema", file_text(o.out_dir + "/remote_schema.json")}});
+  return rec;
+}
+
 int run(int argc, char** argv) {
   CLI::App app{"telemanip_sim: both stations, the MuJoCo hand and the channel in one process, virtual time",
                "telemanip_sim"};
@@ -274,6 +300,7 @@ int run(int argc, char** argv) {
   prepare_log_dir(o.out_dir);
   const std::size_t shim_slots = protocol::shim_capacity_for(o.lctl.rate_hz, l2r);
   Stations stations(o, std::move(local_parts), std::move(remote_parts), std::move(l2r), std::move(r2l), shim_slots);
+  const auto recording = start_recording(o, stations);
 
   const std::int64_t start = kNsPerSecond;
   std::unique_ptr<BothConsoles> consoles;
@@ -285,6 +312,15 @@ int run(int argc, char** argv) {
   if (consoles) console_summary = consoles->server.summary();
   consoles.reset();
   write_summaries(o, stations, wall_s, console_summary, o.profile ? &profile : nullptr);
+  if (recording) {
+    if (!recording->close()) {
+      spdlog::error("telemanip_sim: writing the recording {} failed", o.record);
+      return kExitRunFailed;
+    }
+    const auto c = recording->counts();
+    spdlog::info("telemanip_sim: recorded {} rows in {} chunks, {} bytes -> {}", c.messages, c.chunks, c.bytes_written,
+                 o.record);
+  }
   spdlog::info("telemanip_sim: {:.0f} s of '{}' with '{}' in {:.2f} s wall ({:.0f}x real time) -> {}", o.duration_s,
                o.lctl.operator_profile, stations.remote_parts.object_name, wall_s, o.duration_s / wall_s, o.out_dir);
   return 0;

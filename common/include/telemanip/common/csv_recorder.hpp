@@ -17,6 +17,15 @@
 
 namespace telemanip {
 
+// Sees every row as it is written to the CSV, on the writer's side (the writer thread, or the
+// pushing thread in synchronous mode), never on the loop: a recording (--record) takes the
+// same rows the CSV gets, through the same ring.
+class RowTap {
+ public:
+  virtual ~RowTap() = default;
+  virtual void on_row(std::span<const double> row) = 0;
+};
+
 class CsvRecorder {
  public:
   enum class Mode { kBackgroundThread, kSynchronous };
@@ -29,6 +38,8 @@ class CsvRecorder {
   CsvRecorder& operator=(const CsvRecorder&) = delete;
 
   std::size_t columns() const { return columns_.size(); }
+  // Set before the first push(); the tap must outlive close().
+  void set_tap(RowTap* tap) { tap_.store(tap, std::memory_order_release); }
   // values.size() must equal columns(). Hot-path safe.
   void push(std::span<const double> values);
   // Writes every pushed row and closes the file; idempotent. False if any write failed.
@@ -60,6 +71,7 @@ class CsvRecorder {
   std::atomic<bool> closing_{false};
   std::thread writer_;
   std::string line_;
+  std::atomic<RowTap*> tap_{nullptr};  // the writer thread is already running when it is set
 };
 
 }  // namespace telemanip

@@ -1,0 +1,55 @@
+#pragma once
+// --record FILE.mcap: a run's telemetry rows as MCAP channels, one per CSV (/local, /remote),
+// each row one JSON message whose schema (jsonschema, "type": "object" at every level, no
+// nulls, no unions, no $ref: what Lichtblick and Foxglove accept) comes from the row's own
+// column definitions; a non-finite value is left out of its message. The log time is the
+// row's t_s. The run's schemas (options, object, build commit) go in as a metadata record.
+// It taps the CSV recorders (RowTap), so it runs on their writer threads and the 1 kHz loops
+// never see it; the two taps share the writer under a mutex (not a loop's). Rows the CSV ring
+// dropped are missing here too, and counted there.
+#include <memory>
+#include <mutex>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "telemanip/common/csv_recorder.hpp"
+#include "telemanip/common/telemetry_schema.hpp"
+#include "telemanip/recording/mcap_writer.hpp"
+
+namespace telemanip::recording {
+
+class McapRecording {
+ public:
+  // Throws ConfigError naming the file when it cannot be created (it is never overwritten).
+  explicit McapRecording(const std::string& path);
+  ~McapRecording();
+  McapRecording(const McapRecording&) = delete;
+  McapRecording& operator=(const McapRecording&) = delete;
+
+  // A channel for rows of these columns (the first is t_s [s]); tap the CSV recorder with it.
+  RowTap& add_rows(const std::string& topic, std::span<const ColumnSpec> columns);
+  void add_metadata(const std::string& name, const KeyValues& entries);
+  // After the CSV recorders are closed: the summary and the footer. False if a write failed.
+  bool close();
+  McapCounts counts() const;
+
+ private:
+  class Rows;
+  FileSink sink_;
+  mutable std::mutex mutex_;
+  McapWriter writer_;
+  std::vector<std::unique_ptr<Rows>> rows_;
+};
+
+// A station's --record: its rows as `topic`, tapped from its CSV recorder, and the run's
+// schema file (options, object, build commit) as the "run" metadata record. nullptr when path
+// is empty. Close it after the CSV recorder.
+std::unique_ptr<McapRecording> record_station(const std::string& path, const std::string& program,
+                                              const std::string& topic, std::span<const ColumnSpec> columns,
+                                              CsvRecorder& csv, const std::string& schema_path);
+
+// The jsonschema of a row's JSON message (for the tests and the layout).
+std::string row_json_schema(std::span<const ColumnSpec> columns);
+
+}  // namespace telemanip::recording

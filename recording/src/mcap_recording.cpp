@@ -1,0 +1,124 @@
+#include "telemanip/recording/mcap_recording.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+
+#include "telemanip/common/build_info.hpp"
+
+namespace telemanip::recording {
+
+namespace {
+void json_string(std::string& out, std::string_view s) {
+  out += '"';
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      fmt::format_to(std::back_inserter(out), "\\u{:04x}", static_cast<unsigned>(c));
+      continue;
+    }
+    out += c;
+  }
+  out += '"';
+}
+}  // namespace
+
+std::string row_json_schema(std::span<const ColumnSpec> columns) {
+  std::string s = R"({"type":"object","properties":{)";
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i) s += ',';
+    json_string(s, columns[i].name);
+    s += R"(:{"type":"number","description":)";
+    std::string d(columns[i].meaning);
+    d += " [";
+    d += columns[i].unit;
+    d += "]";
+    for (std::size_t k = 0; k < columns[i].levels.size(); ++k) {
+      d += k == 0 ? " " : ", ";
+      d += std::to_string(k) + " = " + std::string(columns[i].levels[k]);
+    }
+    json_string(s, d);
+    s += '}';
+  }
+  s += "}}";
+  return s;
+}
+
+class McapRecording::Rows final : public RowTap {
+ public:
+  Rows(McapRecording& rec, std::uint16_t channel, std::span<const ColumnSpec> columns)
+      : rec_(rec), channel_(channel), names_(columns.begin(), columns.end()) {}
+  void on_row(std::span<const double> row) override {
+    json_.clear();
+    json_ += '{';
+    bool first = true;
+    for (std::size_t i = 0; i < row.size() && i < names_.size(); ++i) {
+      if (!std::isfinite(row[i])) continue;  // JSON has no NaN, and the schema has no nulls
+      if (!first) json_ += ',';
+      first = false;
+      json_string(json_, names_[i].name);
+      fmt::format_to(std::back_inserter(json_), ":{:.9g}", row[i]);
+    }
+    json_ += '}';
+    const double t_s = row.empty() || !std::isfinite(row[0]) ? 0.0 : row[0];
+    const auto t_ns = static_cast<std::uint64_t>(std::llround(std::max(t_s, 0.0) * 1e9));
+    const std::lock_guard<std::mutex> lock(rec_.mutex_);
+    rec_.writer_.write_message(channel_, sequence_++, t_ns, t_ns,
+                               {reinterpret_cast<const std::uint8_t*>(json_.data()), json_.size()});
+  }
+
+ private:
+  McapRecording& rec_;
+  std::uint16_t channel_;
+  std::vector<ColumnSpec> names_;
+  std::string json_;
+  std::uint32_t sequence_ = 0;
+};
+
+McapRecording::McapRecording(const std::string& path) : sink_(path), writer_(sink_) {}
+
+McapRecording::~McapRecording() {
+  close();
+}
+
+RowTap& McapRecording::add_rows(const std::string& topic, std::span<const ColumnSpec> columns) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const std::string schema = row_json_schema(columns);
+  const auto s = writer_.add_schema("telemanip" + topic, "jsonschema",
+                                    {reinterpret_cast<const std::uint8_t*>(schema.data()), schema.size()});
+  const auto c = writer_.add_channel(s, topic, "json");
+  rows_.push_back(std::make_unique<Rows>(*this, c, columns));
+  return *rows_.back();
+}
+
+void McapRecording::add_metadata(const std::string& name, const KeyValues& entries) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  writer_.write_metadata(name, entries);
+}
+
+bool McapRecording::close() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return writer_.close();
+}
+
+McapCounts McapRecording::counts() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return writer_.counts();
+}
+
+std::unique_ptr<McapRecording> record_station(const std::string& path, const std::string& program,
+                                              const std::string& topic, std::span<const ColumnSpec> columns,
+                                              CsvRecorder& csv, const std::string& schema_path) {
+  if (path.empty()) return nullptr;
+  auto rec = std::make_unique<McapRecording>(path);
+  csv.set_tap(&rec->add_rows(topic, columns));
+  std::ifstream in(schema_path);
+  const std::string schema{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  rec->add_metadata("run",
+                    {{"program", program}, {"build_commit", build_commit()}, {topic.substr(1) + "_schema", schema}});
+  return rec;
+}
+
+}  // namespace telemanip::recording
