@@ -336,11 +336,7 @@ int run(int argc, char** argv) {
                        local::local_console_hello, local::local_console_frame);
   const int rc =
       finish_run("local_station", files, recorder, loop_until_done(o, parts, link, transport, station, console));
-  if (recording && !recording->close()) {
-    spdlog::error("local_station: writing the recording {} failed", o.record);
-    return kExitRunFailed;
-  }
-  return rc;
+  return recording::close_station_recording("local_station", recording.get(), o.record, rc);
 }
 
 }  // namespace

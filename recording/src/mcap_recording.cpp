@@ -7,6 +7,9 @@
 #include <iterator>
 
 #include "telemanip/common/build_info.hpp"
+#include "telemanip/common/config_error.hpp"
+
+#include <cstdio>
 
 namespace telemanip::recording {
 
@@ -119,6 +122,12 @@ std::unique_ptr<McapRecording> record_station(const std::string& path, const std
   rec->add_metadata("run",
                     {{"program", program}, {"build_commit", build_commit()}, {topic.substr(1) + "_schema", schema}});
   return rec;
+}
+
+int close_station_recording(const char* program, McapRecording* recording, const std::string& path, int rc) {
+  if (recording == nullptr || recording->close()) return rc;
+  std::fprintf(stderr, "%s: writing the recording %s failed\n", program, path.c_str());
+  return kExitRunFailed;
 }
 
 }  // namespace telemanip::recording

@@ -266,11 +266,7 @@ int run(int argc, char** argv) {
                         remote::remote_console_hello, remote::remote_console_frame);
   const int rc =
       finish_run("remote_station", files, recorder, loop_until_done(o, parts, link, transport, station, console));
-  if (recording && !recording->close()) {
-    spdlog::error("remote_station: writing the recording {} failed", o.record);
-    return kExitRunFailed;
-  }
-  return rc;
+  return recording::close_station_recording("remote_station", recording.get(), o.record, rc);
 }
 
 }  // namespace

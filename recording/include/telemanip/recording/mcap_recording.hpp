@@ -49,6 +49,10 @@ std::unique_ptr<McapRecording> record_station(const std::string& path, const std
                                               const std::string& topic, std::span<const ColumnSpec> columns,
                                               CsvRecorder& csv, const std::string& schema_path);
 
+// After finish_run(rc): closes a station's recording (if any) once its CSV recorder is closed;
+// a failed write makes the exit code kExitRunFailed, with one line naming the file.
+int close_station_recording(const char* program, McapRecording* recording, const std::string& path, int rc);
+
 // The jsonschema of a row's JSON message (for the tests and the layout).
 std::string row_json_schema(std::span<const ColumnSpec> columns);
 
