@@ -322,11 +322,12 @@ int run(int argc, char** argv) {
   // (unless the operator started beyond them on purpose).
   if (!o.ctl.allow_unsafe_gains) link.receiver().set_delay_bound(o.ctl.station.tbar_r_s);
   const RunFiles files = claim_run_files(o.run.log_dir, "local");  // never over an earlier run
+  const auto recording = recording::open_recording(o.record);      // outlives the recorder tapping into it
   CsvRecorder recorder(files.csv, column_names<local::LocalRow>());
   write_telemetry_schema<local::LocalRow>(files.schema, files.csv,
                                           local::local_schema_context(parts.config, parts.rate_hz));
-  const auto recording = recording::record_station(o.record, "local_station", "/local", column_specs<local::LocalRow>(),
-                                                   recorder, files.schema);
+  recording::record_station(recording.get(), "local_station", "/local", column_specs<local::LocalRow>(), recorder,
+                            files.schema);
   auto station_ptr = local::make_local(parts, link, &recorder);
   local::LocalStation& station = *station_ptr;
   log_start(o, parts, transport, auth);

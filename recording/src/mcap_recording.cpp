@@ -111,17 +111,18 @@ McapCounts McapRecording::counts() const {
   return writer_.counts();
 }
 
-std::unique_ptr<McapRecording> record_station(const std::string& path, const std::string& program,
-                                              const std::string& topic, std::span<const ColumnSpec> columns,
-                                              CsvRecorder& csv, const std::string& schema_path) {
-  if (path.empty()) return nullptr;
-  auto rec = std::make_unique<McapRecording>(path);
-  csv.set_tap(&rec->add_rows(topic, columns));
+std::unique_ptr<McapRecording> open_recording(const std::string& path) {
+  return path.empty() ? nullptr : std::make_unique<McapRecording>(path);
+}
+
+void record_station(McapRecording* recording, const std::string& program, const std::string& topic,
+                    std::span<const ColumnSpec> columns, CsvRecorder& csv, const std::string& schema_path) {
+  if (recording == nullptr) return;
+  csv.set_tap(&recording->add_rows(topic, columns));
   std::ifstream in(schema_path);
   const std::string schema{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  rec->add_metadata("run",
-                    {{"program", program}, {"build_commit", build_commit()}, {topic.substr(1) + "_schema", schema}});
-  return rec;
+  recording->add_metadata(
+      "run", {{"program", program}, {"build_commit", build_commit()}, {topic.substr(1) + "_schema", schema}});
 }
 
 int close_station_recording(const char* program, McapRecording* recording, const std::string& path, int rc) {

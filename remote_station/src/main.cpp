@@ -249,13 +249,14 @@ int run(int argc, char** argv) {
   // Condition (3) is proven for delays up to the bound only: later commands are lost, not used.
   link.receiver().set_delay_bound(o.tbar_l_s);
   const RunFiles files = claim_run_files(o.run.log_dir, "remote");  // never over an earlier run
+  const auto recording = recording::open_recording(o.record);       // outlives the recorder tapping into it
   CsvRecorder recorder(files.csv, column_names<remote::RemoteRow>());
   auto station_ptr = remote::make_remote(parts, link, &recorder);
   remote::RemoteStation& station = *station_ptr;
   write_telemetry_schema<remote::RemoteRow>(files.schema, files.csv,
                                             remote::remote_schema_context(station, parts.object_name));
-  const auto recording = recording::record_station(o.record, "remote_station", "/remote",
-                                                   column_specs<remote::RemoteRow>(), recorder, files.schema);
+  recording::record_station(recording.get(), "remote_station", "/remote", column_specs<remote::RemoteRow>(), recorder,
+                            files.schema);
   spdlog::info("remote_station: {} with {}, listening on {}, delay '{}', estimator {}, {}", parts.hand->name(),
                parts.object_description, Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.run.delay,
                remote::to_string(o.ctl.station.estimator),

@@ -263,16 +263,14 @@ std::string file_text(const std::string& path) {
 }
 
 // --record: the same rows as the CSVs, tapped on their way to them, and the schemas beside them.
-std::unique_ptr<recording::McapRecording> start_recording(const Options& o, Stations& s) {
-  if (o.record.empty()) return nullptr;
-  auto rec = std::make_unique<recording::McapRecording>(o.record);
+void start_recording(const Options& o, recording::McapRecording* rec, Stations& s) {
+  if (rec == nullptr) return;
   s.local_csv.set_tap(&rec->add_rows("/local", column_specs<local::LocalRow>()));
   s.remote_csv.set_tap(&rec->add_rows("/remote", column_specs<remote::RemoteRow>()));
   rec->add_metadata("run", {{"program", "telemanip_sim"},
                             {"build_commit", build_commit()},
                             {"local_schema", file_text(o.out_dir + "/local_schema.json")},
                             {"remote_schema", file_text(o.out_dir + "/remote_schema.json")}});
-  return rec;
 }
 
 int run(int argc, char** argv) {
@@ -299,8 +297,9 @@ int run(int argc, char** argv) {
     throw ConfigError("--console needs --realtime (otherwise the run is over in seconds)");
   prepare_log_dir(o.out_dir);
   const std::size_t shim_slots = protocol::shim_capacity_for(o.lctl.rate_hz, l2r);
+  const auto recording = recording::open_recording(o.record);  // outlives the recorders tapping into it
   Stations stations(o, std::move(local_parts), std::move(remote_parts), std::move(l2r), std::move(r2l), shim_slots);
-  const auto recording = start_recording(o, stations);
+  start_recording(o, recording.get(), stations);
 
   const std::int64_t start = kNsPerSecond;
   std::unique_ptr<BothConsoles> consoles;

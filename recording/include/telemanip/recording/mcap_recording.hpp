@@ -42,12 +42,14 @@ class McapRecording {
   std::vector<std::unique_ptr<Rows>> rows_;
 };
 
-// A station's --record: its rows as `topic`, tapped from its CSV recorder, and the run's
-// schema file (options, object, build commit) as the "run" metadata record. nullptr when path
-// is empty. Close it after the CSV recorder.
-std::unique_ptr<McapRecording> record_station(const std::string& path, const std::string& program,
-                                              const std::string& topic, std::span<const ColumnSpec> columns,
-                                              CsvRecorder& csv, const std::string& schema_path);
+// --record: nullptr when path is empty. Open it before the CSV recorders that will tap into
+// it, so that it outlives them (their writer threads call it until they are closed).
+std::unique_ptr<McapRecording> open_recording(const std::string& path);
+
+// A station's rows as `topic`, tapped from its CSV recorder, and the run's schema file
+// (options, object, build commit) as the "run" metadata record. Nothing when recording is null.
+void record_station(McapRecording* recording, const std::string& program, const std::string& topic,
+                    std::span<const ColumnSpec> columns, CsvRecorder& csv, const std::string& schema_path);
 
 // After finish_run(rc): closes a station's recording (if any) once its CSV recorder is closed;
 // a failed write makes the exit code kExitRunFailed, with one line naming the file.
