@@ -23,16 +23,6 @@ const char* to_string(LinkState s) {
   return "?";
 }
 
-std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t echo_send_ns,
-                                          std::int64_t echo_hold_ns) {
-  std::int64_t since_send = 0, rtt = 0;
-  if (echo_hold_ns < 0 || !checked_sub_ns(receive_ns, echo_send_ns, since_send) ||
-      !checked_sub_ns(since_send, echo_hold_ns, rtt) || rtt < 0) {
-    return std::nullopt;
-  }
-  return rtt;
-}
-
 LocalStation::LocalStation(const LocalStationConfig& cfg, HapticDevice& device, protocol::LocalLink& link,
                            CsvRecorder* recorder)
     : cfg_(cfg),

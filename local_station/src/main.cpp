@@ -326,8 +326,9 @@ int run(int argc, char** argv) {
   CsvRecorder recorder(files.csv, column_names<local::LocalRow>());
   write_telemetry_schema<local::LocalRow>(files.schema, files.csv,
                                           local::local_schema_context(parts.config, parts.rate_hz));
-  recording::record_station(recording.get(), "local_station", "/local", column_specs<local::LocalRow>(), recorder,
-                            files.schema);
+  const auto columns = column_specs<local::LocalRow>();
+  const recording::RecordedRows rows[] = {{"/local", columns, recorder, files.schema}};
+  recording::record_rows(recording.get(), "local_station", rows);
   auto station_ptr = local::make_local(parts, link, &recorder);
   local::LocalStation& station = *station_ptr;
   log_start(o, parts, transport, auth);

@@ -115,14 +115,16 @@ std::unique_ptr<McapRecording> open_recording(const std::string& path) {
   return path.empty() ? nullptr : std::make_unique<McapRecording>(path);
 }
 
-void record_station(McapRecording* recording, const std::string& program, const std::string& topic,
-                    std::span<const ColumnSpec> columns, CsvRecorder& csv, const std::string& schema_path) {
+void record_rows(McapRecording* recording, const std::string& program, std::span<const RecordedRows> sources) {
   if (recording == nullptr) return;
-  csv.set_tap(&recording->add_rows(topic, columns));
-  std::ifstream in(schema_path);
-  const std::string schema{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  recording->add_metadata(
-      "run", {{"program", program}, {"build_commit", build_commit()}, {topic.substr(1) + "_schema", schema}});
+  KeyValues run = {{"program", program}, {"build_commit", build_commit()}};
+  for (const auto& src : sources) {
+    src.csv.set_tap(&recording->add_rows(src.topic, src.columns));
+    std::ifstream in(src.schema_path);
+    run.emplace_back(src.topic.substr(1) + "_schema",
+                     std::string{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()});
+  }
+  recording->add_metadata("run", run);
 }
 
 int close_station_recording(const char* program, McapRecording* recording, const std::string& path, int rc) {

@@ -295,15 +295,12 @@ bool McapWriter::close() {
   }
   // The summary CRC covers the summary and summary offset sections and the Footer up to its
   // own CRC field (none: it starts from the Footer).
-  in_summary_ = true;
   Record footer(kFooter);
-  footer.u64(summary_start).u64(summary_offset_start);
-  const auto& head = footer.done();
-  std::vector<std::uint8_t> f(head.begin(), head.end());
-  f[1] = 20;  // the content length includes the CRC still to come
-  emit(f);
-  const std::uint32_t crc = summary_crc_;
+  const auto& f = footer.u64(summary_start).u64(summary_offset_start).u32(0).done();
+  in_summary_ = true;
+  emit(std::span(f).first(f.size() - 4));
   in_summary_ = false;
+  const std::uint32_t crc = summary_crc_;
   const std::array<std::uint8_t, 4> crc_bytes = {static_cast<std::uint8_t>(crc), static_cast<std::uint8_t>(crc >> 8),
                                                  static_cast<std::uint8_t>(crc >> 16),
                                                  static_cast<std::uint8_t>(crc >> 24)};

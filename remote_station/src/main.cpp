@@ -255,8 +255,9 @@ int run(int argc, char** argv) {
   remote::RemoteStation& station = *station_ptr;
   write_telemetry_schema<remote::RemoteRow>(files.schema, files.csv,
                                             remote::remote_schema_context(station, parts.object_name));
-  recording::record_station(recording.get(), "remote_station", "/remote", column_specs<remote::RemoteRow>(), recorder,
-                            files.schema);
+  const auto columns = column_specs<remote::RemoteRow>();
+  const recording::RecordedRows rows[] = {{"/remote", columns, recorder, files.schema}};
+  recording::record_rows(recording.get(), "remote_station", rows);
   spdlog::info("remote_station: {} with {}, listening on {}, delay '{}', estimator {}, {}", parts.hand->name(),
                parts.object_description, Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.run.delay,
                remote::to_string(o.ctl.station.estimator),

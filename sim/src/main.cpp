@@ -10,7 +10,6 @@
 #include <optional>
 #include <thread>
 
-#include "telemanip/common/build_info.hpp"
 #include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/config_error.hpp"
@@ -30,9 +29,6 @@
 #include "telemanip/remote/remote_telemetry.hpp"
 #include "telemanip/sim/simulated_local.hpp"
 #include "telemanip/sim/simulated_remote.hpp"
-
-#include <fstream>
-#include <iterator>
 
 using namespace telemanip;
 
@@ -257,22 +253,6 @@ void write_summaries(const Options& o, Stations& s, double wall_s, std::optional
   write_text_file_atomically(o.out_dir + "/remote_summary.json", rsum.str() + "\n");
 }
 
-std::string file_text(const std::string& path) {
-  std::ifstream in(path);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-// --record: the same rows as the CSVs, tapped on their way to them, and the schemas beside them.
-void start_recording(const Options& o, recording::McapRecording* rec, Stations& s) {
-  if (rec == nullptr) return;
-  s.local_csv.set_tap(&rec->add_rows("/local", column_specs<local::LocalRow>()));
-  s.remote_csv.set_tap(&rec->add_rows("/remote", column_specs<remote::RemoteRow>()));
-  rec->add_metadata("run", {{"program", "telemanip_sim"},
-                            {"build_commit", build_commit()},
-                            {"local_schema", file_text(o.out_dir + "/local_schema.json")},
-                            {"remote_schema", file_text(o.out_dir + "/remote_schema.json")}});
-}
-
 int run(int argc, char** argv) {
   CLI::App app{"telemanip_sim: both stations, the MuJoCo hand and the channel in one process, virtual time",
                "telemanip_sim"};
@@ -299,7 +279,13 @@ int run(int argc, char** argv) {
   const std::size_t shim_slots = protocol::shim_capacity_for(o.lctl.rate_hz, l2r);
   const auto recording = recording::open_recording(o.record);  // outlives the recorders tapping into it
   Stations stations(o, std::move(local_parts), std::move(remote_parts), std::move(l2r), std::move(r2l), shim_slots);
-  start_recording(o, recording.get(), stations);
+  // --record: the same rows as the CSVs, tapped on their way to them, and the schemas beside them.
+  const auto local_columns = column_specs<local::LocalRow>();
+  const auto remote_columns = column_specs<remote::RemoteRow>();
+  const recording::RecordedRows rows[] = {
+      {"/local", local_columns, stations.local_csv, o.out_dir + "/local_schema.json"},
+      {"/remote", remote_columns, stations.remote_csv, o.out_dir + "/remote_schema.json"}};
+  recording::record_rows(recording.get(), "telemanip_sim", rows);
 
   const std::int64_t start = kNsPerSecond;
   std::unique_ptr<BothConsoles> consoles;

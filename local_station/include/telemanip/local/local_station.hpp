@@ -53,11 +53,8 @@ struct LocalStatus {
   std::uint64_t rearms_refused = 0;      // re-arm requests while the device was not healthy
 };
 
-// The round trip T^l + T^r from a feedback's echo fields (our own send time of the echoed
-// command and how long the remote held it), or nullopt where they make no sense (negative, or
-// an overflow: with --insecure anyone can send them).
-std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t echo_send_ns,
-                                          std::int64_t echo_hold_ns);
+// The round trip from a feedback's echo fields (protocol/messages.hpp).
+using protocol::round_trip_ns;
 
 class LocalStation {
  public:

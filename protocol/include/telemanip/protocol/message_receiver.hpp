@@ -187,16 +187,11 @@ class MessageReceiver {
     return DecodeStatus::kOk;
   }
 
-  // A feedback's round trip [ns] from its echo (receive - echoed send - the remote's hold, all
-  // on this station's clock), or -1 where it carries none.
+  // A feedback's round trip [ns] from its echo (round_trip_ns), or -1 where it carries none.
   static std::int64_t round_trip_of(const Msg& msg, std::int64_t now_ns) {
     if constexpr (requires { msg.echo_hold_ns; }) {
-      std::int64_t since_send = 0;
-      std::int64_t rtt = 0;
-      if (msg.echo_sequence == 0 || __builtin_sub_overflow(now_ns, msg.echo_send_time_ns, &since_send) ||
-          __builtin_sub_overflow(since_send, msg.echo_hold_ns, &rtt) || rtt < 0)
-        return -1;
-      return rtt;
+      if (msg.echo_sequence == 0) return -1;
+      return round_trip_ns(now_ns, msg.echo_send_time_ns, msg.echo_hold_ns).value_or(-1);
     } else {
       return -1;
     }

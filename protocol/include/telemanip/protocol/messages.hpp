@@ -3,6 +3,7 @@
 // the header fields (session, sequence, send time) and a MAC (see codec.hpp).
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string_view>
 
 namespace telemanip::protocol {
@@ -93,5 +94,12 @@ struct FeedbackMsg {
   std::int64_t echo_hold_ns = 0;       // how long the remote had held it when sending [ns]
   double port_value = 0.0;             // the remote port's variable: wave v^r, or energy in [J] (PortKind)
 };
+
+// The round trip T^l + T^r from a feedback's echo fields (our own send time of the echoed
+// command and how long the remote held it), or nullopt where they make no sense (negative, or
+// an overflow: with --insecure anyone can send them). The local station's round trip figure
+// and the delay bound's round trip check both use it.
+std::optional<std::int64_t> round_trip_ns(std::int64_t receive_ns, std::int64_t echo_send_ns,
+                                          std::int64_t echo_hold_ns);
 
 }  // namespace telemanip::protocol

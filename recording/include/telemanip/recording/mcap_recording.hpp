@@ -46,10 +46,18 @@ class McapRecording {
 // it, so that it outlives them (their writer threads call it until they are closed).
 std::unique_ptr<McapRecording> open_recording(const std::string& path);
 
-// A station's rows as `topic`, tapped from its CSV recorder, and the run's schema file
-// (options, object, build commit) as the "run" metadata record. Nothing when recording is null.
-void record_station(McapRecording* recording, const std::string& program, const std::string& topic,
-                    std::span<const ColumnSpec> columns, CsvRecorder& csv, const std::string& schema_path);
+// One CSV a recording taps: its rows as `topic`, and its schema file (options, object).
+struct RecordedRows {
+  std::string topic;  // "/local", "/remote"
+  std::span<const ColumnSpec> columns;
+  CsvRecorder& csv;
+  std::string schema_path;
+};
+
+// Taps each CSV recorder and writes the "run" metadata record: the program, the build commit
+// and each schema file's text (as "<topic without its slash>_schema"). Nothing when recording
+// is null. The stations record one CSV, the runner both.
+void record_rows(McapRecording* recording, const std::string& program, std::span<const RecordedRows> sources);
 
 // After finish_run(rc): closes a station's recording (if any) once its CSV recorder is closed;
 // a failed write makes the exit code kExitRunFailed, with one line naming the file.
