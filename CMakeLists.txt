@@ -75,7 +75,7 @@ endif()
 # find their objects relative to their own location), and `cpack -G DEB` for a .deb whose
 # dependencies dpkg-shlibdeps computes from the binaries.
 include(GNUInstallDirs)
-install(TARGETS local_station remote_station telemanip_sim hand_emulator delay_relay RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS local_station remote_station telemanip_sim telemanip_replay hand_emulator delay_relay RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY remote_station/objects/ DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/objects FILES_MATCHING PATTERN "*.toml")
 install(DIRECTORY remote_station/hands/ DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/hands FILES_MATCHING PATTERN "*.toml")
 install(PROGRAMS tools/plot_run.py tools/telemetry.py tools/sweep_engine.py tools/stability_map.py tools/reach_table.py tools/sweep.py tools/contact_audit.py tools/relay_figures.py

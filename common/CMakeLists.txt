@@ -9,6 +9,7 @@ add_library(telemanip_common
   src/realtime.cpp
   src/stop_signal.cpp
   src/json_writer.cpp
+  src/json_fields.cpp
   src/csv_recorder.cpp
   src/log_dir.cpp
   src/telemetry_schema.cpp

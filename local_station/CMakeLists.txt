@@ -17,7 +17,8 @@ add_library(telemanip_local
   src/stability_detector.cpp
   src/interaction_metrics.cpp
   src/local_options.cpp
-  src/local_console.cpp)
+  src/local_console.cpp
+  src/local_events.cpp)
 target_include_directories(telemanip_local PUBLIC include)
 target_link_libraries(telemanip_local PUBLIC telemanip_protocol PRIVATE nlohmann_json::nlohmann_json)
 

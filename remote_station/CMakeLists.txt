@@ -17,7 +17,8 @@ add_library(telemanip_remote
   src/slip_detector.cpp
   src/slip_statistics.cpp
   src/remote_options.cpp
-  src/remote_console.cpp)
+  src/remote_console.cpp
+  src/remote_events.cpp)
 target_include_directories(telemanip_remote PUBLIC include)
 # The station's code for any hand: no MuJoCo (the simulated hand is sim/hand).
 target_link_libraries(telemanip_remote PUBLIC telemanip_protocol telemanip_devices Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
@@ -30,3 +31,10 @@ if(TELEMANIP_REMOTE_SIM_HAND)
   target_link_libraries(remote_station PRIVATE telemanip_sim_hand)
   target_compile_definitions(remote_station PRIVATE TELEMANIP_WITH_SIM_HAND=1)
 endif()
+
+# telemanip_replay: the Checker re-run offline on a recording (issue #28).
+add_library(telemanip_replay_engine replay/replay.cpp)
+target_include_directories(telemanip_replay_engine PUBLIC replay)
+target_link_libraries(telemanip_replay_engine PUBLIC telemanip_remote telemanip_recording)
+add_executable(telemanip_replay replay/main.cpp)
+target_link_libraries(telemanip_replay PRIVATE telemanip_replay_engine)

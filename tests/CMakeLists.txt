@@ -14,7 +14,7 @@ add_executable(protocol_tests
   protocol/scheme_ports_test.cpp)
 target_link_libraries(protocol_tests PRIVATE telemanip_protocol GTest::gtest_main)
 
-add_executable(recording_tests recording/mcap_writer_test.cpp)
+add_executable(recording_tests recording/mcap_writer_test.cpp recording/event_queue_test.cpp recording/recording_io_test.cpp)
 target_link_libraries(recording_tests PRIVATE telemanip_recording ZLIB::ZLIB PkgConfig::ZSTD GTest::gtest_main)
 gtest_discover_tests(recording_tests DISCOVERY_TIMEOUT 30)
 add_executable(mcap_sample recording/mcap_sample.cpp)

@@ -61,6 +61,7 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
     ControllerOutput off = last_out_;  // the rows go on: the held gamma^l, no torque
     off.tau_device_nm = off.tau_l = off.tau_wall = 0.0;
     record(now_ns, q, off);
+    if (events_ != nullptr) record_tick(now_ns, q, off, have_q);
     return;
   }
   last_q_ = q;
@@ -93,6 +94,41 @@ void LocalStation::step(std::int64_t now_ns, double dt_s) {
   ++tau_ticks_[status_.b ? 1 : 0];
   show_latch();
   record(now_ns, q, out);
+  if (events_ != nullptr) record_tick(now_ns, q, out, true);
+}
+
+void LocalStation::record_events(EventQueue& events) {
+  events_ = &events;
+  link_recorder_.emplace(events, kLocalCommandSent, kLocalFeedbackReceived);
+  link_.observe(&*link_recorder_);
+}
+
+// One tick for the recording (no allocation: port_figures() returns the scheme's counters).
+void LocalStation::record_tick(std::int64_t now_ns, double q, const ControllerOutput& out, bool device_ok) {
+  const auto port = controller_->port_figures();
+  TickEvent e;
+  e.t_ns = now_ns;
+  e.q_l_rad = q;
+  e.tau_device_nm = out.tau_device_nm;
+  e.torque_gain = status_.torque_gain;
+  e.saturated = out.saturated;
+  e.controller_fault = out.fault;
+  e.device_ok = device_ok;
+  e.gamma_l_rad = out.gamma_l_rad;
+  e.theta_rad = out.theta_rad;
+  e.theta_dot_rad_s = out.theta_dot_rad_s;
+  e.tau_l = out.tau_l;
+  e.tau_wall = out.tau_wall;
+  e.port_value_sent = out.port_value;
+  e.port_value_received = port_rx_.value;
+  e.gamma_r_rx_rad = status_.gamma_r_rad;
+  e.b_rx = status_.b;
+  e.link_ok = status_.link == LinkState::kOk;
+  e.energy_in_j = port.energy_in_j;
+  e.energy_out_j = port.energy_out_j;
+  e.dissipated_j = port.dissipated_j;
+  e.min_gain = port.min_gain;
+  events_->push(kLocalTick, e);
 }
 
 void LocalStation::trip(const char* reason, std::int64_t now_ns, bool fading) {
@@ -300,6 +336,7 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
       .add("velocity_faded_ticks", safety_.faded_ticks())
       .add("slew_limited_ticks", safety_.slew_limited_ticks())
       .add("max_torque_step_nm", max_torque_step_nm_)
+      .add("station_steps", ticks_)
       .add("time_with_b_s", static_cast<double>(b_ticks_) * (ticks_ ? duration_s / static_cast<double>(ticks_) : 0.0))
       .add("tau_l_abs_mean_b1", tau_ticks_[1] ? tau_abs_sum_[1] / static_cast<double>(tau_ticks_[1]) : NAN)
       .add("tau_l_abs_mean_b0", tau_ticks_[0] ? tau_abs_sum_[0] / static_cast<double>(tau_ticks_[0]) : NAN)
@@ -314,6 +351,7 @@ JsonObject LocalStation::summary(const LatencyHistogram& lateness, std::uint64_t
   JsonObject metrics;
   interaction_.add_to(metrics);
   o.add("stability", stability).add("metrics", metrics);
+  if (events_ != nullptr) o.add("recording", recording_json(*events_));
   return o;
 }
 

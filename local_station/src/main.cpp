@@ -27,6 +27,7 @@
 #include "telemanip/local/local_assembly.hpp"
 #include "telemanip/local/local_console.hpp"
 #include "telemanip/local/local_options.hpp"
+#include "telemanip/local/local_recording.hpp"
 #include "telemanip/local/local_telemetry.hpp"
 #include "telemanip/local/pd_controller.hpp"
 #include "telemanip/local/pd_damping_controller.hpp"
@@ -331,6 +332,7 @@ int run(int argc, char** argv) {
   recording::record_rows(recording.get(), "local_station", rows);
   auto station_ptr = local::make_local(parts, link, &recorder);
   local::LocalStation& station = *station_ptr;
+  local::record_local_events(recording.get(), station);
   log_start(o, parts, transport, auth);
 
   const auto& st = parts.config;

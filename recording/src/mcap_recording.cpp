@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iterator>
 
 #include "telemanip/common/build_info.hpp"
 #include "telemanip/common/config_error.hpp"
+#include "telemanip/common/json_fields.hpp"
 
 #include <cstdio>
 
@@ -15,16 +17,7 @@ namespace telemanip::recording {
 
 namespace {
 void json_string(std::string& out, std::string_view s) {
-  out += '"';
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      fmt::format_to(std::back_inserter(out), "\\u{:04x}", static_cast<unsigned>(c));
-      continue;
-    }
-    out += c;
-  }
-  out += '"';
+  append_json_string(out, s);
 }
 }  // namespace
 
@@ -80,10 +73,72 @@ class McapRecording::Rows final : public RowTap {
   std::uint32_t sequence_ = 0;
 };
 
+struct McapRecording::Events {
+  std::string name;
+  EventQueue queue;
+  struct Channel {
+    EventChannel spec;
+    std::uint16_t id;
+    std::uint32_t sequence = 0;
+  };
+  std::vector<Channel> channels;
+  JsonFields json{JsonFields::Mode::kMessage};
+  Events(std::string n, EventQueue::FullPolicy policy, std::size_t capacity)
+      : name(std::move(n)), queue(capacity, policy) {}
+};
+
 McapRecording::McapRecording(const std::string& path) : sink_(path), writer_(sink_) {}
 
 McapRecording::~McapRecording() {
   close();
+}
+
+EventQueue& McapRecording::add_events(const std::string& name, std::vector<EventChannel> channels,
+                                      EventQueue::FullPolicy policy, std::size_t capacity_bytes) {
+  auto ev = std::make_unique<Events>(name, policy, capacity_bytes);
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    JsonFields schema(JsonFields::Mode::kSchema);
+    for (auto& spec : channels) {
+      schema.clear();
+      spec.describe({}, schema);
+      const auto text = schema.finish();
+      const auto s = writer_.add_schema(spec.schema_name, "jsonschema",
+                                        {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+      const auto id = writer_.add_channel(s, spec.topic, "json");
+      ev->channels.push_back({std::move(spec), id});
+    }
+    events_.push_back(std::move(ev));
+  }
+  if (!drainer_.joinable()) drainer_ = std::thread([this] { drain_main(); });
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return events_.back()->queue;
+}
+
+void McapRecording::drain_main() {
+  while (!stop_.load(std::memory_order_acquire)) {
+    drain_events();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+// Each record into every channel that takes it; the message's sequence counts per channel and
+// its log time is the record's own (the station's clock).
+void McapRecording::drain_events() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  for (auto& ev : events_) {
+    ev->queue.drain([&](std::uint16_t kind, std::span<const std::uint8_t> bytes) {
+      const auto t = static_cast<std::uint64_t>(std::max<std::int64_t>(event_time_ns(bytes), 0));
+      for (auto& ch : ev->channels) {
+        if (ch.spec.kind != kind) continue;
+        ev->json.clear();
+        if (!ch.spec.describe(bytes, ev->json)) continue;
+        const auto text = ev->json.finish();
+        writer_.write_message(ch.id, ch.sequence++, t, t,
+                              {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+      }
+    });
+  }
 }
 
 RowTap& McapRecording::add_rows(const std::string& topic, std::span<const ColumnSpec> columns) {
@@ -102,6 +157,9 @@ void McapRecording::add_metadata(const std::string& name, const KeyValues& entri
 }
 
 bool McapRecording::close() {
+  stop_.store(true, std::memory_order_release);
+  if (drainer_.joinable()) drainer_.join();
+  drain_events();
   const std::lock_guard<std::mutex> lock(mutex_);
   return writer_.close();
 }
@@ -125,6 +183,11 @@ void record_rows(McapRecording* recording, const std::string& program, std::span
                      std::string{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()});
   }
   recording->add_metadata("run", run);
+}
+
+EventQueue* record_events(McapRecording* recording, const std::string& name, std::vector<EventChannel> channels,
+                          EventQueue::FullPolicy policy) {
+  return recording == nullptr ? nullptr : &recording->add_events(name, std::move(channels), policy);
 }
 
 int close_station_recording(const char* program, McapRecording* recording, const std::string& path, int rc) {

@@ -9,27 +9,12 @@
 #include <cstring>
 
 #include "telemanip/common/config_error.hpp"
+#include "telemanip/recording/mcap_format.hpp"
 
 namespace telemanip::recording {
 
 namespace {
-constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'M', 'C', 'A', 'P', 0x30, '\r', '\n'};
-
-enum Opcode : std::uint8_t {
-  kHeader = 0x01,
-  kFooter = 0x02,
-  kSchema = 0x03,
-  kChannel = 0x04,
-  kMessage = 0x05,
-  kChunk = 0x06,
-  kMessageIndex = 0x07,
-  kChunkIndex = 0x08,
-  kStatistics = 0x0B,
-  kMetadata = 0x0C,
-  kMetadataIndex = 0x0D,
-  kSummaryOffset = 0x0E,
-  kDataEnd = 0x0F,
-};
+constexpr auto& kMagic = kMcapMagic;
 
 // One record: opcode, u64 content length, content; every integer little-endian, strings and
 // byte arrays prefixed with their u32 length, maps with their u32 byte length.

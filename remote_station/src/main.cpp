@@ -28,6 +28,7 @@
 #include "telemanip/remote/remote_assembly.hpp"
 #include "telemanip/remote/remote_console.hpp"
 #include "telemanip/remote/remote_options.hpp"
+#include "telemanip/remote/remote_recording.hpp"
 #include "telemanip/remote/remote_telemetry.hpp"
 #if TELEMANIP_WITH_SIM_HAND
 #include "telemanip/sim/simulated_remote.hpp"
@@ -258,6 +259,7 @@ int run(int argc, char** argv) {
   const auto columns = column_specs<remote::RemoteRow>();
   const recording::RecordedRows rows[] = {{"/remote", columns, recorder, files.schema}};
   recording::record_rows(recording.get(), "remote_station", rows);
+  remote::record_remote_events(recording.get(), station);
   spdlog::info("remote_station: {} with {}, listening on {}, delay '{}', estimator {}, {}", parts.hand->name(),
                parts.object_description, Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.run.delay,
                remote::to_string(o.ctl.station.estimator),

@@ -121,6 +121,8 @@ void RemoteStation::channel_tick(std::int64_t now_ns) {
     status_.operator_device_fault = operator_device_fault_;
     last_command_rx_ns_ = rx.newest_receive_ns();
     port_.take(rx.newest(), last_command_rx_ns_);
+    if (events_ != nullptr)
+      events_->push(kRemoteCommandTaken, CommandTakenEvent{now_ns, last_command_rx_ns_, rx.newest()});
   }
   const bool timed_out = have_command_ && now_ns - last_command_rx_ns_ > s_to_ns(cfg_.watchdog_timeout_s);
   if (timed_out && !(status_.flags & protocol::kFlagCommandTimeout)) ++watchdog_events_;
@@ -184,6 +186,35 @@ void RemoteStation::checker_tick(std::int64_t now_ns) {
   last_out_ = d.out;
   publish_status(d.out, now_ns);
   record(now_ns, d.out, q);
+  if (events_ != nullptr) record_iteration(in, d, state_before, frames);
+}
+
+void RemoteStation::record_events(EventQueue& events) {
+  events_ = &events;
+  link_recorder_.emplace(events, kRemoteFeedbackSent, kRemoteCommandReceived);
+  link_.observe(&*link_recorder_);
+}
+
+// Everything decide() took and gave, for the recording and telemanip_replay (no allocation).
+void RemoteStation::record_iteration(const GraspInput& in, const GraspDecision& d, GraspState before,
+                                     const TactileFrame (&frames)[2]) {
+  IterationEvent e;
+  e.t_ns = in.now_ns;
+  e.iteration = checker_iterations_;
+  e.frames = {frames[0], frames[1]};
+  e.q = in.q;
+  e.q_d = in.q_d;
+  e.frame_stamp_ns = in.frame_stamp_ns;
+  e.have_command = in.have_command;
+  e.command_stale = in.command_stale;
+  e.operator_device_fault = in.operator_device_fault;
+  e.hand_behind = in.hand_behind;
+  e.actuation_lag_s = in.actuation_lag_s;
+  e.grasp_before = static_cast<std::uint8_t>(before);
+  e.decision = decision_fields(d, grasp_);
+  e.gamma_true_rad = status_.gamma_true_rad;
+  e.dropped = status_.dropped;
+  events_->push(kRemoteIteration, e);
 }
 
 void RemoteStation::tell_grasp_observer(GraspState before) {
@@ -246,6 +277,7 @@ JsonObject RemoteStation::summary(const LatencyHistogram& lateness, std::uint64_
            rc.accepted ? link_.receiver().one_way_delay_fine().percentile_us(0.5) : NAN)
       .add("one_way_command_delay_fine_p99_us",
            rc.accepted ? link_.receiver().one_way_delay_fine().percentile_us(0.99) : NAN);
+  if (events_ != nullptr) o.add("recording", recording_json(*events_));
   return o;
 }
 

@@ -20,12 +20,14 @@
 #include "telemanip/console/console_options.hpp"
 #include "telemanip/local/local_assembly.hpp"
 #include "telemanip/local/local_console.hpp"
+#include "telemanip/local/local_recording.hpp"
 #include "telemanip/local/local_telemetry.hpp"
 #include "telemanip/protocol/memory_transport.hpp"
 #include "telemanip/protocol/scheme_ports.hpp"
 #include "telemanip/recording/mcap_recording.hpp"
 #include "telemanip/remote/remote_assembly.hpp"
 #include "telemanip/remote/remote_console.hpp"
+#include "telemanip/remote/remote_recording.hpp"
 #include "telemanip/remote/remote_telemetry.hpp"
 #include "telemanip/sim/simulated_local.hpp"
 #include "telemanip/sim/simulated_remote.hpp"
@@ -286,6 +288,10 @@ int run(int argc, char** argv) {
       {"/local", local_columns, stations.local_csv, o.out_dir + "/local_schema.json"},
       {"/remote", remote_columns, stations.remote_csv, o.out_dir + "/remote_schema.json"}};
   recording::record_rows(recording.get(), "telemanip_sim", rows);
+  // Virtual time has no deadline: a full queue waits, so the recording is whole and the same
+  // on every run.
+  local::record_local_events(recording.get(), *stations.local_station, EventQueue::FullPolicy::kWait);
+  remote::record_remote_events(recording.get(), *stations.remote_station, EventQueue::FullPolicy::kWait);
 
   const std::int64_t start = kNsPerSecond;
   std::unique_ptr<BothConsoles> consoles;

@@ -1,10 +1,15 @@
 #!/usr/bin/python3
-"""--record FILE.mcap (issue #28, its first part) on the runner and on both real programs: each
-recording reads in the specification's reference reader (@mcap/core under Node,
-tools/mcap_check.mjs: streamed with every chunk CRC checked, and through its indexes), holds
-one message per CSV row on /local and /remote, and its last message carries the values of the
-CSV's last row; the run's schema is its "run" metadata. Skipped (exit 77) where Node or the
-reference reader is missing."""
+"""--record FILE.mcap (issue #28) on the runner and on both real programs: each recording reads
+in the specification's reference reader (@mcap/core under Node, tools/mcap_check.mjs: streamed
+with every chunk CRC checked, and through its indexes), holds one message per CSV row on
+/local and /remote, and its last message carries the values of the CSV's last row; the run's
+schema is its "run" metadata. Every event stream is whole: one message per Checker iteration
+on /remote/tactile, /remote/joints and /remote/decision, per datagram received and message
+sent on the link channels, per 1 kHz tick on /local/device, against the stations' own counts.
+telemanip_replay re-makes every recorded decision exactly, on the runner (the default object,
+and a hard one of friction 0.25 under the reach operator, which slips, learns its cone and
+re-bases) and on the real programs; with --mu changed it shows decisions that differ.
+Skipped (exit 77) where Node or the reference reader is missing."""
 import json
 import math
 import os
@@ -21,9 +26,30 @@ import testmain  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 SIM = os.path.join(BUILD, "sim", "telemanip_sim")
+REPLAY = os.path.join(BUILD, "remote_station", "telemanip_replay")
+# Not a shipped object: a 36 mm box of friction 0.25, below the Checker's assumed 0.4, that
+# slides under the reach operator (issue #24's hard case).
+SLIPPERY_BOX = """description = "36 mm box, friction 0.25 (a test object)"
+shape = "box"
+size_mm = [36.0, 36.0, 36.0]
+mass_kg = 0.08
+friction = 0.25
+"""
 CHECK = os.path.join(ROOT, "tools", "mcap_check.mjs")
 HAVE_READER = shutil.which("node") is not None and os.path.isdir(os.path.join(ROOT, "tools", "node", "node_modules",
                                                                               "@mcap"))
+
+
+def replay(path, *options):
+    """telemanip_replay's summary (JSON) of path with options."""
+    with tempfile.NamedTemporaryFile(suffix=".json") as f:
+        r = subprocess.run([REPLAY, path, "--summary", f.name, "--show", "3", *options], capture_output=True, text=True,
+                           timeout=300)
+        if r.returncode != 0:
+            raise AssertionError(f"telemanip_replay failed: {r.stdout} {r.stderr}")
+        print(r.stdout.strip())
+        with open(f.name) as j:
+            return json.load(j)
 
 
 def reference_read(path):
@@ -61,7 +87,7 @@ class Recording(unittest.TestCase):
         read = reference_read(path)
         self.assert_rows_recorded(read, "/local", os.path.join(out, "local.csv"))
         self.assert_rows_recorded(read, "/remote", os.path.join(out, "remote.csv"))
-        self.assertEqual(read["metadata"], ["run"])
+        self.assertEqual(sorted(read["metadata"]), ["remote_config", "run"])
         self.assertTrue(read["indexed_agree"])
         self.assertEqual(read["statistics_messages"], read["messages"])
         # An existing file is never overwritten: the program stops at start with one line.
@@ -71,6 +97,72 @@ class Recording(unittest.TestCase):
         self.assertIn("--record", r.stderr)
         print(f"\nrunner: {read['messages']} messages in {read['chunks']} chunks, {os.path.getsize(path)} bytes for "
               f"20 s; CSVs {os.path.getsize(os.path.join(out, 'local.csv')) + os.path.getsize(os.path.join(out, 'remote.csv'))} bytes")
+
+    def assert_remote_events_whole(self, read, summary):
+        topics = read["topics"]
+        iterations = summary["checker_iterations"]
+        for topic in ("/remote/tactile", "/remote/joints", "/remote/decision"):
+            self.assertEqual(topics[topic], iterations, topic)
+        self.assertEqual(topics["/remote/command_received"], summary["packets"]["command_datagrams"])
+        self.assertEqual(topics["/remote/feedback_sent"], summary["packets"]["feedback_sealed"])
+        self.assertGreater(topics["/remote/command_taken"], 0)
+        self.assertEqual(summary["recording"]["events_dropped"], 0)
+
+    def assert_local_events_whole(self, read, summary, ticks):
+        topics = read["topics"]
+        self.assertEqual(topics["/local/device"], ticks)
+        self.assertEqual(topics["/local/controller"], ticks)
+        self.assertEqual(topics["/local/command_sent"], summary["packets"]["commands_sealed"])
+        self.assertEqual(topics["/local/feedback_received"], summary["packets"]["feedback_datagrams"])
+        self.assertEqual(summary["recording"]["events_dropped"], 0)
+
+    def assert_replays_exactly(self, path, summary):
+        r = replay(path)
+        self.assertEqual(r["iterations"], summary["checker_iterations"])
+        self.assertEqual(r["iteration_gaps"], 0)
+        self.assertEqual(r["unreadable_messages"], 0)
+        self.assertEqual(r["iterations_differing"], 0, r["differing_fields"])
+        return r
+
+    def run_recorded(self, name, *options, duration=20):
+        out = os.path.join(self.tmp.name, name)
+        path = os.path.join(out, "run.mcap")
+        os.makedirs(out)
+        subprocess.run([SIM, "--quiet", "--duration", str(duration), "--out", out, "--record", path, *options],
+                       check=True, timeout=300)
+        summaries = []
+        for station in ("local", "remote"):
+            with open(os.path.join(out, f"{station}_summary.json")) as f:
+                summaries.append(json.load(f))
+        return path, reference_read(path), summaries[0], summaries[1]
+
+    def test_the_runner_records_every_stream_and_replays_every_decision(self):
+        path, read, local, remote = self.run_recorded("streams")
+        self.assert_remote_events_whole(read, remote)
+        self.assert_local_events_whole(read, local, 20 * 1000)
+        self.assertEqual(read["topics"]["/remote/truth"], remote["checker_iterations"])  # simulation: the truth too
+        self.assertGreaterEqual(read["topics"]["/remote/grasp_state"], 3)  # closing (the first), raising, holding
+        self.assertEqual(read["last"]["/remote/grasp_state"]["name"], "holding")
+        self.assert_replays_exactly(path, remote)
+        # Options changed: an assumed friction of 0.2 narrows the cone, and the replay says
+        # which decisions would have been B = 1 (or not) on the states the run went through.
+        changed = replay(path, "--mu", "0.2")
+        self.assertEqual(changed["iterations"], remote["checker_iterations"])
+        self.assertGreater(changed["b_differing"], 0)
+        self.assertIn("alpha_rad", changed["differing_fields"])
+
+    def test_a_sliding_grasp_with_a_wave_port_replays_every_decision(self):
+        obj = os.path.join(self.tmp.name, "box36_mu025.toml")
+        with open(obj, "w") as f:
+            f.write(SLIPPERY_BOX)
+        path, read, local, remote = self.run_recorded("sliding", "--object", obj, "--operator", "reach", "--controller",
+                                                      "wave", "--seed", "7")
+        self.assert_remote_events_whole(read, remote)
+        self.assert_local_events_whole(read, local, 20 * 1000)
+        # The hard case is hard: the detector fired, so the replay re-made the slip's B, the
+        # learned cone and the re-based estimate too.
+        self.assertGreater(remote["grasp"]["slip"]["alarms"], 0)
+        self.assert_replays_exactly(path, remote)
 
     def test_both_real_programs_record_their_rows(self):
         d = os.path.join(self.tmp.name, "stations")
@@ -90,9 +182,17 @@ class Recording(unittest.TestCase):
             remote.send_signal(2)
             remote.wait(timeout=30)
         self.assertEqual(remote.returncode, 0)
-        self.assert_rows_recorded(reference_read(os.path.join(d, "local.mcap")), "/local", os.path.join(d, "local.csv"))
-        self.assert_rows_recorded(reference_read(os.path.join(d, "remote.mcap")), "/remote",
-                                  os.path.join(d, "remote.csv"))
+        local_read = reference_read(os.path.join(d, "local.mcap"))
+        remote_read = reference_read(os.path.join(d, "remote.mcap"))
+        self.assert_rows_recorded(local_read, "/local", os.path.join(d, "local.csv"))
+        self.assert_rows_recorded(remote_read, "/remote", os.path.join(d, "remote.csv"))
+        with open(os.path.join(d, "local_summary.json")) as f:
+            local_summary = json.load(f)
+        with open(os.path.join(d, "remote_summary.json")) as f:
+            remote_summary = json.load(f)
+        self.assert_local_events_whole(local_read, local_summary, local_summary["station_steps"])
+        self.assert_remote_events_whole(remote_read, remote_summary)
+        self.assert_replays_exactly(os.path.join(d, "remote.mcap"), remote_summary)
 
 
 if __name__ == "__main__":

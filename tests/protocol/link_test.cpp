@@ -241,3 +241,61 @@ TEST_F(UndelayedPair, WithASendClockTheRemotesHoldRunsUntilItsAnswerLeaves) {
   local.service(2'000);
   EXPECT_EQ(local.receiver().newest().echo_hold_ns, 0);
 }
+
+// --record's view of a link (LinkObserver): every message sent with the header it was sealed
+// with, and every datagram received, handshake or data, with its verdict; its counts are the
+// receiver's own.
+namespace {
+struct CountingObserver final : LinkObserver<CommandMsg, FeedbackMsg> {
+  std::vector<CommandMsg> sent_msgs;
+  std::uint64_t received_total = 0, handshakes = 0, accepted = 0, refused = 0;
+  void sent(const CommandMsg& m, std::int64_t send_ns) override {
+    EXPECT_EQ(m.header.send_time_ns, send_ns);
+    sent_msgs.push_back(m);
+  }
+  void received(DecodeStatus s, const FeedbackMsg* msg, std::int64_t, std::size_t bytes, bool handshake) override {
+    ++received_total;
+    EXPECT_GT(bytes, 0u);
+    if (handshake) {
+      ++handshakes;
+      EXPECT_EQ(msg, nullptr);
+    } else if (s == DecodeStatus::kOk) {
+      ++accepted;
+      EXPECT_NE(msg, nullptr);
+    } else {
+      ++refused;
+      EXPECT_EQ(msg, nullptr);
+    }
+  }
+};
+}  // namespace
+
+TEST(Link, AnObserverSeesEverySealedMessageAndEveryDatagramWithItsVerdict) {
+  Authenticator auth(test_key());
+  MemoryPipe pipe;
+  LocalLink local(auth, 1, ChannelModel(parse_channel_spec("constant:delay=0.01")), pipe.a(), false);
+  RemoteLink remote(auth, 2, ChannelModel(parse_channel_spec("constant:delay=0.01")), pipe.b(), true);
+  CountingObserver seen;
+  local.observe(&seen);
+  for (std::int64_t t = 0; t <= 500 * kNsPerMs; t += kNsPerMs) {
+    CommandMsg c;
+    c.gamma_l_rad = ns_to_s(t);
+    local.send(c, t);
+    local.service(t);
+    remote.service(t);
+    if (remote.receiver().has_message() && t % (10 * kNsPerMs) == 0) remote.send(FeedbackMsg{}, t);
+    if (t == 300 * kNsPerMs) {
+      const std::uint8_t junk[40] = {};
+      pipe.b().send(junk);  // a datagram the local refuses
+    }
+  }
+  ASSERT_FALSE(seen.sent_msgs.empty());
+  EXPECT_EQ(seen.sent_msgs.size(), local.sender().last_sequence());
+  for (std::size_t i = 0; i < seen.sent_msgs.size(); ++i) EXPECT_EQ(seen.sent_msgs[i].header.sequence, i + 1);
+  const auto& rc = local.receiver().counters();
+  EXPECT_EQ(seen.received_total, rc.datagrams);
+  EXPECT_EQ(seen.accepted, rc.accepted);
+  EXPECT_EQ(seen.refused, 1u);
+  EXPECT_GE(seen.handshakes, 2u);  // the COOKIE and the WELCOME
+  EXPECT_GT(seen.accepted, 0u);
+}

@@ -63,6 +63,8 @@ class RemoteHarness {
     return station_->status().grasp == protocol::GraspState::kHolding;
   }
   double now_s() const { return ns_to_s(now_ns_); }
+  // --record's events from now on (before the first tick).
+  void record_events(EventQueue& events) { station_->record_events(events); }
   const remote::RemoteStatus& status() const { return station_->status(); }
   sim::MujocoHand& hand() { return static_cast<sim::MujocoHand&>(*parts_.hand); }
 

@@ -15,6 +15,7 @@
 #include "telemanip/local/fault_latch.hpp"
 #include "telemanip/local/haptic_device.hpp"
 #include "telemanip/local/interaction_metrics.hpp"
+#include "telemanip/local/local_events.hpp"
 #include "telemanip/local/stability_detector.hpp"
 #include "telemanip/local/teleoperation_controller.hpp"
 #include "telemanip/local/torque_safety.hpp"
@@ -63,6 +64,10 @@ class LocalStation {
   // One loop tick at time now_ns [ns] (CLOCK_MONOTONIC in the binary, virtual in the runner).
   void step(std::int64_t now_ns, double dt_s);
 
+  // --record: from now on every tick (the device, the controller) and every datagram the link
+  // sends and receives are pushed into events (local_events.hpp). Before the first step.
+  void record_events(EventQueue& events);
+
   // The operator's deliberate re-arm after a device fault (a key, SIGUSR1): any thread; taken
   // at the next tick, and only if the device is healthy by then.
   void request_rearm() { rearm_requested_.store(true, std::memory_order_relaxed); }
@@ -101,6 +106,7 @@ class LocalStation {
   LinkState supervise_link(std::int64_t now_ns);
   void judge(double q, double dt_s, const ControllerInput& in, const ControllerOutput& out);
   void record(std::int64_t now_ns, double q, const ControllerOutput& out);
+  void record_tick(std::int64_t now_ns, double q, const ControllerOutput& out, bool device_ok);
   JsonObject port_json() const;
 
   LocalStationConfig cfg_;
@@ -130,6 +136,8 @@ class LocalStation {
   LatencyHistogram rtt_fine_{1'000};    // the same at 1 us resolution up to 20 ms (a LAN, loopback)
   LatencyHistogram hold_hist_{1'000};   // the remote's echo hold: 1 us bins, up to 20 ms
   ControllerOutput last_out_;
+  EventQueue* events_ = nullptr;  // --record
+  std::optional<LocalLinkRecorder> link_recorder_;
   double last_q_ = 0.0;
   StabilityDetector stability_;
   InteractionMetrics interaction_;

@@ -32,6 +32,21 @@ struct LinkCounters {
 // kernel drops what its buffer cannot hold). Legitimate traffic is at most 20 datagrams per ms.
 inline constexpr std::size_t kMaxDatagramsPerService = 64;
 
+// Sees every data message a link sends and every datagram it receives (data, and handshake
+// messages with the handshake's verdict), on the loop's thread, as it happens (--record): an
+// observer copies what it needs into a queue and returns. Handshake messages sent are not shown.
+template <typename TxMsg, typename RxMsg>
+class LinkObserver {
+ public:
+  virtual ~LinkObserver() = default;
+  // msg as sealed (its header filled in), handed to the shim or the transport at send_ns.
+  virtual void sent(const TxMsg& msg, std::int64_t send_ns) = 0;
+  // A datagram checked at receive_ns: accepted is the data message when status is kOk, else
+  // null (and always null for a handshake message).
+  virtual void received(DecodeStatus status, const RxMsg* accepted, std::int64_t receive_ns, std::size_t bytes,
+                        bool handshake) = 0;
+};
+
 template <typename TxMsg, typename RxMsg>
 class Link {
  public:
@@ -63,7 +78,14 @@ class Link {
       return;
     }
     emit(bytes, send_ns, nullptr);
+    if (observer_ != nullptr) {
+      msg.header = {sender_.session_id(), sender_.last_sequence(), send_ns};
+      observer_->sent(msg, send_ns);
+    }
   }
+
+  // Set before the first service(); the observer must outlive the link's use.
+  void observe(LinkObserver<TxMsg, RxMsg>* observer) { observer_ = observer; }
 
   // The real-time programs stamp each message when it is sealed: its send time is then when
   // it left, not the start of the tick that built it, and a one-way delay measures the channel
@@ -125,10 +147,13 @@ class Link {
         // A HELLO answered with a COOKIE is the handshake's first round, not a rejection: it is
         // counted in the handshake's cookies_sent.
         receiver_.count_other(status == DecodeStatus::kCookieRequired ? DecodeStatus::kOk : status);
+        if (observer_ != nullptr) observer_->received(status, nullptr, now_ns, n, true);
         if (!reply.empty()) reply_to_sender_of_last(reply, now_ns);
         continue;
       }
       const auto status = receiver_.on_datagram(d, now_ns);
+      if (observer_ != nullptr)
+        observer_->received(status, status == DecodeStatus::kOk ? &receiver_.newest() : nullptr, now_ns, n, false);
       if (status == DecodeStatus::kOk && reply_to_sender_) transport_.reply_to_last_sender();
       if (status == DecodeStatus::kUnknownSession) {
         const auto retry =
@@ -173,6 +198,7 @@ class Link {
   DatagramTransport& transport_;
   bool reply_to_sender_;
   const Clock* send_clock_ = nullptr;
+  LinkObserver<TxMsg, RxMsg>* observer_ = nullptr;
   LinkCounters counters_;
   std::size_t budget_left_ = kMaxDatagramsPerService;
   // One byte longer than the largest valid datagram, so an oversized one is recognisable.
@@ -183,7 +209,8 @@ using LocalLink = Link<CommandMsg, FeedbackMsg>;
 using RemoteLink = Link<FeedbackMsg, CommandMsg>;
 
 // Every counter of a link end for a summary's "packets" block, one definition for both
-// stations: "<sent_name>_sent" and "<received_name>_datagrams/_accepted/_rejected/
+// stations: "<sent_name>_sent" (handed to the transport), "<sent_name>_sealed" (messages
+// sealed, some still in the shim at the end), and "<received_name>_datagrams/_accepted/_rejected/
 // _duplicate/_stale" name the two directions (commands / feedback); the rest is shared.
 template <typename TxMsg, typename RxMsg>
 JsonObject link_packets_json(const Link<TxMsg, RxMsg>& link, const std::string& sent_name,
@@ -191,6 +218,7 @@ JsonObject link_packets_json(const Link<TxMsg, RxMsg>& link, const std::string& 
   const auto& rc = link.receiver().counters();
   JsonObject o;
   o.add(sent_name + "_sent", link.counters().sent)
+      .add(sent_name + "_sealed", link.sender().last_sequence())
       .add("send_failed", link.counters().send_failed)
       .add("receive_capped", link.counters().receive_capped)
       .add("shim_lost", link.shim().counters().lost)

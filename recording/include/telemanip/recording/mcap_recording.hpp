@@ -7,11 +7,21 @@
 // It taps the CSV recorders (RowTap), so it runs on their writer threads and the 1 kHz loops
 // never see it; the two taps share the writer under a mutex (not a loop's). Rows the CSV ring
 // dropped are missing here too, and counted there.
+//
+// The stations' events (the datagrams, the Checker's iterations, the device at 1 kHz: see
+// remote_events.hpp, local_events.hpp) come through an EventQueue of each station's own,
+// which the 1 kHz loop fills without waiting and a helper thread of the recording drains
+// every 10 ms into the channels the station names. A full queue loses the record and counts
+// it (the station's summary: recording.events_dropped).
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <span>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include "telemanip/common/event_channel.hpp"
 
 #include "telemanip/common/csv_recorder.hpp"
 #include "telemanip/common/telemetry_schema.hpp"
@@ -30,16 +40,29 @@ class McapRecording {
   // A channel for rows of these columns (the first is t_s [s]); tap the CSV recorder with it.
   RowTap& add_rows(const std::string& topic, std::span<const ColumnSpec> columns);
   void add_metadata(const std::string& name, const KeyValues& entries);
-  // After the CSV recorders are closed: the summary and the footer. False if a write failed.
+  // A station's events: a queue it pushes into from its loop, and the channels its records
+  // become. kWait only for the virtual-time runner (no deadline; the recording is then whole).
+  EventQueue& add_events(const std::string& name, std::vector<EventChannel> channels,
+                         EventQueue::FullPolicy policy = EventQueue::FullPolicy::kDrop,
+                         std::size_t capacity_bytes = std::size_t{1} << 22);
+  // After the CSV recorders are closed and the loops stopped: the last events, the summary
+  // and the footer. False if a write failed.
   bool close();
   McapCounts counts() const;
 
  private:
   class Rows;
+  struct Events;
+  void drain_main();
+  void drain_events();
+
   FileSink sink_;
   mutable std::mutex mutex_;
   McapWriter writer_;
   std::vector<std::unique_ptr<Rows>> rows_;
+  std::vector<std::unique_ptr<Events>> events_;
+  std::atomic<bool> stop_{false};
+  std::thread drainer_;
 };
 
 // --record: nullptr when path is empty. Open it before the CSV recorders that will tap into
@@ -62,6 +85,10 @@ void record_rows(McapRecording* recording, const std::string& program, std::span
 // After finish_run(rc): closes a station's recording (if any) once its CSV recorder is closed;
 // a failed write makes the exit code kExitRunFailed, with one line naming the file.
 int close_station_recording(const char* program, McapRecording* recording, const std::string& path, int rc);
+
+// --record on a station: its events' queue in the recording (nullptr without one).
+EventQueue* record_events(McapRecording* recording, const std::string& name, std::vector<EventChannel> channels,
+                          EventQueue::FullPolicy policy = EventQueue::FullPolicy::kDrop);
 
 // The jsonschema of a row's JSON message (for the tests and the layout).
 std::string row_json_schema(std::span<const ColumnSpec> columns);

@@ -15,10 +15,12 @@
 // pads report contact, raise the force to f_d, record q(0), then hold and follow gamma^l.
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "telemanip/common/clock.hpp"
 #include "telemanip/common/csv_recorder.hpp"
+#include "telemanip/common/event_queue.hpp"
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/latency_histogram.hpp"
 #include "telemanip/common/periodic_trigger.hpp"
@@ -32,6 +34,7 @@
 #include "telemanip/remote/hand_driver.hpp"
 #include "telemanip/remote/hand_simulation.hpp"
 #include "telemanip/remote/holding_statistics.hpp"
+#include "telemanip/remote/remote_events.hpp"
 #include "telemanip/remote/remote_port.hpp"
 #include "telemanip/remote/remote_station_config.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
@@ -93,6 +96,10 @@ class RemoteStation {
   // One servo period at now_ns.
   void step(std::int64_t now_ns);
 
+  // --record: from now on each Checker iteration, each command taken, and every datagram the
+  // link sends and receives are pushed into events (remote_events.hpp). Before the first step.
+  void record_events(EventQueue& events);
+
   const RemoteStatus& status() const { return status_; }
   // The clock time of the first step [ns] (status().t_s counts from it; the CSV rows carry the clock).
   std::int64_t start_ns() const { return start_ns_; }
@@ -120,6 +127,8 @@ class RemoteStation {
   }
   void supervise_hand(std::int64_t now_ns);
   void record_held_row(std::int64_t now_ns, bool faulted);
+  void record_iteration(const GraspInput& in, const GraspDecision& d, protocol::GraspState before,
+                        const TactileFrame (&frames)[2]);
 
   RemoteStationConfig cfg_;
   HandDriver& hand_;
@@ -152,6 +161,8 @@ class RemoteStation {
   std::uint64_t safe_stops_ = 0;
   std::uint64_t hand_errors_ = 0;
   double grasp_time_s_ = -1.0;
+  EventQueue* events_ = nullptr;  // --record
+  std::optional<RemoteLinkRecorder> link_recorder_;
 };
 
 }  // namespace telemanip::remote
