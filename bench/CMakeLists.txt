@@ -14,7 +14,7 @@ target_link_libraries(bench_remote_tick PRIVATE telemanip_sim_hand)
 # The PHANTOM's servo callback clocking the station, on the HD API double: period, jitter, and
 # the allocations on the servo thread (a counting operator new: must be 0).
 add_executable(bench_phantom_servo bench_phantom_servo.cpp)
-target_link_libraries(bench_phantom_servo PRIVATE telemanip_phantom_double telemanip_hd_double)
+target_link_libraries(bench_phantom_servo PRIVATE telemanip_phantom_double telemanip_hd_double telemanip_recording)
 target_compile_options(bench_phantom_servo PRIVATE -Wno-mismatched-new-delete)
 add_executable(bench_recording bench_recording.cpp)
 target_link_libraries(bench_recording PRIVATE telemanip_sim_hand telemanip_recording)

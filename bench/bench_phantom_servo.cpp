@@ -2,13 +2,16 @@
 // thread (tests/doubles/hd_api): the interval between two servo steps (its spread is the
 // callback's jitter), the station step's cost inside the callback, and every allocation made
 // on the servo thread while it ran (a counting operator new; the run fails if there was one).
-// The station is the real one: PhantomDevice, the P+d controller, a sealed UDP link, telemetry.
-// Usage: bench_phantom_servo [--seconds 20]
+// The station is the real one: PhantomDevice, the P+d controller, a sealed UDP link, telemetry;
+// with --record FILE.mcap also the recording (its events pushed from the servo thread, drained
+// by the recording's own thread, which may allocate: only the servo thread is counted).
+// Usage: bench_phantom_servo [--seconds 20] [--record FILE.mcap]
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <string>
 #include <thread>
 
 #include "hd_double/hd_double.hpp"
@@ -19,6 +22,7 @@
 #include "telemanip/devices/phantom/phantom_device.hpp"
 #include "telemanip/local/device_clocked_run.hpp"
 #include "telemanip/local/local_assembly.hpp"
+#include "telemanip/local/local_recording.hpp"
 #include "telemanip/local/local_telemetry.hpp"
 
 using namespace telemanip;
@@ -44,8 +48,10 @@ void operator delete(void* p, std::size_t) noexcept {
 
 int main(int argc, char** argv) {
   double seconds = 20;
+  std::string record;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = std::atof(argv[++i]);
+    if (!std::strcmp(argv[i], "--record") && i + 1 < argc) record = argv[++i];
   }
   hd_double::Config double_config;
   double_config.operator_profile = "paper";
@@ -60,6 +66,9 @@ int main(int argc, char** argv) {
   CsvRecorder recorder("/dev/null", column_names<local::LocalRow>());
   auto station_ptr = local::make_local(parts, link, &recorder);
   local::LocalStation& station = *station_ptr;
+  if (!record.empty()) std::remove(record.c_str());
+  const auto recording = recording::open_recording(record);
+  local::record_local_events(recording.get(), station);
 
   StationRunOptions run_options;
   run_options.duration_s = seconds;
@@ -76,6 +85,13 @@ int main(int argc, char** argv) {
   };
   run.run(step);
   const std::uint64_t allocations = g_servo_allocations.load();
+  bool recorded = true;
+  if (recording) {
+    recorded = recording->close();
+    const auto c = recording->counts();
+    std::printf("recorded %llu messages, %llu bytes, %s\n", static_cast<unsigned long long>(c.messages),
+                static_cast<unsigned long long>(c.bytes_written), recorded ? "closed" : "FAILED");
+  }
   const auto& p = run.servo_period();
   std::printf(
       "PHANTOM servo callback on the HD API double for %.0f s (%llu servo steps, %llu main-thread steps, %llu "
@@ -88,5 +104,5 @@ int main(int argc, char** argv) {
   std::printf("station step     p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", step_cost.percentile_us(0.5),
               step_cost.percentile_us(0.99), step_cost.max_us());
   std::printf("allocations on the servo thread: %llu\n", static_cast<unsigned long long>(allocations));
-  return allocations == 0 && run.callbacks_lost() == 0 ? 0 : 1;
+  return allocations == 0 && run.callbacks_lost() == 0 && recorded ? 0 : 1;
 }

@@ -5,18 +5,18 @@ Prints loop lateness and CPU per station for both. The two alternate REPEATS tim
 on, ...), and the medians over the repeats are reported: on a shared 2-core VM one 10-20 s run's
 p99 moves by tens of percent from run to run, more than the console costs.
 Usage: bench/console_bench.py BUILD SECONDS [CLIENTS] [REPEATS]"""
-import json
 import os
 import re
 import selectors
 import socket
-import subprocess
 import sys
 import tempfile
 import threading
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from program_logs import wait_for  # noqa: E402
+from station_pair import median, run_pair  # noqa: E402
 
 
 
@@ -49,49 +49,26 @@ def readers(urls, stop, totals):
         key.fileobj.close()
 
 
-def cpu_pct(time_file):
-    u, s, e = map(float, open(time_file).read().split()[-3:])
-    return 100 * (u + s) / e
-
-
 def run(build, seconds, clients, console, work):
-    key = os.path.join(work, "k.key")
-    if not os.path.exists(key):
-        subprocess.run([f"{build}/local_station/local_station", "--keygen", key], check=True, stdout=subprocess.DEVNULL)
-    d = os.path.join(work, "on" if console else "off")
-    os.makedirs(d)
     extra = ["--console", "127.0.0.1:0"] if console else []
-    rlog, llog = os.path.join(d, "remote.log"), os.path.join(d, "local.log")
-    remote = subprocess.Popen(["/usr/bin/time", "-f", "%U %S %e", "-o", f"{d}/remote.time", f"{build}/remote_station/remote_station",
-                               "--key-file", key, "--bind", "127.0.0.1:0", "--object", "ellipsoid_25x18", "--duration", "0",
-                               "--log-dir", d, *extra], stdout=open(rlog, "w"), stderr=subprocess.STDOUT)
-    port = wait_for(rlog, r"listening on [^ ,]+:(\d+)").group(1)
-    local = subprocess.Popen(["/usr/bin/time", "-f", "%U %S %e", "-o", f"{d}/local.time", f"{build}/local_station/local_station",
-                              "--key-file", key, "--remote", f"127.0.0.1:{port}", "--operator", "sine", "--duration", str(seconds),
-                              "--log-dir", d, *extra], stdout=open(llog, "w"), stderr=subprocess.STDOUT)
-    stop, totals, thread = threading.Event(), [0], None
-    if console:
+    totals = [0]
+
+    def with_clients(llog, rlog):
         urls = [wait_for(log, r"console: (http://\S+)").group(1).replace("http://", "ws://").replace("/?", "/ws?")
                 for log in (llog, rlog)]
+        stop = threading.Event()
         thread = threading.Thread(target=readers, args=(urls * clients, stop, totals), daemon=True)
         thread.start()
-    local.wait()
-    stop.set()
-    if thread:
-        thread.join(timeout=5)
-    # The station is the child of /usr/bin/time, which ignores SIGINT.
-    subprocess.run(["pkill", "-INT", "-P", str(remote.pid)], check=False)
-    remote.wait()
-    lsum = json.load(open(f"{d}/local_summary.json"))
-    rsum = json.load(open(f"{d}/remote_summary.json"))
-    return {"local": (lsum["loop"]["lateness_p50_us"], lsum["loop"]["lateness_p99_us"], cpu_pct(f"{d}/local.time")),
-            "remote": (rsum["loop"]["lateness_p50_us"], rsum["loop"]["lateness_p99_us"], cpu_pct(f"{d}/remote.time")),
-            "kbytes_per_client_s": totals[0] / (2 * clients) / seconds / 1e3 if console else 0.0}
 
+        def finish():
+            stop.set()
+            thread.join(timeout=5)
+        return finish
 
-def median(values):
-    v = sorted(values)
-    return v[len(v) // 2] if len(v) % 2 else 0.5 * (v[len(v) // 2 - 1] + v[len(v) // 2])
+    r = run_pair(build, seconds, os.path.join(work, "on" if console else "off"), extra, extra,
+                 with_clients if console else None)
+    r["kbytes_per_client_s"] = totals[0] / (2 * clients) / seconds / 1e3 if console else 0.0
+    return r
 
 
 def main():

@@ -17,7 +17,7 @@ log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 bench() {
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build -j "$(nproc)" --target bench_components bench_loop bench_udp_pingpong bench_remote_tick bench_phantom_servo local_station remote_station telemanip_sim >/dev/null
+cmake --build build -j "$(nproc)" --target bench_components bench_loop bench_udp_pingpong bench_remote_tick bench_phantom_servo bench_recording local_station remote_station telemanip_sim >/dev/null
 out=$(mktemp -d)
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), kernel $(uname -r)"
 echo
@@ -130,6 +130,11 @@ done
 echo
 echo "== the console's cost: both stations without it, then with --console and 20 clients on each, 10 s each, alternating 3 times"
 /usr/bin/python3 bench/console_bench.py build 10 20 3
+echo
+echo "== the recording's cost: both stations without --record, then with it, 10 s each, alternating 3 times"
+/usr/bin/python3 bench/recording_bench.py build 10 3
+./build/bench/bench_recording box40 20 "$out/bench_recording.mcap"
+./build/bench/bench_phantom_servo --seconds "$secs" --record "$out/phantom.mcap" 2>/dev/null | grep -E "^(station step|allocations|recorded)" | sed 's/^/with --record: /'
 echo
 echo "== one remote servo tick with the object held (6 pad pieces per finger), 20 s of sweeps each"
 for o in box40 cylinder_r20 sphere_r15; do ./build/bench/bench_remote_tick "$o" 20; done
