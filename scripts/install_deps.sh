@@ -32,11 +32,13 @@ else
   "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# The reference readers the tests check the project's writers against (tools/node: @mcap/core
-# and the pure-JS zstd it decompresses chunks with), at the versions package-lock.json pins.
-# Nothing here is used at build time.
+# The reference tools the tests check the project's own code against (tools/node: MCAP's reader
+# @mcap/core and the pure-JS zstd it decompresses chunks with; the Foxglove WebSocket protocol's
+# client @foxglove/ws-protocol and the `ws` WebSocket it runs on under Node), at the versions
+# package-lock.json pins. Nothing here is used at build time.
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-if command -v npm >/dev/null && [ ! -d "$here/tools/node/node_modules/@mcap/core" ]; then
+if command -v npm >/dev/null && { [ ! -d "$here/tools/node/node_modules/@mcap/core" ] ||
+  [ ! -d "$here/tools/node/node_modules/@foxglove/ws-protocol" ] || [ ! -d "$here/tools/node/node_modules/ws" ]; }; then
   echo "install_deps: npm ci in tools/node"
   (cd "$here/tools/node" && npm ci --no-audit --no-fund --silent)
 fi

@@ -138,7 +138,7 @@ set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
 foreach(suite stations runner controllers python_client contact_truth relay netem_scripts netns bad_config attacks session_attacks faults package console
-      sweep_engine real_hand phantom recording)
+      sweep_engine real_hand phantom recording foxglove)
   add_test(NAME integration_${suite}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
   set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"

@@ -21,14 +21,19 @@ std::optional<ConsoleOptions> finish_console_options(const ConsoleCli& cli, cons
   o.max_clients = cli.max_clients;
   o.frame_rate_hz = cli.rate_hz;
   o.web_root = console_web_dir();
-  if (key != nullptr) {
-    o.token = console_token(key, key_size);
-  } else if (!is_loopback_address(o.bind.address)) {
-    throw ConfigError("--console " + cli.bind +
-                      " is not a loopback address: that needs --key-file (the page is then "
-                      "opened with a token derived from the key); use 127.0.0.1 and an SSH tunnel otherwise");
-  }
+  o.token = viewer_token("--console", cli.bind, o.bind, key, key_size);
   return o;
+}
+
+std::string viewer_token(const std::string& option, const std::string& bind_text, const Endpoint& bind,
+                         const unsigned char* key, std::size_t key_size) {
+  if (key != nullptr) return console_token(key, key_size);
+  if (!is_loopback_address(bind.address)) {
+    throw ConfigError(option + " " + bind_text +
+                      " is not a loopback address: that needs --key-file (viewers then need a token derived "
+                      "from the key); use 127.0.0.1 and an SSH tunnel otherwise");
+  }
+  return "";
 }
 
 }  // namespace telemanip::console

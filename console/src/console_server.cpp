@@ -20,6 +20,7 @@
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/data_dir.hpp"
 #include "telemanip/common/realtime.hpp"
+#include "web_util.hpp"
 
 #ifndef TELEMANIP_CONSOLE_DIR
 #define TELEMANIP_CONSOLE_DIR "console/web"
@@ -44,28 +45,6 @@ const char* content_type(const std::string& path) {
   if (path.ends_with(".js")) return "text/javascript; charset=utf-8";
   if (path.ends_with(".css")) return "text/css; charset=utf-8";
   return "application/octet-stream";
-}
-
-// The value of name=... in a query string, or nullopt.
-std::optional<std::string> query_value(beast::string_view target, const std::string& name) {
-  const auto q = target.find('?');
-  if (q == beast::string_view::npos) return std::nullopt;
-  std::string query(target.substr(q + 1));
-  std::istringstream in(query);
-  std::string item;
-  while (std::getline(in, item, '&')) {
-    if (item.rfind(name + "=", 0) == 0) return item.substr(name.size() + 1);
-  }
-  return std::nullopt;
-}
-
-bool equal_in_constant_time(const std::string& a, const std::string& b) {
-  return a.size() == b.size() && sodium_memcmp(a.data(), b.data(), a.size()) == 0;
-}
-
-bool is_protocol_error(const beast::error_code& ec) {
-  return ec.category() == websocket::make_error_code(websocket::error::closed).category() &&
-         ec != websocket::error::closed;
 }
 
 }  // namespace
@@ -316,16 +295,7 @@ ConsoleServer::ConsoleServer(ConsoleOptions options, std::string hello, FrameBui
     content << f.rdbuf();
     I.files[std::string("/") + name] = content.str();
   }
-  beast::error_code ec;
-  const auto address =
-      asio::ip::make_address(I.options.bind.address == "localhost" ? "127.0.0.1" : I.options.bind.address, ec);
-  if (ec) throw ConfigError("--console " + I.options.bind.to_string() + ": not an IP address");
-  const tcp::endpoint ep(address, I.options.bind.port);
-  I.acceptor.open(ep.protocol(), ec);
-  if (!ec) I.acceptor.set_option(asio::socket_base::reuse_address(true), ec);
-  if (!ec) I.acceptor.bind(ep, ec);
-  if (!ec) I.acceptor.listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) throw ConfigError("--console " + I.options.bind.to_string() + ": " + ec.message());
+  open_listener(I.acceptor, I.options.bind, "--console");
   I.port = I.acceptor.local_endpoint().port();
   I.accept();
   I.schedule_frame(Clock::now());

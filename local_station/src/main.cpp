@@ -22,6 +22,7 @@
 #include "telemanip/common/stop_signal.hpp"
 #include "telemanip/common/units.hpp"
 #include "telemanip/console/console_options.hpp"
+#include "telemanip/console/foxglove_server.hpp"
 #include "telemanip/console/station_console.hpp"
 #include "telemanip/local/device_clocked_run.hpp"
 #include "telemanip/local/local_assembly.hpp"
@@ -60,6 +61,7 @@ struct Options {
   std::string record;
   local::LocalControlOptions ctl;
   console::ConsoleCli console;
+  console::FoxgloveCli foxglove;
 };
 
 void add_options(OptionTable& t, Options& o) {
@@ -82,6 +84,7 @@ void add_options(OptionTable& t, Options& o) {
   local::add_local_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.controller.ports);
   console::add_console_options(t, o.console);
+  console::add_foxglove_options(t, o.foxglove);
 }
 
 // The loop publishes this every tick and never logs; the helper threads read it.
@@ -231,7 +234,8 @@ JsonObject device_clock_json(const local::DeviceClockedRun& run) {
 }
 
 RunResult loop_until_done(const Options& o, local::LocalParts& parts, protocol::LocalLink& link,
-                          protocol::UdpTransport& transport, local::LocalStation& station, LocalConsole& console) {
+                          protocol::UdpTransport& transport, local::LocalStation& station, LocalConsole& console,
+                          const console::FoxgloveServer* foxglove) {
   const auto period_ns = static_cast<std::int64_t>(1e9 / o.ctl.rate_hz);
   Snapshot<LoopView> snapshot;
   snapshot.publish(LoopView{});
@@ -282,6 +286,7 @@ RunResult loop_until_done(const Options& o, local::LocalParts& parts, protocol::
     summary = station.summary(realtime.lateness(), realtime.overruns(), ran_s);
   }
   console.add_summary_to(summary);
+  if (foxglove) summary.add("foxglove", foxglove->summary());
   return {std::move(summary), outcome_of(station, link), ran_s, lateness_p99_us};
 }
 
@@ -308,6 +313,8 @@ int run(int argc, char** argv) {
   const protocol::KeyWipeGuard wipe_key_on_exit(key);
   const auto console_options =
       console::finish_console_options(o.console, key ? key->data() : nullptr, key ? key->size() : 0);
+  const auto foxglove_options =
+      console::finish_foxglove_options(o.foxglove, key ? key->data() : nullptr, key ? key->size() : 0, "local_station");
   protocol::UdpTransport transport(bind_ep, remote_ep);
   prepare_log_dir(o.run.log_dir);
   protocol::Authenticator auth(key);
@@ -322,8 +329,9 @@ int run(int argc, char** argv) {
   // Condition (3) is proven for delays up to the bounds only: later feedback is lost, not used
   // (unless the operator started beyond them on purpose).
   if (!o.ctl.allow_unsafe_gains) link.receiver().set_delay_bound(o.ctl.station.tbar_r_s);
-  const RunFiles files = claim_run_files(o.run.log_dir, "local");  // never over an earlier run
-  const auto recording = recording::open_recording(o.record);      // outlives the recorder tapping into it
+  const RunFiles files = claim_run_files(o.run.log_dir, "local");              // never over an earlier run
+  const auto foxglove = console::open_foxglove(foxglove_options);              // outlives the recording feeding it
+  const auto recording = recording::open_recording(o.record, foxglove.get());  // outlives the recorder tapping into it
   CsvRecorder recorder(files.csv, column_names<local::LocalRow>());
   write_telemetry_schema<local::LocalRow>(files.schema, files.csv,
                                           local::local_schema_context(parts.config, parts.rate_hz));
@@ -338,8 +346,8 @@ int run(int argc, char** argv) {
   const auto& st = parts.config;
   LocalConsole console(console_options, {st.controller, st.tbar_l_s, st.tbar_r_s, o.ctl.rate_hz},
                        local::local_console_hello, local::local_console_frame);
-  const int rc =
-      finish_run("local_station", files, recorder, loop_until_done(o, parts, link, transport, station, console));
+  const int rc = finish_run("local_station", files, recorder,
+                            loop_until_done(o, parts, link, transport, station, console, foxglove.get()));
   return recording::close_station_recording("local_station", recording.get(), o.record, rc);
 }
 

@@ -61,8 +61,7 @@ class McapRecording::Rows final : public RowTap {
     const double t_s = row.empty() || !std::isfinite(row[0]) ? 0.0 : row[0];
     const auto t_ns = static_cast<std::uint64_t>(std::llround(std::max(t_s, 0.0) * 1e9));
     const std::lock_guard<std::mutex> lock(rec_.mutex_);
-    rec_.writer_.write_message(channel_, sequence_++, t_ns, t_ns,
-                               {reinterpret_cast<const std::uint8_t*>(json_.data()), json_.size()});
+    rec_.publish(channel_, sequence_++, t_ns, json_);
   }
 
  private:
@@ -87,7 +86,33 @@ struct McapRecording::Events {
       : name(std::move(n)), queue(capacity, policy) {}
 };
 
-McapRecording::McapRecording(const std::string& path) : sink_(path), writer_(sink_) {}
+McapRecording::McapRecording(const std::string& path, ChannelSink* live)
+    : sink_(path.empty() ? nullptr : std::make_unique<FileSink>(path)),
+      writer_(sink_ ? std::make_unique<McapWriter>(*sink_) : nullptr),
+      live_(live) {}
+
+std::uint16_t McapRecording::add_channel(const std::string& topic, const std::string& schema_name,
+                                         std::string_view schema) {
+  const auto id = static_cast<std::uint16_t>(file_channel_.size() + 1);
+  std::uint16_t in_file = 0;
+  if (writer_) {
+    const auto s = writer_->add_schema(schema_name, "jsonschema",
+                                       {reinterpret_cast<const std::uint8_t*>(schema.data()), schema.size()});
+    in_file = writer_->add_channel(s, topic, "json");
+  }
+  file_channel_.push_back(in_file);
+  if (live_) live_->add_channel(id, topic, schema_name, schema);
+  return id;
+}
+
+void McapRecording::publish(std::uint16_t channel, std::uint32_t sequence, std::uint64_t log_time_ns,
+                            std::string_view json) {
+  ++messages_;
+  if (writer_)
+    writer_->write_message(file_channel_[channel - 1u], sequence, log_time_ns, log_time_ns,
+                           {reinterpret_cast<const std::uint8_t*>(json.data()), json.size()});
+  if (live_) live_->message(channel, log_time_ns, json);
+}
 
 McapRecording::~McapRecording() {
   close();
@@ -102,10 +127,7 @@ EventQueue& McapRecording::add_events(const std::string& name, std::vector<Event
     for (auto& spec : channels) {
       schema.clear();
       spec.describe({}, schema);
-      const auto text = schema.finish();
-      const auto s = writer_.add_schema(spec.schema_name, "jsonschema",
-                                        {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
-      const auto id = writer_.add_channel(s, spec.topic, "json");
+      const auto id = add_channel(spec.topic, spec.schema_name, schema.finish());
       ev->channels.push_back({std::move(spec), id});
     }
     events_.push_back(std::move(ev));
@@ -133,9 +155,7 @@ void McapRecording::drain_events() {
         if (ch.spec.kind != kind) continue;
         ev->json.clear();
         if (!ch.spec.describe(bytes, ev->json)) continue;
-        const auto text = ev->json.finish();
-        writer_.write_message(ch.id, ch.sequence++, t, t,
-                              {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
+        publish(ch.id, ch.sequence++, t, ev->json.finish());
       }
     });
   }
@@ -143,17 +163,14 @@ void McapRecording::drain_events() {
 
 RowTap& McapRecording::add_rows(const std::string& topic, std::span<const ColumnSpec> columns) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  const std::string schema = row_json_schema(columns);
-  const auto s = writer_.add_schema("telemanip" + topic, "jsonschema",
-                                    {reinterpret_cast<const std::uint8_t*>(schema.data()), schema.size()});
-  const auto c = writer_.add_channel(s, topic, "json");
+  const auto c = add_channel(topic, "telemanip" + topic, row_json_schema(columns));
   rows_.push_back(std::make_unique<Rows>(*this, c, columns));
   return *rows_.back();
 }
 
 void McapRecording::add_metadata(const std::string& name, const KeyValues& entries) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  writer_.write_metadata(name, entries);
+  if (writer_) writer_->write_metadata(name, entries);
 }
 
 bool McapRecording::close() {
@@ -161,16 +178,19 @@ bool McapRecording::close() {
   if (drainer_.joinable()) drainer_.join();
   drain_events();
   const std::lock_guard<std::mutex> lock(mutex_);
-  return writer_.close();
+  return writer_ ? writer_->close() : true;
 }
 
 McapCounts McapRecording::counts() const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  return writer_.counts();
+  if (writer_) return writer_->counts();
+  McapCounts c;
+  c.messages = messages_;
+  return c;
 }
 
-std::unique_ptr<McapRecording> open_recording(const std::string& path) {
-  return path.empty() ? nullptr : std::make_unique<McapRecording>(path);
+std::unique_ptr<McapRecording> open_recording(const std::string& path, ChannelSink* live) {
+  return path.empty() && live == nullptr ? nullptr : std::make_unique<McapRecording>(path, live);
 }
 
 void record_rows(McapRecording* recording, const std::string& program, std::span<const RecordedRows> sources) {

@@ -20,6 +20,7 @@
 #include "telemanip/common/stop_signal.hpp"
 #include "telemanip/common/units.hpp"
 #include "telemanip/console/console_options.hpp"
+#include "telemanip/console/foxglove_server.hpp"
 #include "telemanip/console/station_console.hpp"
 #include "telemanip/protocol/scheme_ports.hpp"
 #include "telemanip/protocol/security_options.hpp"
@@ -48,6 +49,7 @@ struct Options {
   std::string record;
   remote::RemoteControlOptions ctl;
   console::ConsoleCli console;
+  console::FoxgloveCli foxglove;
   remote::RealHandOptions real;
 #if TELEMANIP_WITH_SIM_HAND
   sim::SimulatedHandOptions sim;
@@ -83,6 +85,7 @@ void add_options(OptionTable& t, Options& o) {
   sim::add_simulated_hand_options(t, o.sim);
 #endif
   console::add_console_options(t, o.console);
+  console::add_foxglove_options(t, o.foxglove);
 }
 
 // The hand the options name; a build without the simulated hand says so in one line.
@@ -179,7 +182,8 @@ using RemoteConsole = console::StationConsole<remote::RemoteConsoleView, remote:
 // The real-time part: the servo loop until --duration or a signal, then the hand released and
 // the station's summary for finish_run().
 RunResult loop_until_done(const Options& o, remote::RemoteParts& parts, protocol::RemoteLink& link,
-                          protocol::UdpTransport& transport, remote::RemoteStation& station, RemoteConsole& console) {
+                          protocol::UdpTransport& transport, remote::RemoteStation& station, RemoteConsole& console,
+                          const console::FoxgloveServer* foxglove) {
   RealtimeStationRun realtime(o.run, s_to_ns(remote::kServoPeriodS), transport.native_fd());
   realtime.attach(link, transport);
   Snapshot<LoopView> snapshot;
@@ -205,6 +209,7 @@ RunResult loop_until_done(const Options& o, remote::RemoteParts& parts, protocol
   parts.hand->deactivate();
   JsonObject summary = station.summary(realtime.lateness(), realtime.overruns(), realtime.ran_s());
   console.add_summary_to(summary);
+  if (foxglove) summary.add("foxglove", foxglove->summary());
   return {std::move(summary), outcome_of(station), realtime.ran_s(), realtime.lateness().percentile_us(0.99)};
 }
 
@@ -234,6 +239,8 @@ int run(int argc, char** argv) {
   const protocol::KeyWipeGuard wipe_key_on_exit(key);
   const auto console_options =
       console::finish_console_options(o.console, key ? key->data() : nullptr, key ? key->size() : 0);
+  const auto foxglove_options = console::finish_foxglove_options(o.foxglove, key ? key->data() : nullptr,
+                                                                 key ? key->size() : 0, "remote_station");
   protocol::UdpTransport transport(bind_ep, peer_ep);
   prepare_log_dir(o.run.log_dir);
 
@@ -249,8 +256,9 @@ int run(int argc, char** argv) {
                             !peer_ep.has_value(), protocol::kDefaultShimCapacity, handshake);
   // Condition (3) is proven for delays up to the bound only: later commands are lost, not used.
   link.receiver().set_delay_bound(o.tbar_l_s);
-  const RunFiles files = claim_run_files(o.run.log_dir, "remote");  // never over an earlier run
-  const auto recording = recording::open_recording(o.record);       // outlives the recorder tapping into it
+  const RunFiles files = claim_run_files(o.run.log_dir, "remote");             // never over an earlier run
+  const auto foxglove = console::open_foxglove(foxglove_options);              // outlives the recording feeding it
+  const auto recording = recording::open_recording(o.record, foxglove.get());  // outlives the recorder tapping into it
   CsvRecorder recorder(files.csv, column_names<remote::RemoteRow>());
   auto station_ptr = remote::make_remote(parts, link, &recorder);
   remote::RemoteStation& station = *station_ptr;
@@ -268,8 +276,8 @@ int run(int argc, char** argv) {
   RemoteConsole console(console_options,
                         {parts.object_name, station.f_d_n(), station.force_band_n(), station.alpha_rad(), o.tbar_r_s},
                         remote::remote_console_hello, remote::remote_console_frame);
-  const int rc =
-      finish_run("remote_station", files, recorder, loop_until_done(o, parts, link, transport, station, console));
+  const int rc = finish_run("remote_station", files, recorder,
+                            loop_until_done(o, parts, link, transport, station, console, foxglove.get()));
   return recording::close_station_recording("remote_station", recording.get(), o.record, rc);
 }
 

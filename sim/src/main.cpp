@@ -18,6 +18,7 @@
 #include "telemanip/common/run_files.hpp"
 #include "telemanip/common/snapshot.hpp"
 #include "telemanip/console/console_options.hpp"
+#include "telemanip/console/foxglove_server.hpp"
 #include "telemanip/local/local_assembly.hpp"
 #include "telemanip/local/local_console.hpp"
 #include "telemanip/local/local_recording.hpp"
@@ -45,6 +46,7 @@ struct Options {
   remote::RemoteControlOptions rctl;
   sim::SimulatedHandOptions hand;
   console::ConsoleCli console;
+  console::FoxgloveCli foxglove;
 };
 
 void add_options(OptionTable& t, Options& o) {
@@ -67,6 +69,7 @@ void add_options(OptionTable& t, Options& o) {
   sim::add_simulated_hand_options(t, o.hand);
   protocol::add_scheme_port_options(t, o.lctl.station.controller.ports);  // once: both halves take it
   console::add_console_options(t, o.console);
+  console::add_foxglove_options(t, o.foxglove);
 }
 
 protocol::ChannelSpec seeded(const std::string& text, std::uint64_t seed) {
@@ -277,9 +280,13 @@ int run(int argc, char** argv) {
   const auto console_options = console::finish_console_options(o.console, nullptr, 0);
   if (console_options && !o.realtime)
     throw ConfigError("--console needs --realtime (otherwise the run is over in seconds)");
+  const auto foxglove_options = console::finish_foxglove_options(o.foxglove, nullptr, 0, "telemanip_sim");
+  if (foxglove_options && !o.realtime)
+    throw ConfigError("--foxglove needs --realtime (otherwise the run is over in seconds)");
   prepare_log_dir(o.out_dir);
   const std::size_t shim_slots = protocol::shim_capacity_for(o.lctl.rate_hz, l2r);
-  const auto recording = recording::open_recording(o.record);  // outlives the recorders tapping into it
+  const auto foxglove = console::open_foxglove(foxglove_options);              // outlives the recording feeding it
+  const auto recording = recording::open_recording(o.record, foxglove.get());  // outlives the recorders tapping into it
   Stations stations(o, std::move(local_parts), std::move(remote_parts), std::move(l2r), std::move(r2l), shim_slots);
   // --record: the same rows as the CSVs, tapped on their way to them, and the schemas beside them.
   const auto local_columns = column_specs<local::LocalRow>();
@@ -289,9 +296,10 @@ int run(int argc, char** argv) {
       {"/remote", remote_columns, stations.remote_csv, o.out_dir + "/remote_schema.json"}};
   recording::record_rows(recording.get(), "telemanip_sim", rows);
   // Virtual time has no deadline: a full queue waits, so the recording is whole and the same
-  // on every run.
-  local::record_local_events(recording.get(), *stations.local_station, EventQueue::FullPolicy::kWait);
-  remote::record_remote_events(recording.get(), *stations.remote_station, EventQueue::FullPolicy::kWait);
+  // on every run. Paced at real time it drops and counts, like the real programs.
+  const auto policy = o.realtime ? EventQueue::FullPolicy::kDrop : EventQueue::FullPolicy::kWait;
+  local::record_local_events(recording.get(), *stations.local_station, policy);
+  remote::record_remote_events(recording.get(), *stations.remote_station, policy);
 
   const std::int64_t start = kNsPerSecond;
   std::unique_ptr<BothConsoles> consoles;
@@ -303,6 +311,7 @@ int run(int argc, char** argv) {
   if (consoles) console_summary = consoles->server.summary();
   consoles.reset();
   write_summaries(o, stations, wall_s, console_summary, o.profile ? &profile : nullptr);
+  if (foxglove) spdlog::info("telemanip_sim: foxglove {}", foxglove->summary().str());
   if (recording) {
     if (!recording->close()) {
       spdlog::error("telemanip_sim: writing the recording {} failed", o.record);

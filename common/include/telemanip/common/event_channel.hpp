@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "telemanip/common/event_queue.hpp"
@@ -40,6 +41,17 @@ struct EventSource {
   std::string name;  // "remote", "local": the summary's key
   EventQueue* queue = nullptr;
   std::vector<EventChannel> channels;
+};
+
+// Where a run's telemetry streams go besides the MCAP file: a live viewer (--foxglove). Called
+// on the recording's threads (its drain thread, the CSV writers'), never on a loop, one call at
+// a time; a sink copies what it needs and returns. Channels are announced before their messages.
+class ChannelSink {
+ public:
+  virtual ~ChannelSink() = default;
+  virtual void add_channel(std::uint16_t id, const std::string& topic, const std::string& schema_name,
+                           std::string_view jsonschema) = 0;
+  virtual void message(std::uint16_t id, std::uint64_t log_time_ns, std::string_view json) = 0;
 };
 
 // A station summary's "recording" block: {"events_pushed", "events_dropped", "events_waited"}.

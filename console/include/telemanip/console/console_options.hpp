@@ -23,4 +23,9 @@ void add_console_options(OptionTable& table, ConsoleCli& cli);
 std::optional<ConsoleOptions> finish_console_options(const ConsoleCli& cli, const unsigned char* key,
                                                      std::size_t key_size);
 
+// The viewers' rule, the console's and --foxglove's: with a key, the token derived from it;
+// without one, "" and only a loopback bind (else ConfigError naming option and what to do).
+std::string viewer_token(const std::string& option, const std::string& bind_text, const Endpoint& bind,
+                         const unsigned char* key, std::size_t key_size);
+
 }  // namespace telemanip::console

@@ -29,10 +29,13 @@
 
 namespace telemanip::recording {
 
+// The run's streams: into an MCAP file (--record) and into live sinks (--foxglove), the same
+// channels, schemas and messages for both. Without a path it writes no file and only feeds
+// its sinks.
 class McapRecording {
  public:
   // Throws ConfigError naming the file when it cannot be created (it is never overwritten).
-  explicit McapRecording(const std::string& path);
+  explicit McapRecording(const std::string& path, ChannelSink* live = nullptr);
   ~McapRecording();
   McapRecording(const McapRecording&) = delete;
   McapRecording& operator=(const McapRecording&) = delete;
@@ -55,19 +58,26 @@ class McapRecording {
   struct Events;
   void drain_main();
   void drain_events();
+  // Under mutex_: a channel in the file and the sink, and a message to both.
+  std::uint16_t add_channel(const std::string& topic, const std::string& schema_name, std::string_view schema);
+  void publish(std::uint16_t channel, std::uint32_t sequence, std::uint64_t log_time_ns, std::string_view json);
 
-  FileSink sink_;
+  std::unique_ptr<FileSink> sink_;
   mutable std::mutex mutex_;
-  McapWriter writer_;
+  std::unique_ptr<McapWriter> writer_;
+  ChannelSink* live_;
+  std::vector<std::uint16_t> file_channel_;  // our channel id - 1 -> the file's
+  std::uint64_t messages_ = 0;
   std::vector<std::unique_ptr<Rows>> rows_;
   std::vector<std::unique_ptr<Events>> events_;
   std::atomic<bool> stop_{false};
   std::thread drainer_;
 };
 
-// --record: nullptr when path is empty. Open it before the CSV recorders that will tap into
-// it, so that it outlives them (their writer threads call it until they are closed).
-std::unique_ptr<McapRecording> open_recording(const std::string& path);
+// --record and --foxglove: nullptr when path is empty and there is no live sink. Open it
+// before the CSV recorders that will tap into it, so that it outlives them (their writer
+// threads call it until they are closed).
+std::unique_ptr<McapRecording> open_recording(const std::string& path, ChannelSink* live = nullptr);
 
 // One CSV a recording taps: its rows as `topic`, and its schema file (options, object).
 struct RecordedRows {
