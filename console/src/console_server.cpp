@@ -317,11 +317,7 @@ std::uint16_t ConsoleServer::port() const {
 }
 
 std::string ConsoleServer::url() const {
-  const auto& a = impl_->options.bind.address;
-  const std::string host = a.find(':') != std::string::npos ? "[" + a + "]" : a;
-  std::string url = "http://" + host + ":" + std::to_string(impl_->port) + "/";
-  if (!impl_->options.token.empty()) url += "?token=" + impl_->options.token;
-  return url;
+  return viewer_url("http", impl_->options.bind.address, impl_->port, impl_->options.token);
 }
 
 const ConsoleCounters& ConsoleServer::counters() const {

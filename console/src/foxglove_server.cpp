@@ -391,11 +391,7 @@ std::uint16_t FoxgloveServer::port() const {
 }
 
 std::string FoxgloveServer::url() const {
-  const auto& a = impl_->options.bind.address;
-  const std::string host = a.find(':') != std::string::npos ? "[" + a + "]" : a;
-  std::string url = "ws://" + host + ":" + std::to_string(impl_->port) + "/";
-  if (!impl_->options.token.empty()) url += "?token=" + impl_->options.token;
-  return url;
+  return viewer_url("ws", impl_->options.bind.address, impl_->port, impl_->options.token);
 }
 
 JsonObject FoxgloveServer::summary() const {

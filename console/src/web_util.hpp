@@ -3,6 +3,7 @@
 // the query string, compared in constant time, and which errors are a client's bad frames.
 #include <sodium.h>
 
+#include <cstdint>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -38,6 +39,15 @@ inline bool is_protocol_error(const boost::beast::error_code& ec) {
   namespace websocket = boost::beast::websocket;
   return ec.category() == websocket::make_error_code(websocket::error::closed).category() &&
          ec != websocket::error::closed;
+}
+
+// scheme://ADDR:PORT/ (an IPv6 address in brackets), with ?token= when there is one.
+inline std::string viewer_url(const std::string& scheme, const std::string& address, std::uint16_t port,
+                              const std::string& token) {
+  const std::string host = address.find(':') != std::string::npos ? "[" + address + "]" : address;
+  std::string url = scheme + "://" + host + ":" + std::to_string(port) + "/";
+  if (!token.empty()) url += "?token=" + token;
+  return url;
 }
 
 // Binds and listens on bind ("localhost" is 127.0.0.1); ConfigError naming the option otherwise.
