@@ -1,7 +1,11 @@
 #!/usr/bin/python3
 """Figures and merged summary of one run folder (from the stations or from telemanip_sim).
 
-Usage: tools/plot_run.py RUN_DIR [--no-figures]
+Usage: tools/plot_run.py RUN_DIR|FILE.mcap [--no-figures]
+
+A recording (--record FILE.mcap) is first written back as a run folder beside it, FILE_run/
+(telemanip_replay --export: the same CSVs, schemas and summaries the run wrote), and the
+figures go there.
 
 Reads local.csv, remote.csv, local_summary.json, remote_summary.json; writes summary.json and,
 one per figure of the paper: fig06_orientation.png (gamma^l, gamma^r), fig07_torque_b.png
@@ -11,6 +15,7 @@ fig10_delay.png (T^l + T^r). Prints a short summary.
 import json
 import math
 import os
+import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -214,11 +219,29 @@ def print_summary(s):
         print("  " + line)
 
 
+def replay_program():
+    """telemanip_replay from the build tree (TELEMANIP_BUILD, else ./build), else the installed one."""
+    here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+    build = os.environ.get("TELEMANIP_BUILD", os.path.join(here, "build"))
+    built = os.path.join(build, "remote_station", "telemanip_replay")
+    return built if os.path.exists(built) else "telemanip_replay"
+
+
+def run_folder_of(path):
+    """A run folder as given, or the one a recording is exported into (FILE.mcap -> FILE_run/)."""
+    if not path.endswith(".mcap"):
+        return path
+    out = path[: -len(".mcap")] + "_run"
+    if not os.path.isdir(out):
+        subprocess.run([replay_program(), path, "--export", out, "--show", "0"], check=True, stdout=subprocess.DEVNULL)
+    return out
+
+
 def main():
     if len(sys.argv) < 2:
         print(__doc__)
         return 2
-    run_dir = sys.argv[1]
+    run_dir = run_folder_of(sys.argv[1])
     loc, rem, s, hold = summarize(run_dir)
     if "--no-figures" not in sys.argv:
         figures(run_dir, loc, rem, s, hold)

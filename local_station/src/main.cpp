@@ -348,7 +348,7 @@ int run(int argc, char** argv) {
                        local::local_console_hello, local::local_console_frame);
   const int rc = finish_run("local_station", files, recorder,
                             loop_until_done(o, parts, link, transport, station, console, foxglove.get()));
-  return recording::close_station_recording("local_station", recording.get(), o.record, rc);
+  return recording::close_station_recording("local_station", recording.get(), o.record, files.summary, rc);
 }
 
 }  // namespace

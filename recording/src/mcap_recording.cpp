@@ -189,6 +189,13 @@ McapCounts McapRecording::counts() const {
   return c;
 }
 
+namespace {
+std::string file_text(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+}  // namespace
+
 std::unique_ptr<McapRecording> open_recording(const std::string& path, ChannelSink* live) {
   return path.empty() && live == nullptr ? nullptr : std::make_unique<McapRecording>(path, live);
 }
@@ -198,9 +205,7 @@ void record_rows(McapRecording* recording, const std::string& program, std::span
   KeyValues run = {{"program", program}, {"build_commit", build_commit()}};
   for (const auto& src : sources) {
     src.csv.set_tap(&recording->add_rows(src.topic, src.columns));
-    std::ifstream in(src.schema_path);
-    run.emplace_back(src.topic.substr(1) + "_schema",
-                     std::string{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()});
+    run.emplace_back(src.topic.substr(1) + "_schema", file_text(src.schema_path));
   }
   recording->add_metadata("run", run);
 }
@@ -210,7 +215,16 @@ EventQueue* record_events(McapRecording* recording, const std::string& name, std
   return recording == nullptr ? nullptr : &recording->add_events(name, std::move(channels), policy);
 }
 
-int close_station_recording(const char* program, McapRecording* recording, const std::string& path, int rc) {
+void record_summaries(McapRecording* recording, std::span<const std::string> summary_paths) {
+  if (recording == nullptr) return;
+  KeyValues entries;
+  for (const auto& p : summary_paths) entries.emplace_back(p.substr(p.find_last_of('/') + 1), file_text(p));
+  recording->add_metadata("summaries", entries);
+}
+
+int close_station_recording(const char* program, McapRecording* recording, const std::string& path,
+                            const std::string& summary_path, int rc) {
+  record_summaries(recording, std::span<const std::string>(&summary_path, 1));
   if (recording == nullptr || recording->close()) return rc;
   std::fprintf(stderr, "%s: writing the recording %s failed\n", program, path.c_str());
   return kExitRunFailed;

@@ -4,12 +4,15 @@
 // recorded configuration (the default) a recording of the same build reproduces every
 // decision; with options changed (--mu, --fd, --dgamma-deg, --tanh-scale, ... any of the
 // remote's control options) or by a changed build it shows what would have been decided.
+// --export DIR also writes the recording's rows back as a run folder (export_rows.hpp); a
+// recording of a local station has nothing to replay and can only be exported.
 // Exit 0 after a replay (whatever it found), 2 on bad options or a file it cannot read.
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
 #include <fstream>
 
+#include "export_rows.hpp"
 #include "replay.hpp"
 #include "telemanip/common/cli.hpp"
 #include "telemanip/common/config_error.hpp"
@@ -24,7 +27,7 @@ namespace {
 
 struct Options {
   std::string recording;
-  std::string diff_csv, summary_json;
+  std::string diff_csv, summary_json, export_dir;
   int show = 20;
   remote::RemoteControlOptions ctl;
 };
@@ -33,6 +36,9 @@ void add_options(OptionTable& t, Options& o) {
   t.group("telemanip_replay");
   t.text("--diff", o.diff_csv, "FILE.csv", "write every differing field: iteration,t_s,field,recorded,replayed");
   t.text("--summary", o.summary_json, "FILE.json", "write the replay's figures as JSON");
+  t.text("--export", o.export_dir, "DIR",
+         "write the recording's rows back as a run folder (local.csv, remote.csv, schemas, summaries) for "
+         "tools/plot_run.py");
   t.integer("--show", o.show, "lines", Range::at_least(0), "differences printed (the first ones)");
   remote::add_remote_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.ports);
@@ -67,9 +73,13 @@ int run(int argc, char** argv) {
   Options o;
   // The recorded configuration is every option's default, so the file comes first.
   const bool asks_help = argc < 2 || argv[1][0] == '-';
+  bool replayable = false;
   if (!asks_help) {
     o.recording = argv[1];
-    o.ctl.station = remote::recorded_remote_config(o.recording);
+    if (const auto cfg = remote::recorded_remote_config_if_any(o.recording)) {
+      o.ctl.station = *cfg;
+      replayable = true;
+    }
   }
   OptionTable table;
   add_options(table, o);
@@ -79,6 +89,12 @@ int run(int argc, char** argv) {
   if (int rc = parse_options(app, table, argc, argv); rc >= 0) return rc;
   if (o.recording.empty()) throw ConfigError("telemanip_replay: give the recording first: telemanip_replay FILE.mcap");
 
+  if (!o.export_dir.empty()) {
+    for (const auto& f : remote::export_rows(o.recording, o.export_dir))
+      std::printf("telemanip_replay: wrote %s\n", f.c_str());
+    if (!replayable) return 0;
+  }
+  if (!replayable) remote::recorded_remote_config(o.recording);  // says why, in one line
   const auto r = remote::replay_recording(o.recording, o.ctl.station);
   std::printf(
       "telemanip_replay: %llu iterations, %llu with a different decision (B in %llu), %llu commands taken%s\n",

@@ -48,12 +48,11 @@ std::string value_text(const json& j) {
 
 }  // namespace
 
-RemoteStationConfig recorded_remote_config(const std::string& path) {
+std::optional<RemoteStationConfig> recorded_remote_config_if_any(const std::string& path) {
   const auto summary = recording::read_mcap(
       path, [](const recording::McapMessageView&) {}, true);
   const std::string text = recording::metadata_value(summary, "remote_config", "json");
-  if (text.empty())
-    throw ConfigError(path + ": no remote_config metadata (not a --record of remote_station or telemanip_sim)");
+  if (text.empty()) return std::nullopt;
   RemoteStationConfig cfg;
   const json j = json::parse(text, nullptr, false);
   if (j.is_discarded()) throw ConfigError(path + ": the remote_config metadata is not JSON");
@@ -63,6 +62,12 @@ RemoteStationConfig recorded_remote_config(const std::string& path) {
     throw ConfigError(
         fmt::format("{}: the remote_config metadata lacks {} fields (another build's recording?)", path, r.missing()));
   return cfg;
+}
+
+RemoteStationConfig recorded_remote_config(const std::string& path) {
+  const auto cfg = recorded_remote_config_if_any(path);
+  if (!cfg) throw ConfigError(path + ": no remote_config metadata (not a --record of remote_station or telemanip_sim)");
+  return *cfg;
 }
 
 ReplayResult replay_recording(const std::string& path, const RemoteStationConfig& cfg) {

@@ -13,6 +13,7 @@
 // decisions caused ("open loop"): the differences say what would have been decided on the
 // states the run went through, not where a changed run would have gone.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,8 @@ struct ReplayResult {
 // The recorded station's configuration ("remote_config" metadata). Throws ConfigError with one
 // line when the file is not a recording of a remote station.
 RemoteStationConfig recorded_remote_config(const std::string& path);
+// The same, or nullopt when the recording has no remote station (a local station's).
+std::optional<RemoteStationConfig> recorded_remote_config_if_any(const std::string& path);
 
 // Replays path with cfg (the recorded configuration, or one changed from it).
 ReplayResult replay_recording(const std::string& path, const RemoteStationConfig& cfg);

@@ -278,7 +278,7 @@ int run(int argc, char** argv) {
                         remote::remote_console_hello, remote::remote_console_frame);
   const int rc = finish_run("remote_station", files, recorder,
                             loop_until_done(o, parts, link, transport, station, console, foxglove.get()));
-  return recording::close_station_recording("remote_station", recording.get(), o.record, rc);
+  return recording::close_station_recording("remote_station", recording.get(), o.record, files.summary, rc);
 }
 
 }  // namespace

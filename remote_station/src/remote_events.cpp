@@ -1,5 +1,9 @@
 #include "telemanip/remote/remote_events.hpp"
 
+#include <string>
+
+#include "telemanip/remote/tactile_layout.hpp"
+
 namespace telemanip::remote {
 
 DecisionFields decision_fields(const GraspDecision& d, const GraspController& g) {
@@ -95,6 +99,18 @@ bool grasp_state(std::span<const std::uint8_t> b, JsonFields& f) {
   return true;
 }
 
+bool grip(std::span<const std::uint8_t> b, JsonFields& f) {
+  auto e = event_record<IterationEvent>(b);
+  f.integer("t_ns", e.t_ns, "the Checker tick [ns]");
+  f.number("f_k_n", e.decision.f_k_n, "N", "grasp force f_k");
+  f.number("f1_n", e.decision.f1_n, "N", "pad 1 force");
+  f.number("f2_n", e.decision.f2_n, "N", "pad 2 force");
+  f.number("f_d_n", e.f_d_n, "N", "desired grasp force f_d");
+  f.number("band_low_n", e.f_d_n - e.force_band_n, "N", "f_d minus the band");
+  f.number("band_high_n", e.f_d_n + e.force_band_n, "N", "f_d plus the band");
+  return true;
+}
+
 // Simulation only: a real hand's iterations have no truth.
 bool truth(std::span<const std::uint8_t> b, JsonFields& f) {
   auto e = event_record<IterationEvent>(b);
@@ -104,6 +120,45 @@ bool truth(std::span<const std::uint8_t> b, JsonFields& f) {
   f.number("gamma_true_rad", e.gamma_true_rad, "rad", "the object's true angle (the simulator)");
   f.number("gamma_r_error_rad", e.decision.gamma_r_rad - e.gamma_true_rad, "rad", "gamma^r minus the truth");
   f.boolean("dropped", e.dropped, "the object has left the grasp");
+  return true;
+}
+
+// Both pads as one foxglove.RawImage (JSON: the pixels in base64), for an Image panel: 13 rows
+// by 13 columns, pad 1 left, a dark column, pad 2 right; a four-wide row is centred; 8 bits,
+// 255 = full scale (3 N on one texel).
+bool pads_image(std::span<const std::uint8_t> b, JsonFields& f) {
+  auto e = event_record<IterationEvent>(b);
+  constexpr int kWidth = 13, kHeight = 13;
+  std::array<std::uint8_t, kWidth * kHeight> px{};
+  const auto& layout = texel_layout();
+  for (int pad = 0; pad < 2; ++pad) {
+    for (std::size_t i = 0; i < layout.size(); ++i) {
+      const int width = layout[i].row < 8 ? 6 : 4;
+      const int x = pad * 7 + layout[i].column + (6 - width) / 2;
+      const auto raw = e.frames[static_cast<std::size_t>(pad)].raw[i];
+      px[static_cast<std::size_t>(layout[i].row * kWidth + x)] = static_cast<std::uint8_t>(raw * 255u / kTexelMaxRaw);
+    }
+  }
+  static constexpr char kB64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string data;
+  for (std::size_t i = 0; i < px.size(); i += 3) {
+    const std::uint32_t n =
+        (px[i] << 16) | ((i + 1 < px.size() ? px[i + 1] : 0) << 8) | (i + 2 < px.size() ? px[i + 2] : 0);
+    data += kB64[(n >> 18) & 63];
+    data += kB64[(n >> 12) & 63];
+    data += i + 1 < px.size() ? kB64[(n >> 6) & 63] : '=';
+    data += i + 2 < px.size() ? kB64[n & 63] : '=';
+  }
+  f.begin("timestamp", "the Checker tick");
+  f.integer("sec", e.t_ns / 1'000'000'000, "[s]");
+  f.integer("nsec", e.t_ns % 1'000'000'000, "[ns]");
+  f.end();
+  f.text("frame_id", "pads", "the two pads side by side");
+  f.integer("width", kWidth, "[px]");
+  f.integer("height", kHeight, "[px]");
+  f.text("encoding", "mono8", "8-bit grey");
+  f.integer("step", kWidth, "[B per row]");
+  f.text("data", data, "the pixels, base64");
   return true;
 }
 
@@ -122,6 +177,8 @@ std::vector<EventChannel> remote_event_channels() {
   c.push_back({kRemoteIteration, "/remote/tactile", "telemanip.remote.Tactile", iteration_view<tactile>});
   c.push_back({kRemoteIteration, "/remote/joints", "telemanip.remote.Joints", iteration_view<joints>});
   c.push_back({kRemoteIteration, "/remote/decision", "telemanip.remote.Decision", iteration_view<decision>});
+  c.push_back({kRemoteIteration, "/remote/pads_image", "foxglove.RawImage", pads_image});
+  c.push_back({kRemoteIteration, "/remote/grip", "telemanip.remote.Grip", grip});
   c.push_back({kRemoteIteration, "/remote/grasp_state", "telemanip.remote.GraspState", grasp_state});
   c.push_back({kRemoteIteration, "/remote/truth", "telemanip.remote.Truth", truth});
   return c;

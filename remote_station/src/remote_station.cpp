@@ -212,6 +212,8 @@ void RemoteStation::record_iteration(const GraspInput& in, const GraspDecision& 
   e.actuation_lag_s = in.actuation_lag_s;
   e.grasp_before = static_cast<std::uint8_t>(before);
   e.decision = decision_fields(d, grasp_);
+  e.f_d_n = cfg_.checker.f_d_n;
+  e.force_band_n = kForceBand_n;
   e.gamma_true_rad = status_.gamma_true_rad;
   e.dropped = status_.dropped;
   events_->push(kRemoteIteration, e);

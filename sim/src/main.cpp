@@ -313,6 +313,8 @@ int run(int argc, char** argv) {
   write_summaries(o, stations, wall_s, console_summary, o.profile ? &profile : nullptr);
   if (foxglove) spdlog::info("telemanip_sim: foxglove {}", foxglove->summary().str());
   if (recording) {
+    const std::string summaries[] = {o.out_dir + "/local_summary.json", o.out_dir + "/remote_summary.json"};
+    recording::record_summaries(recording.get(), summaries);
     if (!recording->close()) {
       spdlog::error("telemanip_sim: writing the recording {} failed", o.record);
       return kExitRunFailed;

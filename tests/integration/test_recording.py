@@ -27,6 +27,8 @@ import testmain  # noqa: E402
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 SIM = os.path.join(BUILD, "sim", "telemanip_sim")
 REPLAY = os.path.join(BUILD, "remote_station", "telemanip_replay")
+PLOT_RUN = os.path.join(ROOT, "tools", "plot_run.py")
+LAYOUT = os.path.join(ROOT, "docs", "layouts", "telemanip.foxglove-layout.json")
 # Not a shipped object: a 36 mm box of friction 0.25, below the Checker's assumed 0.4, that
 # slides under the reach operator (issue #24's hard case).
 SLIPPERY_BOX = """description = "36 mm box, friction 0.25 (a test object)"
@@ -87,7 +89,23 @@ class Recording(unittest.TestCase):
         read = reference_read(path)
         self.assert_rows_recorded(read, "/local", os.path.join(out, "local.csv"))
         self.assert_rows_recorded(read, "/remote", os.path.join(out, "remote.csv"))
-        self.assertEqual(sorted(read["metadata"]), ["remote_config", "run"])
+        self.assertEqual(sorted(read["metadata"]), ["remote_config", "run", "summaries"])
+        # Written back as a run folder, the recording is the run's files byte for byte, and
+        # plot_run.py reads it like a folder.
+        exported = os.path.join(self.tmp.name, "runner_export")
+        subprocess.run([REPLAY, path, "--export", exported, "--show", "0"], check=True, stdout=subprocess.DEVNULL,
+                       timeout=120)
+        for name in ("local.csv", "remote.csv", "local_schema.json", "remote_schema.json", "local_summary.json",
+                     "remote_summary.json"):
+            with open(os.path.join(out, name), "rb") as a, open(os.path.join(exported, name), "rb") as b:
+                self.assertEqual(a.read(), b.read(), name)
+        r = subprocess.run([REPLAY, path, "--export", exported], capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 2)  # never over existing files
+        self.assertIn("never overwrites", r.stderr)
+        plotted = subprocess.run(["/usr/bin/python3", PLOT_RUN, path, "--no-figures"], capture_output=True, text=True,
+                                 timeout=120, env={**os.environ, "TELEMANIP_BUILD": BUILD})
+        self.assertEqual(plotted.returncode, 0, plotted.stderr)
+        self.assertTrue(os.path.exists(os.path.join(out, "run_run", "summary.json")))
         self.assertTrue(read["indexed_agree"])
         self.assertEqual(read["statistics_messages"], read["messages"])
         # An existing file is never overwritten: the program stops at start with one line.
@@ -115,6 +133,20 @@ class Recording(unittest.TestCase):
         self.assertEqual(topics["/local/command_sent"], summary["packets"]["commands_sealed"])
         self.assertEqual(topics["/local/feedback_received"], summary["packets"]["feedback_datagrams"])
         self.assertEqual(summary["recording"]["events_dropped"], 0)
+
+    def assert_layout_resolves(self, read):
+        """Every series and image of the shipped layout names a topic of the recording and a field
+        of that topic's messages."""
+        with open(LAYOUT) as f:
+            layout = json.load(f)
+        paths = [p["value"] for c in layout["configById"].values() for p in c.get("paths", [])]
+        self.assertGreater(len(paths), 10)
+        for p in paths:
+            topic, _, field = p.rpartition(".")
+            self.assertIn(topic, read["last"], p)
+            self.assertIn(field, read["last"][topic], p)
+        self.assertGreater(read["topics"]["/remote/pads_image"], 0)
+        self.assertEqual(read["last"]["/remote/pads_image"]["width"], 13)
 
     def assert_replays_exactly(self, path, summary):
         r = replay(path)
@@ -144,6 +176,7 @@ class Recording(unittest.TestCase):
         self.assertGreaterEqual(read["topics"]["/remote/grasp_state"], 3)  # closing (the first), raising, holding
         self.assertEqual(read["last"]["/remote/grasp_state"]["name"], "holding")
         self.assert_replays_exactly(path, remote)
+        self.assert_layout_resolves(read)
         # Options changed: an assumed friction of 0.2 narrows the cone, and the replay says
         # which decisions would have been B = 1 (or not) on the states the run went through.
         changed = replay(path, "--mu", "0.2")

@@ -92,9 +92,15 @@ struct RecordedRows {
 // is null. The stations record one CSV, the runner both.
 void record_rows(McapRecording* recording, const std::string& program, std::span<const RecordedRows> sources);
 
-// After finish_run(rc): closes a station's recording (if any) once its CSV recorder is closed;
-// a failed write makes the exit code kExitRunFailed, with one line naming the file.
-int close_station_recording(const char* program, McapRecording* recording, const std::string& path, int rc);
+// Each summary file's text as the "summaries" metadata (key: the file's name), so that a
+// recording carries what the run folder does (telemanip_replay --export writes it back).
+void record_summaries(McapRecording* recording, std::span<const std::string> summary_paths);
+
+// After finish_run(rc): records the station's summary, then closes its recording (if any) once
+// its CSV recorder is closed; a failed write makes the exit code kExitRunFailed, with one line
+// naming the file.
+int close_station_recording(const char* program, McapRecording* recording, const std::string& path,
+                            const std::string& summary_path, int rc);
 
 // --record on a station: its events' queue in the recording (nullptr without one).
 EventQueue* record_events(McapRecording* recording, const std::string& name, std::vector<EventChannel> channels,

@@ -6,9 +6,10 @@
 // The records are pushed by the loop into an EventQueue; visit_fields() names their fields
 // once for the JSON writer, the schema and the replay's reader.
 //
-// Channels: /remote/tactile, /remote/joints, /remote/decision, /remote/grasp_state (changes),
-// /remote/truth (simulation only), /remote/command_taken, and the link's /remote/command_received
-// and /remote/feedback_sent.
+// Channels: /remote/tactile, /remote/pads_image (both pads as one foxglove.RawImage),
+// /remote/joints, /remote/decision, /remote/grip (f_k against f_d and its band),
+// /remote/grasp_state (changes), /remote/truth (simulation only), /remote/command_taken, and the
+// link's /remote/command_received and /remote/feedback_sent.
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -71,6 +72,7 @@ struct IterationEvent {
   double actuation_lag_s = 0.0;
   std::uint8_t grasp_before = 0;  // GraspState
   DecisionFields decision;
+  double f_d_n = 0.0, force_band_n = 0.0;  // the grip's target and the band the summaries judge it in
   // Simulation truth (NaN on a real hand).
   double gamma_true_rad = NAN;
   bool dropped = false;
