@@ -16,7 +16,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import docs_meta  # noqa: E402
 
 PROGRAMS = (("local_station", "local_station/local_station"), ("remote_station", "remote_station/remote_station"),
-            ("telemanip_sim", "sim/telemanip_sim"))
+            ("telemanip_sim", "sim/telemanip_sim"), ("telemanip_replay", "remote_station/telemanip_replay"))
 
 
 def collect(build):

@@ -78,8 +78,10 @@ void add_options(OptionTable& t, Options& o) {
   t.flag("--phantom-reset-encoders", o.device.reset_encoders,
          "the arm is held in its reset pose now: reset the encoders (once per power-up)");
   add_station_run_options(t, o.run, "local->remote", "local");
-  t.group("run").text("--record", o.record, "FILE.mcap",
-                      "also record the telemetry rows and the run's schema in an MCAP file (never overwritten)");
+  t.group("run").text(
+      "--record", o.record, "FILE.mcap",
+      "record the run in an MCAP file (never overwritten): every stream (the rows, the device at 1 kHz, the "
+      "controller's port values and energies, the datagrams), the configuration and the summary");
   protocol::add_security_options(t, o.sec, protocol::Role::kInitiator);
   local::add_local_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.controller.ports);

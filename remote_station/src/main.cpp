@@ -67,8 +67,11 @@ void add_options(OptionTable& t, Options& o) {
            "bound of the incoming delay *T^l: a command delayed more than this beyond the session's smallest "
            "delay is refused (too_late; 0: off)");
   t.flag("--allow-unsafe-gains", o.allow_unsafe_gains, "start even if --delay can exceed --tbar-r");
-  t.group("run").text("--record", o.record, "FILE.mcap",
-                      "also record the telemetry rows and the run's schema in an MCAP file (never overwritten)");
+  t.group("run").text(
+      "--record", o.record, "FILE.mcap",
+      "record the run in an MCAP file (never overwritten): every stream (the rows, the datagrams, the tactile "
+      "frames, the Checker's decisions, the grasp state), the configuration and the summary; "
+      "telemanip_replay re-runs the Checker on it");
   protocol::add_security_options(t, o.sec, protocol::Role::kResponder);
   remote::add_remote_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.ports);

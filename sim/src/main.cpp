@@ -57,8 +57,9 @@ void add_options(OptionTable& t, Options& o) {
   t.count("--seed", o.seed, "seed for the channel models (unless a spec sets its own) and tactile noise");
   t.text("--out", o.out_dir, "DIR", "run folder: local.csv, remote.csv, their schemas and both summaries");
   t.text("--record", o.record, "FILE.mcap",
-         "also record both stations' telemetry rows (/local, /remote) and their schemas in an MCAP file (never "
-         "overwritten)");
+         "record the run in an MCAP file (never overwritten): every stream (the rows, the datagrams, the tactile "
+         "frames, the Checker's decisions, the device at 1 kHz), the configuration and the summaries; "
+         "telemanip_replay re-runs the Checker on it");
   t.flag("--quiet", o.quiet, "no progress line");
   t.flag("--realtime", o.realtime, "pace the virtual clock at 1x real time (for --console: watch a run as it happens)");
   t.flag("--profile", o.profile,
