@@ -33,8 +33,8 @@ if(TELEMANIP_REMOTE_SIM_HAND)
 endif()
 
 # telemanip_replay: the Checker re-run offline on a recording (issue #28).
-add_library(telemanip_replay_engine replay/replay.cpp replay/export_rows.cpp)
+add_library(telemanip_replay_engine replay/replay.cpp replay/export_rows.cpp replay/console_replay.cpp)
 target_include_directories(telemanip_replay_engine PUBLIC replay)
-target_link_libraries(telemanip_replay_engine PUBLIC telemanip_remote telemanip_recording)
+target_link_libraries(telemanip_replay_engine PUBLIC telemanip_remote telemanip_local telemanip_console telemanip_recording)
 add_executable(telemanip_replay replay/main.cpp)
 target_link_libraries(telemanip_replay PRIVATE telemanip_replay_engine)

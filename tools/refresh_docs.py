@@ -137,9 +137,11 @@ def measure_sweep():
 
 def measure_console():
     env = dict(os.environ, TELEMANIP_CONSOLE_SCREENSHOT=os.path.join(FIGURES, "console.png"),
+               TELEMANIP_CONSOLE_REPLAY_SCREENSHOT=os.path.join(FIGURES, "console_replay.png"),
                TELEMANIP_CONSOLE_FIGURES=os.path.join(FIGURES, "console.json"))
     print("refresh_docs: running tests/integration/test_console.py", flush=True)
-    subprocess.run([PY, "tests/integration/test_console.py", "ConsoleInBrowser"], cwd=ROOT, env=env, check=True)
+    subprocess.run([PY, "tests/integration/test_console.py", "ConsoleInBrowser", "ConsoleReplayInBrowser"], cwd=ROOT,
+                   env=env, check=True)
     d = figures_json("console")
     d["meta"] = docs_meta.collect("tools/refresh_docs.py --console")
     docs_meta.write_json(os.path.join(FIGURES, "console.json"), d)

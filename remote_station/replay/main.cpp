@@ -6,18 +6,21 @@
 // remote's control options) or by a changed build it shows what would have been decided.
 // --export DIR also writes the recording's rows back as a run folder (export_rows.hpp); a
 // recording of a local station has nothing to replay and can only be exported.
+// --console ADDR:PORT plays the recording into the operator console at --speed (1x) instead.
 // Exit 0 after a replay (whatever it found), 2 on bad options or a file it cannot read.
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
 #include <fstream>
 
+#include "console_replay.hpp"
 #include "export_rows.hpp"
 #include "replay.hpp"
 #include "telemanip/common/cli.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/option_table.hpp"
+#include "telemanip/console/console_options.hpp"
 #include "telemanip/protocol/scheme_ports.hpp"
 #include "telemanip/remote/remote_options.hpp"
 
@@ -29,6 +32,8 @@ struct Options {
   std::string recording;
   std::string diff_csv, summary_json, export_dir;
   int show = 20;
+  double speed = 1.0;
+  console::ConsoleCli console;
   remote::RemoteControlOptions ctl;
 };
 
@@ -40,8 +45,10 @@ void add_options(OptionTable& t, Options& o) {
          "write the recording's rows back as a run folder (local.csv, remote.csv, schemas, summaries) for "
          "tools/plot_run.py");
   t.integer("--show", o.show, "lines", Range::at_least(0), "differences printed (the first ones)");
+  t.number("--speed", o.speed, "x", Range::closed(0.05, 100), "--console: times real time the recording is played at");
   remote::add_remote_control_options(t, o.ctl);
   protocol::add_scheme_port_options(t, o.ctl.station.ports);
+  console::add_console_options(t, o.console);
 }
 
 // The replay's figures, for --summary and the tests.
@@ -89,6 +96,12 @@ int run(int argc, char** argv) {
   if (int rc = parse_options(app, table, argc, argv); rc >= 0) return rc;
   if (o.recording.empty()) throw ConfigError("telemanip_replay: give the recording first: telemanip_replay FILE.mcap");
 
+  if (const auto console_options = console::finish_console_options(o.console, nullptr, 0)) {
+    const auto played = remote::replay_into_console(o.recording, *console_options, o.speed);
+    std::printf("telemanip_replay: played %.1f s into the console (%llu views, %llu frames sent)\n", played.played_s,
+                static_cast<unsigned long long>(played.frames), static_cast<unsigned long long>(played.frames_sent));
+    return 0;
+  }
   if (!o.export_dir.empty()) {
     for (const auto& f : remote::export_rows(o.recording, o.export_dir))
       std::printf("telemanip_replay: wrote %s\n", f.c_str());

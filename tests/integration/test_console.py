@@ -28,6 +28,7 @@ import browser  # noqa: E402
 from test_stations import BUILD, LOCAL, REMOTE, listening_port, wait_for_match  # noqa: E402
 
 SIM = os.path.join(BUILD, "sim", "telemanip_sim")
+REPLAY = os.path.join(BUILD, "remote_station", "telemanip_replay")
 DEG_TO_RAD = math.pi / 180
 # Rest, then a push to +25 deg (beyond every shipped object's reach: B rises), back to 0.
 PROFILE = ((0, 0), (3, 0), (7, 25), (11, 25), (13, 0), (16, 0))
@@ -55,6 +56,17 @@ def raw_http(port, data, read_bytes=4096):
         except socket.timeout:
             pass
         return got
+
+
+def assert_remote_shown_is_recorded(test, shown, by_t):
+    """One remote view the page showed against the remote.csv row of the same instant."""
+    row = by_t.get(round(shown["clock_s"], 6))
+    test.assertIsNotNone(row, f"no remote.csv row at {shown['clock_s']}")
+    test.assertAlmostEqual(shown["gamma_r_deg"], row["gamma_r_rad"] / DEG_TO_RAD, delta=0.006)
+    test.assertAlmostEqual(shown["gamma_l_deg"], row["gamma_l_rx_rad"] / DEG_TO_RAD, delta=0.006)
+    test.assertAlmostEqual(shown["gamma_true_deg"], row["gamma_true_rad"] / DEG_TO_RAD, delta=0.006)
+    test.assertAlmostEqual(shown["f_k_n"], row["fk_n"], delta=0.006)
+    test.assertEqual(shown["b"], row["b"] == 1)
 
 
 class Client(threading.Thread):
@@ -89,6 +101,57 @@ def websocket_handshake(port, path="/ws"):
         reply += s.recv(4096)
     assert reply.startswith(b"HTTP/1.1 101"), reply[:60]
     return s
+
+
+@unittest.skipIf(browser.unavailable(), browser.unavailable() or "")
+class ConsoleReplayInBrowser(unittest.TestCase):
+    """A recording (--record) played into the console (telemanip_replay FILE --console) shows what
+    the run showed: the page's values are the recorded CSV rows of the same instants, both sides
+    of a runner's recording, the pads and fingers drawn (issue #28's console view of a recording)."""
+
+    def test_a_recording_replayed_into_the_console_shows_its_rows(self):
+        tmp = tempfile.TemporaryDirectory(prefix="telemanip_console_replay_")
+        self.addCleanup(tmp.cleanup)
+        profile = os.path.join(tmp.name, "push.csv")
+        with open(profile, "w") as f:
+            f.write("t_s,gamma_target_rad\n" + "".join(f"{t},{g * DEG_TO_RAD}\n" for t, g in PROFILE))
+        out, rec = os.path.join(tmp.name, "run"), os.path.join(tmp.name, "run.mcap")
+        subprocess.run([SIM, "--object", "box40", "--operator", profile, "--duration", "12", "--out", out, "--quiet",
+                        "--record", rec], check=True, stdout=subprocess.DEVNULL, timeout=120)
+        log = os.path.join(tmp.name, "replay.log")
+        replay = subprocess.Popen([REPLAY, rec, "--console", "127.0.0.1:0", "--speed", "1"], stdout=open(log, "w"),
+                                  stderr=subprocess.STDOUT)
+        self.addCleanup(lambda: replay.poll() is None and replay.kill())
+        url = wait_for_match(log, r"console: (http://\S+)", replay, timeout_s=30).group(1)
+        page = browser.Browser(url)
+        self.addCleanup(page.close)
+        page.wait_for("window.tmConsole && tmConsole.shown.local && tmConsole.shown.remote", timeout_s=20)
+        samples, shot = [], None
+        shot_path = os.environ.get("TELEMANIP_CONSOLE_REPLAY_SCREENSHOT") or os.path.join(tmp.name, "replay.png")
+        while replay.poll() is None:
+            got = page.evaluate("JSON.stringify({shown: tmConsole.shown, draws: tmConsole.draws})")
+            if got:
+                samples.append(json.loads(got))
+            remote = samples[-1]["shown"].get("remote") if samples else None
+            if remote and remote["t_s"] > 9.5 and not shot:
+                shot = page.screenshot(shot_path)
+            time.sleep(0.2)
+        self.assertEqual(replay.wait(), 0)
+        rem = {round(r["t_s"], 6): r for r in scenario.read_csv(os.path.join(out, "remote.csv"))}
+        checked = 0
+        for smp in samples:
+            shown = smp["shown"].get("remote")
+            if not shown or shown["t_s"] < 2.5:
+                continue
+            assert_remote_shown_is_recorded(self, shown, rem)
+            checked += 1
+        self.assertGreater(checked, 20)
+        self.assertTrue(any(smp["shown"]["remote"]["b"] for smp in samples if smp["shown"].get("remote")),
+                        "the recorded push to +25 deg raised B: the replay must show it")
+        last = samples[-1]["draws"]
+        for key in ("traces", "pads", "fingers"):
+            self.assertGreater(last[key], 20, key)
+        self.assertIsNotNone(shot)
 
 
 @unittest.skipIf(browser.unavailable(), browser.unavailable() or "")
@@ -192,13 +255,7 @@ class ConsoleInBrowser(unittest.TestCase):
             r_shown = s["shown"].get("remote")
             if not r_shown or r_shown["t_s"] < 2.5:  # before the grasp the status has no checker row
                 continue
-            row = by_t.get(round(r_shown["clock_s"], 6))
-            self.assertIsNotNone(row, f"no remote.csv row at {r_shown['clock_s']}")
-            self.assertAlmostEqual(r_shown["gamma_r_deg"], row["gamma_r_rad"] / DEG_TO_RAD, delta=0.006)
-            self.assertAlmostEqual(r_shown["gamma_l_deg"], row["gamma_l_rx_rad"] / DEG_TO_RAD, delta=0.006)
-            self.assertAlmostEqual(r_shown["gamma_true_deg"], row["gamma_true_rad"] / DEG_TO_RAD, delta=0.006)
-            self.assertAlmostEqual(r_shown["f_k_n"], row["fk_n"], delta=0.006)
-            self.assertEqual(r_shown["b"], row["b"] == 1)
+            assert_remote_shown_is_recorded(self, r_shown, by_t)
             checked += 1
             l_shown = s["shown"]["local"]
             # local.csv has a row every 5 ms; the page shows the tick in between: interpolate.
