@@ -33,6 +33,7 @@ struct OptionTable::Entry {
   std::vector<std::string> levels;
   std::function<void(CLI::App&, Entry&)> register_with;
   std::function<void(const Entry&)> finish;
+  std::function<std::string(const Entry&)> current;  // the value in force, in the option's unit
   // The value as given, in the option's own unit (number and choice entries).
   double staged_number = 0.0;
   std::string staged_text;
@@ -79,6 +80,8 @@ OptionTable& OptionTable::number(std::string name, double& member, std::string u
     if (!automatic) opt->capture_default_str();
     opt->group(self.group);
   };
+  // 12 digits: a value given in deg reads back as given, not as its round trip through rad.
+  e.current = [&member, to_member](const Entry&) { return fmt::format("{:.12g}", member / to_member); };
   e.finish = [&member, to_member, automatic, initial = e.staged_number](const Entry& self) {
     const double v = self.staged_number;
     if (automatic && std::isnan(v)) {
@@ -100,6 +103,7 @@ OptionTable& OptionTable::integer(std::string name, int& member, std::string uni
   Entry& e = add(std::move(name), "integer", std::move(unit), std::move(help));
   e.range = range;
   e.default_text = std::to_string(member);
+  e.current = [&member](const Entry&) { return std::to_string(member); };
   e.register_with = [&member](CLI::App& app, Entry& self) {
     app.add_option(self.name, member, with_unit(self.help, self.unit))->capture_default_str()->group(self.group);
   };
@@ -115,6 +119,7 @@ OptionTable& OptionTable::integer(std::string name, int& member, std::string uni
 OptionTable& OptionTable::count(std::string name, std::uint64_t& member, std::string help) {
   Entry& e = add(std::move(name), "count", "", std::move(help));
   e.default_text = std::to_string(member);
+  e.current = [&member](const Entry&) { return std::to_string(member); };
   e.register_with = [&member](CLI::App& app, Entry& self) {
     app.add_option(self.name, member, self.help)->capture_default_str()->group(self.group);
   };
@@ -124,6 +129,7 @@ OptionTable& OptionTable::count(std::string name, std::uint64_t& member, std::st
 OptionTable& OptionTable::text(std::string name, std::string& member, std::string metavar, std::string help) {
   Entry& e = add(std::move(name), "text", "", std::move(help));
   e.default_text = member;
+  e.current = [&member](const Entry&) { return member; };
   e.register_with = [&member, metavar](CLI::App& app, Entry& self) {
     auto* opt = app.add_option(self.name, member, self.help);
     if (!member.empty()) opt->capture_default_str();
@@ -138,6 +144,7 @@ void OptionTable::add_choice(std::string name, std::vector<std::string> level_na
   e.levels = std::move(level_names);
   e.staged_text = e.levels.at(static_cast<std::size_t>(initial));
   e.default_text = e.staged_text;
+  e.current = [](const Entry& self) { return self.staged_text; };
   e.register_with = [](CLI::App& app, Entry& self) {
     std::string names;
     for (const auto& l : self.levels) names += (names.empty() ? "" : "|") + l;
@@ -158,6 +165,7 @@ void OptionTable::add_choice(std::string name, std::vector<std::string> level_na
 OptionTable& OptionTable::flag(std::string name, bool& member, std::string help) {
   Entry& e = add(std::move(name), "flag", "", std::move(help));
   e.default_text = member ? "on" : "off";
+  e.current = [&member](const Entry&) { return std::string(member ? "on" : "off"); };
   e.register_with = [&member](CLI::App& app, Entry& self) {
     app.add_flag(self.name, member, self.help)->group(self.group);
   };
@@ -174,6 +182,13 @@ void OptionTable::finish() {
   for (const auto& e : entries_) {
     if (e->finish) e->finish(*e);
   }
+}
+
+std::vector<std::pair<std::string, std::string>> OptionTable::resolved() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& e : entries_)
+    if (e->current) out.emplace_back(e->name, e->current(*e));
+  return out;
 }
 
 std::string OptionTable::json() const {

@@ -125,3 +125,31 @@ TEST(OptionTable, TheJsonListsEveryEntryWithItsUnitRangeAndDefault) {
   EXPECT_EQ(j[4]["levels"], nlohmann::json::array({"slow", "fast"}));
   EXPECT_EQ(j[6]["kind"], "flag");
 }
+
+// What --record keeps as the recording's "options" metadata: every option's value in force, in
+// the option's own unit, given or default.
+TEST(OptionTable, TheResolvedValuesAreEveryOptionInItsOwnUnit) {
+  Demo d;
+  CLI::App app;
+  OptionTable t;
+  declare(t, d);
+  t.add_to(app);
+  std::vector<std::string> args = {"--step-deg", "2", "--mode", "fast", "--verbose"};
+  std::reverse(args.begin(), args.end());
+  app.parse(args);
+  t.finish();
+  const auto r = t.resolved();
+  ASSERT_EQ(r.size(), 7u);
+  const auto value = [&](const std::string& name) {
+    for (const auto& [n, v] : r)
+      if (n == name) return v;
+    return std::string("(none)");
+  };
+  EXPECT_EQ(value("--step-deg"), "2");  // deg, as given, not the member's rad
+  EXPECT_EQ(value("--force"), "5");     // the default
+  EXPECT_EQ(value("--stiffness"), "nan");
+  EXPECT_EQ(value("--clients"), "32");
+  EXPECT_EQ(value("--mode"), "fast");
+  EXPECT_EQ(value("--object"), "box40");
+  EXPECT_EQ(value("--verbose"), "on");
+}

@@ -89,7 +89,7 @@ class Recording(unittest.TestCase):
         read = reference_read(path)
         self.assert_rows_recorded(read, "/local", os.path.join(out, "local.csv"))
         self.assert_rows_recorded(read, "/remote", os.path.join(out, "remote.csv"))
-        self.assertEqual(sorted(read["metadata"]), ["remote_config", "run", "summaries"])
+        self.assertEqual(sorted(read["metadata"]), ["options", "remote_config", "run", "summaries"])
         # Written back as a run folder, the recording is the run's files byte for byte, and
         # plot_run.py reads it like a folder.
         exported = os.path.join(self.tmp.name, "runner_export")

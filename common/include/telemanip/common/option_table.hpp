@@ -68,6 +68,9 @@ class OptionTable {
   // After parsing: checks every value against its range and writes the members; throws
   // ConfigError with one line ("--fd must be in (0, 20] N (got 25)").
   void finish();
+  // After finish(): every option's value in force, in its own unit, in table order (--record
+  // keeps them as the "options" metadata of the recording).
+  std::vector<std::pair<std::string, std::string>> resolved() const;
   // [{"group", "name", "kind", "unit", "default", "range", "levels", "help"}], in table order.
   std::string json() const;
 
