@@ -86,6 +86,7 @@ install(PROGRAMS netem_scripts/loopback netem_scripts/netns netem_scripts/vary
 install(FILES netem_scripts/lib.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/netem_scripts)
 install(DIRECTORY console/web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/console)
 install(FILES README.md docs/PROTOCOL.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES docs/layouts/telemanip.foxglove-layout.json DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/layouts)
 # The Python operator client (docs/PROTOCOL.md) and its examples: python3-nacl (Recommends).
 install(DIRECTORY clients/python/telemanip_client DESTINATION ${CMAKE_INSTALL_DATADIR}/telemanip/clients/python
         FILES_MATCHING PATTERN "*.py")

@@ -35,7 +35,7 @@ class Package(unittest.TestCase):
         shutil.copy(os.path.join(objects, "box40.toml"), os.path.join(objects, "only_in_this_tree.toml"))
         log_dir = os.path.join(self.tmp.name, "log_" + os.path.basename(root.rstrip("/")))
         env = {k: v for k, v in os.environ.items() if k != "TELEMANIP_OBJECTS_DIR"}
-        for program in ("remote_station", "local_station", "telemanip_sim", "delay_relay"):
+        for program in ("remote_station", "local_station", "telemanip_sim", "telemanip_replay", "delay_relay"):
             r = subprocess.run([os.path.join(root, "bin", program), "--help"], capture_output=True, text=True, env=env)
             self.assertEqual(r.returncode, 0, program + r.stderr)
         r = subprocess.run([os.path.join(root, "bin", "remote_station"), "--insecure", "--bind", "127.0.0.1:0",
@@ -49,7 +49,8 @@ class Package(unittest.TestCase):
         subprocess.run(["cmake", "--install", BUILD, "--prefix", prefix], check=True, stdout=subprocess.DEVNULL)
         for f in ("share/telemanip/tools/plot_run.py", "share/telemanip/netem_scripts/loopback",
                   "share/telemanip/netem_scripts/lib.sh", "share/telemanip/clients/python/telemanip_client/wire.py",
-                  "share/telemanip/clients/python/examples/sine_operator.py", "share/doc/telemanip/PROTOCOL.md"):
+                  "share/telemanip/clients/python/examples/sine_operator.py", "share/doc/telemanip/PROTOCOL.md",
+                  "share/telemanip/layouts/telemanip.foxglove-layout.json"):
             self.assertTrue(os.path.exists(os.path.join(prefix, f)), f)
         self.run_installed(prefix)
 
