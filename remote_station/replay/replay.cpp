@@ -121,12 +121,13 @@ ReplayResult replay_recording(const std::string& path, const RemoteStationConfig
   std::vector<const RecordedIteration*> its;
   std::uint64_t expected = 1;
   for (const auto& [n, rec] : iterations) {
+    // Missing altogether, or missing one of its three channels: not replayed, counted once.
+    if (n > expected) result.iteration_gaps += n - expected;
+    expected = n + 1;
     if (rec.parts != 7) {
       ++result.iteration_gaps;
       continue;
     }
-    if (n > expected) result.iteration_gaps += n - expected;
-    expected = n + 1;
     steps.push_back({rec.event.t_ns, 1, its.size()});
     its.push_back(&rec);
   }
