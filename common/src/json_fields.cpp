@@ -35,7 +35,7 @@ void JsonFields::key(std::string_view name) {
 }
 
 void JsonFields::schema_field(std::string_view name, std::string_view type, std::string_view description,
-                              std::string_view items) {
+                              std::string_view items, std::string_view content_encoding) {
   key(name);
   out_ += R"({"type":")";
   out_ += type;
@@ -44,6 +44,11 @@ void JsonFields::schema_field(std::string_view name, std::string_view type, std:
     out_ += R"(,"items":{"type":")";
     out_ += items;
     out_ += R"("})";
+  }
+  if (!content_encoding.empty()) {
+    out_ += R"(,"contentEncoding":")";
+    out_ += content_encoding;
+    out_ += '"';
   }
   out_ += R"(,"description":)";
   append_json_string(out_, description);
@@ -128,6 +133,26 @@ JsonFields& JsonFields::integers(std::string_view name, std::span<const std::uin
     fmt::format_to(std::back_inserter(out_), "{}", v[i]);
   }
   out_ += ']';
+  return *this;
+}
+
+JsonFields& JsonFields::base64(std::string_view name, std::span<const std::uint8_t> v, std::string_view meaning) {
+  if (mode_ == Mode::kSchema) {
+    schema_field(name, "string", meaning, {}, "base64");
+    return *this;
+  }
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  key(name);
+  out_ += '"';
+  for (std::size_t i = 0; i < v.size(); i += 3) {
+    const std::uint32_t n = (std::uint32_t{v[i]} << 16) | (i + 1 < v.size() ? std::uint32_t{v[i + 1]} << 8 : 0u) |
+                            (i + 2 < v.size() ? std::uint32_t{v[i + 2]} : 0u);
+    out_ += kAlphabet[(n >> 18) & 63];
+    out_ += kAlphabet[(n >> 12) & 63];
+    out_ += i + 1 < v.size() ? kAlphabet[(n >> 6) & 63] : '=';
+    out_ += i + 2 < v.size() ? kAlphabet[n & 63] : '=';
+  }
+  out_ += '"';
   return *this;
 }
 

@@ -139,16 +139,6 @@ bool pads_image(std::span<const std::uint8_t> b, JsonFields& f) {
       px[static_cast<std::size_t>(layout[i].row * kWidth + x)] = static_cast<std::uint8_t>(raw * 255u / kTexelMaxRaw);
     }
   }
-  static constexpr char kB64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string data;
-  for (std::size_t i = 0; i < px.size(); i += 3) {
-    const std::uint32_t n =
-        (px[i] << 16) | ((i + 1 < px.size() ? px[i + 1] : 0) << 8) | (i + 2 < px.size() ? px[i + 2] : 0);
-    data += kB64[(n >> 18) & 63];
-    data += kB64[(n >> 12) & 63];
-    data += i + 1 < px.size() ? kB64[(n >> 6) & 63] : '=';
-    data += i + 2 < px.size() ? kB64[n & 63] : '=';
-  }
   f.begin("timestamp", "the Checker tick");
   f.integer("sec", e.t_ns / 1'000'000'000, "[s]");
   f.integer("nsec", e.t_ns % 1'000'000'000, "[ns]");
@@ -158,7 +148,7 @@ bool pads_image(std::span<const std::uint8_t> b, JsonFields& f) {
   f.integer("height", kHeight, "[px]");
   f.text("encoding", "mono8", "8-bit grey");
   f.integer("step", kWidth, "[B per row]");
-  f.text("data", data, "the pixels, base64");
+  f.base64("data", px, "the pixels");
   return true;
 }
 

@@ -89,6 +89,18 @@ TEST(JsonFields, TheSchemaIsAnObjectAtEveryLevelWithATypeForEveryField) {
   EXPECT_EQ(j.dump().find("null"), std::string::npos);
 }
 
+TEST(JsonFields, BytesAreBase64WithTheirEncodingInTheSchema) {
+  const std::uint8_t bytes[] = {'M', 'a', 'n', 'y', 0xff};
+  JsonFields m(JsonFields::Mode::kMessage);
+  m.base64("data", bytes, "bytes");
+  EXPECT_EQ(m.finish(), R"({"data":"TWFuef8="})");  // RFC 4648: "Many" + 0xff, one pad
+  JsonFields s(JsonFields::Mode::kSchema);
+  s.base64("data", bytes, "bytes");
+  const auto j = nlohmann::json::parse(s.finish());
+  EXPECT_EQ(j["properties"]["data"]["type"], "string");
+  EXPECT_EQ(j["properties"]["data"]["contentEncoding"], "base64");
+}
+
 std::string temp_path(const char* name) {
   return ::testing::TempDir() + name;
 }

@@ -33,6 +33,9 @@ class JsonFields {
   JsonFields& numbers(std::string_view name, std::span<const double> v, std::string_view unit,
                       std::string_view meaning);  // non-finite entries written as 0 and flagged in meaning
   JsonFields& integers(std::string_view name, std::span<const std::uint16_t> v, std::string_view meaning);
+  // Bytes as a base64 string, "contentEncoding": "base64" in the schema (how Foxglove's JSON
+  // schemas carry bytes, e.g. foxglove.RawImage's data).
+  JsonFields& base64(std::string_view name, std::span<const std::uint8_t> v, std::string_view meaning);
   // A nested object: begin(name, meaning) ... end().
   JsonFields& begin(std::string_view name, std::string_view meaning);
   JsonFields& end();
@@ -45,7 +48,7 @@ class JsonFields {
   template <typename I>
   JsonFields& whole_number(std::string_view name, I v, std::string_view meaning);
   void schema_field(std::string_view name, std::string_view type, std::string_view description,
-                    std::string_view items = {});
+                    std::string_view items = {}, std::string_view content_encoding = {});
 
   Mode mode_;
   std::string out_;
