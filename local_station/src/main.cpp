@@ -339,8 +339,7 @@ int run(int argc, char** argv) {
                                           local::local_schema_context(parts.config, parts.rate_hz));
   const auto columns = column_specs<local::LocalRow>();
   const recording::RecordedRows rows[] = {{"/local", columns, recorder, files.schema}};
-  recording::record_rows(recording.get(), "local_station", rows);
-  if (recording) recording->add_metadata("options", table.resolved());
+  recording::record_rows(recording.get(), "local_station", rows, table.resolved());
   auto station_ptr = local::make_local(parts, link, &recorder);
   local::LocalStation& station = *station_ptr;
   local::record_local_events(recording.get(), station);

@@ -58,7 +58,8 @@ class Cursor {
 
 class Reader {
  public:
-  Reader(const std::string& path, const std::function<void(const McapMessageView&)>& f) : path_(path), f_(f) {}
+  // Without f, the chunks (the messages) are skipped unread: metadata only.
+  Reader(const std::string& path, const std::function<void(const McapMessageView&)>* f) : path_(path), f_(f) {}
 
   // Records one after the other; false once Data End is reached.
   bool records(std::string_view bytes, bool top_level, bool allow_truncated) {
@@ -111,11 +112,12 @@ class Reader {
         const auto it = channels_.find(id);
         if (it == channels_.end()) throw ConfigError(path_ + ": a message on a channel never defined");
         ++summary_.messages;
-        f_(McapMessageView{it->second, seq, log, pub, r.rest()});
+        (*f_)(McapMessageView{it->second, seq, log, pub, r.rest()});
         break;
       }
       case kChunk:
-        chunk(r);
+        ++summary_.chunks;
+        if (f_ != nullptr) chunk(r);
         break;
       case kMetadata: {
         std::string name(r.str());
@@ -127,34 +129,31 @@ class Reader {
     }
   }
   void chunk(Cursor& r) {
-    ++summary_.chunks;
     r.le<std::uint64_t>();  // message start time
     r.le<std::uint64_t>();  // message end time
     const auto size = r.le<std::uint64_t>();
     const auto crc = r.le<std::uint32_t>();
     const std::string compression(r.str());
     const auto stored = r.take(r.le<std::uint64_t>());
-    std::string_view records = stored;
+    std::string_view records_view = stored;
     if (compression == "zstd") {
       plain_.resize(size);
       const std::size_t n = ZSTD_decompress(plain_.data(), size, stored.data(), stored.size());
       if (ZSTD_isError(n) || n != size) throw ConfigError(path_ + ": a zstd chunk does not decompress");
-      records = plain_;
+      records_view = plain_;
     } else if (!compression.empty()) {
       throw ConfigError(path_ + ": chunks compressed with '" + compression + "' are not supported (zstd or none)");
     }
     if (crc != 0) {
       const auto got = static_cast<std::uint32_t>(
-          crc32(0, reinterpret_cast<const Bytef*>(records.data()), static_cast<uInt>(records.size())));
+          crc32(0, reinterpret_cast<const Bytef*>(records_view.data()), static_cast<uInt>(records_view.size())));
       if (got != crc) throw ConfigError(path_ + ": a chunk's CRC does not match its records");
     }
-    const std::string copy(records);  // plain_ is reused by the next chunk
-    records_in(copy);
+    records(records_view, false, false);  // done before the next chunk reuses plain_
   }
-  void records_in(std::string_view bytes) { records(bytes, false, false); }
 
   const std::string& path_;
-  const std::function<void(const McapMessageView&)>& f_;
+  const std::function<void(const McapMessageView&)>* f_;
   std::map<std::uint16_t, std::string> schemas_;
   std::map<std::uint16_t, McapChannelInfo> channels_;
   std::string plain_;
@@ -163,7 +162,8 @@ class Reader {
 
 }  // namespace
 
-McapReadSummary read_mcap(const std::string& path, const std::function<void(const McapMessageView&)>& f,
+namespace {
+McapReadSummary read_file(const std::string& path, const std::function<void(const McapMessageView&)>* f,
                           bool allow_truncated) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot be opened");
@@ -175,6 +175,16 @@ McapReadSummary read_mcap(const std::string& path, const std::function<void(cons
   if (!reader.summary().complete && !allow_truncated)
     throw ConfigError(path + ": the MCAP file has no Data End (cut off while it was written?)");
   return std::move(reader.summary());
+}
+}  // namespace
+
+McapReadSummary read_mcap(const std::string& path, const std::function<void(const McapMessageView&)>& f,
+                          bool allow_truncated) {
+  return read_file(path, &f, allow_truncated);
+}
+
+McapReadSummary read_mcap_metadata(const std::string& path) {
+  return read_file(path, nullptr, true);
 }
 
 std::string metadata_value(const McapReadSummary& s, const std::string& record, const std::string& key) {

@@ -15,17 +15,11 @@
 
 namespace telemanip::recording {
 
-namespace {
-void json_string(std::string& out, std::string_view s) {
-  append_json_string(out, s);
-}
-}  // namespace
-
 std::string row_json_schema(std::span<const ColumnSpec> columns) {
   std::string s = R"({"type":"object","properties":{)";
   for (std::size_t i = 0; i < columns.size(); ++i) {
     if (i) s += ',';
-    json_string(s, columns[i].name);
+    append_json_string(s, columns[i].name);
     s += R"(:{"type":"number","description":)";
     std::string d(columns[i].meaning);
     d += " [";
@@ -35,7 +29,7 @@ std::string row_json_schema(std::span<const ColumnSpec> columns) {
       d += k == 0 ? " " : ", ";
       d += std::to_string(k) + " = " + std::string(columns[i].levels[k]);
     }
-    json_string(s, d);
+    append_json_string(s, d);
     s += '}';
   }
   s += "}}";
@@ -54,7 +48,7 @@ class McapRecording::Rows final : public RowTap {
       if (!std::isfinite(row[i])) continue;  // JSON has no NaN, and the schema has no nulls
       if (!first) json_ += ',';
       first = false;
-      json_string(json_, names_[i].name);
+      append_json_string(json_, names_[i].name);
       fmt::format_to(std::back_inserter(json_), ":{:.9g}", row[i]);
     }
     json_ += '}';
@@ -200,7 +194,8 @@ std::unique_ptr<McapRecording> open_recording(const std::string& path, ChannelSi
   return path.empty() && live == nullptr ? nullptr : std::make_unique<McapRecording>(path, live);
 }
 
-void record_rows(McapRecording* recording, const std::string& program, std::span<const RecordedRows> sources) {
+void record_rows(McapRecording* recording, const std::string& program, std::span<const RecordedRows> sources,
+                 const KeyValues& options) {
   if (recording == nullptr) return;
   KeyValues run = {{"program", program}, {"build_commit", build_commit()}};
   for (const auto& src : sources) {
@@ -208,6 +203,7 @@ void record_rows(McapRecording* recording, const std::string& program, std::span
     run.emplace_back(src.topic.substr(1) + "_schema", file_text(src.schema_path));
   }
   recording->add_metadata("run", run);
+  recording->add_metadata("options", options);
 }
 
 EventQueue* record_events(McapRecording* recording, const std::string& name, std::vector<EventChannel> channels,

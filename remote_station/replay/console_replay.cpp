@@ -101,9 +101,13 @@ local::LocalStatus local_status_of(const json& row, std::int64_t start_ns) {
   return s;
 }
 
-json schema_parameters(const recording::McapReadSummary& summary, const std::string& station) {
-  const json schema = json::parse(recording::metadata_value(summary, "run", station + "_schema"), nullptr, false);
-  return schema.is_object() && schema.contains("parameters") ? schema["parameters"] : json::object();
+// One part ("parameters", "labels") of a station's recorded schema file, or {}.
+json schema_part(const json& schema, const char* part) {
+  return schema.is_object() && schema.contains(part) ? schema[part] : json::object();
+}
+
+json recorded_schema(const recording::McapReadSummary& summary, const std::string& station) {
+  return json::parse(recording::metadata_value(summary, "run", station + "_schema"), nullptr, false);
 }
 
 }  // namespace
@@ -137,7 +141,9 @@ ConsoleReplayResult replay_into_console(const std::string& recording, const cons
   if (!has_local && !has_remote) throw ConfigError(recording + ": no /local or /remote rows to show");
 
   // The configurations the pages are drawn against, from the run's schema parameters.
-  const json lp = schema_parameters(summary, "local"), rp = schema_parameters(summary, "remote");
+  const json remote_schema = recorded_schema(summary, "remote");
+  const json lp = schema_part(recorded_schema(summary, "local"), "parameters");
+  const json rp = schema_part(remote_schema, "parameters");
   local::LocalConsoleConfig local_config;
   local_config.controller.k = lp.value("k", local_config.controller.k);
   local_config.controller.d = lp.value("d", local_config.controller.d);
@@ -151,11 +157,7 @@ ConsoleReplayResult replay_into_console(const std::string& recording, const cons
   local_config.tbar_r_s = lp.value("tbar_r_s", local_config.tbar_r_s);
   local_config.rate_hz = lp.value("rate_hz", local_config.rate_hz);
   RemoteConsoleConfig remote_config;
-  const json labels = [&] {
-    const json schema = json::parse(recording::metadata_value(summary, "run", "remote_schema"), nullptr, false);
-    return schema.is_object() && schema.contains("labels") ? schema["labels"] : json::object();
-  }();
-  remote_config.object = labels.value("object", "recorded");
+  remote_config.object = schema_part(remote_schema, "labels").value("object", "recorded");
   remote_config.f_d_n = rp.value("f_d_n", remote_config.f_d_n);
   remote_config.force_band_n = rp.value("force_band_n", remote_config.force_band_n);
   remote_config.alpha_rad = rp.value("alpha_rad", remote_config.alpha_rad);

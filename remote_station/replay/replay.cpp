@@ -49,8 +49,7 @@ std::string value_text(const json& j) {
 }  // namespace
 
 std::optional<RemoteStationConfig> recorded_remote_config_if_any(const std::string& path) {
-  const auto summary = recording::read_mcap(
-      path, [](const recording::McapMessageView&) {}, true);
+  const auto summary = recording::read_mcap_metadata(path);
   const std::string text = recording::metadata_value(summary, "remote_config", "json");
   if (text.empty()) return std::nullopt;
   RemoteStationConfig cfg;

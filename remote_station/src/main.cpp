@@ -269,8 +269,7 @@ int run(int argc, char** argv) {
                                             remote::remote_schema_context(station, parts.object_name));
   const auto columns = column_specs<remote::RemoteRow>();
   const recording::RecordedRows rows[] = {{"/remote", columns, recorder, files.schema}};
-  recording::record_rows(recording.get(), "remote_station", rows);
-  if (recording) recording->add_metadata("options", table.resolved());
+  recording::record_rows(recording.get(), "remote_station", rows, table.resolved());
   remote::record_remote_events(recording.get(), station);
   spdlog::info("remote_station: {} with {}, listening on {}, delay '{}', estimator {}, {}", parts.hand->name(),
                parts.object_description, Endpoint{bind_ep.address, transport.local_port()}.to_string(), o.run.delay,

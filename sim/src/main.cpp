@@ -295,8 +295,7 @@ int run(int argc, char** argv) {
   const recording::RecordedRows rows[] = {
       {"/local", local_columns, stations.local_csv, o.out_dir + "/local_schema.json"},
       {"/remote", remote_columns, stations.remote_csv, o.out_dir + "/remote_schema.json"}};
-  recording::record_rows(recording.get(), "telemanip_sim", rows);
-  if (recording) recording->add_metadata("options", table.resolved());
+  recording::record_rows(recording.get(), "telemanip_sim", rows, table.resolved());
   // Virtual time has no deadline: a full queue waits, so the recording is whole and the same
   // on every run. Paced at real time it drops and counts, like the real programs.
   const auto policy = o.realtime ? EventQueue::FullPolicy::kDrop : EventQueue::FullPolicy::kWait;

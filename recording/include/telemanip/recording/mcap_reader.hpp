@@ -39,6 +39,9 @@ struct McapReadSummary {
 McapReadSummary read_mcap(const std::string& path, const std::function<void(const McapMessageView&)>& f,
                           bool allow_truncated = false);
 
+// The metadata records alone: the chunks are skipped, not decompressed (messages stays 0).
+McapReadSummary read_mcap_metadata(const std::string& path);
+
 // The value of key in a metadata record, or "" if either is absent.
 std::string metadata_value(const McapReadSummary& s, const std::string& record, const std::string& key);
 

@@ -88,9 +88,11 @@ struct RecordedRows {
 };
 
 // Taps each CSV recorder and writes the "run" metadata record: the program, the build commit
-// and each schema file's text (as "<topic without its slash>_schema"). Nothing when recording
-// is null. The stations record one CSV, the runner both.
-void record_rows(McapRecording* recording, const std::string& program, std::span<const RecordedRows> sources);
+// and each schema file's text (as "<topic without its slash>_schema"); and the "options" record:
+// the program's resolved options (OptionTable::resolved()). Nothing when recording is null. The
+// stations record one CSV, the runner both.
+void record_rows(McapRecording* recording, const std::string& program, std::span<const RecordedRows> sources,
+                 const KeyValues& options);
 
 // Each summary file's text as the "summaries" metadata (key: the file's name), so that a
 // recording carries what the run folder does (telemanip_replay --export writes it back).
