@@ -84,6 +84,7 @@ void Checker::new_grasp() {
   beta_per_rad_[0] = beta_per_rad_[1] = 0.0;
   blocked_sign_ = latched_sign_ = last_rotation_sign_ = 0.0;
   latched_cause_ = BCause::kNone;
+  near_side_iterations_ = 0;
   prev_rotation_ = 0.0;
   recent_beta_count_ = 0;
 }
@@ -112,6 +113,7 @@ void Checker::learn_from_slip(const CheckerInput& in) {
   if (direction != 0.0) {
     latched_sign_ = direction;
     latched_cause_ = BCause::kSlip;
+    near_side_iterations_ = 0;
     blocked_sign_ = direction;
   }
 }
@@ -157,13 +159,19 @@ Checker::Plan Checker::plan(const CheckerInput& in, const GraspGeometry& g, doub
 }
 
 // True while a latched B episode freezes the rotation. The latch ends when the command
-// reverses past the release deadband (then the step back retraces valid ground).
+// reverses past the release deadband (then the step back retraces valid ground), or when it
+// has stood at or behind gamma^r for the dwell: it then asks for no movement in the refused
+// direction, and holding still is possible. A command still pushing, however slightly, never
+// releases, so the wall's pull on the operator cannot split one push into several episodes.
 bool Checker::rotation_frozen(const CheckerInput& in) {
   if (latched_sign_ == 0.0) return false;
   const double toward_command = latched_sign_ * (in.gamma_l_rad - in.gamma_r_rad);
-  if (toward_command < -params_.release_deadband_rad || !in.allow_rotation) {
+  near_side_iterations_ = toward_command <= 0.0 ? near_side_iterations_ + 1 : 0;
+  if (toward_command < -params_.release_deadband_rad || !in.allow_rotation ||
+      near_side_iterations_ >= params_.release_dwell_iterations) {
     latched_sign_ = 0.0;
     latched_cause_ = BCause::kNone;
+    near_side_iterations_ = 0;
     return false;
   }
   return true;
@@ -241,6 +249,7 @@ bool Checker::try_rotation(const CheckerInput& in, const GraspGeometry& g, doubl
     return true;
   }
   latched_sign_ = rotation > 0.0 ? 1.0 : -1.0;  // refused: B latched for this push
+  near_side_iterations_ = 0;
   latched_cause_ = reachable ? BCause::kFrictionCone : BCause::kReach;
   return false;
 }

@@ -130,3 +130,30 @@ TEST(CheckerWall, NoStepPassesTheConeTestOnTheSignOfTheEstimate) {
   EXPECT_TRUE(toward_zero.b);
   EXPECT_EQ(toward_zero.applied_rotation_rad, 0.0);
 }
+
+// A jam found by the slip grid (36 mm box, mu 0.25, `reach`): after a refused push the operator
+// came back and stopped 0.13 deg on the near side of gamma^r, short of the release deadband,
+// and B stayed 1 for 5 s with nothing asked that the hand could not do. Standing at or
+// behind gamma^r ends the episode after the dwell; still pushing, however slightly, does not.
+TEST(CheckerWall, ACommandThatStopsJustBehindTheEstimateEndsTheEpisodeAfterTheDwell) {
+  CheckerParams params;
+  params.rotation_reserve_rad = 80 * kDegToRad;  // every rotation is beyond reach
+  Checker c(params);
+  auto in = input_for(symmetric_pinch(0.020, 3.0), 10, 0);
+  ASSERT_TRUE(c.step(in).b);
+  in.gamma_l_rad = 0.01 * kDegToRad;  // pushing a hair: the same episode, for ever
+  for (int i = 0; i < 3 * params.release_dwell_iterations; ++i) ASSERT_TRUE(c.step(in).b) << i;
+  // The jam bar: B = 1 at most 1 s (20 iterations at the default 20 Hz) once the command is back.
+  ASSERT_LE(params.release_dwell_iterations, 20);
+  in.gamma_l_rad = -0.8 * params.release_deadband_rad;  // back, inside the deadband
+  for (int i = 1; i < params.release_dwell_iterations; ++i) {
+    const auto out = c.step(in);
+    ASSERT_TRUE(out.b) << "released before the dwell, at " << i;
+    ASSERT_TRUE(out.diag.latched);
+  }
+  const auto released = c.step(in);
+  EXPECT_FALSE(released.diag.latched);
+  EXPECT_FALSE(released.b) << "the command asks for nothing the hand cannot do";
+  EXPECT_LE(released.applied_rotation_rad, 0.0) << "the way back, or no rotation; never the refused one";
+  EXPECT_TRUE(released.moved);
+}

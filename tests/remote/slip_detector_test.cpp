@@ -117,3 +117,75 @@ TEST(SlipDetector, AfterASlipTheReferenceMovesAndTheCorrectionIsTaken) {
   f.det.steps_moved(v.lost_rad);
   for (int i = 0; i < 100; ++i) EXPECT_FALSE(f.frame(0.15, 0.12).slip) << i;
 }
+
+// Found on a 44 mm box at mu 0.5 (tools/slip_grid.py): the object slid 2 deg back while the
+// hand rotated, the Checker refused the next step, and the object settled behind the hand
+// with the hand still. k fitted to the levels of all in-cone frames read that offset between
+// two in-cone stretches as a slope (k 0.96 -> below 0.3) and the detector stood down for the
+// rest of the grasp. Fitted to frame-to-frame increments, an offset is no slope.
+TEST(SlipDetector, AnOffsetBetweenInConeStretchesDoesNotTeachThatTheNormalsStopFollowing) {
+  Feeder f;
+  f.learn_following();
+  const double before = f.det.follow_ratio();
+  for (int round = 0; round < 6; ++round) {
+    // Out past the cone's edge, where the object falls 2 deg behind unseen (a slip below the
+    // thresholds), then back inside with the same ratio as before, and out again.
+    for (int i = 0; i < 20; ++i) f.frame(0.1, 0.08, 0.3);
+    f.frame(0.0, -2.0, 0.3);
+    for (int i = 0; i < 40; ++i) f.frame(-0.1, -0.08, 0.05);
+    for (int i = 0; i < 20; ++i) f.frame(0.1, 0.08, 0.05);
+  }
+  EXPECT_NEAR(f.det.follow_ratio(), before, 0.05);
+  EXPECT_TRUE(f.frame(0.1, 0.08, 0.3).watching);
+}
+
+// The same box: the residual crossed the creep threshold 50 ms after the Checker had refused
+// the next step at the cone's edge. A hand that rotated within creep_window_s still counts.
+TEST(SlipDetector, ASlipThatShowsInFullJustAfterTheHandStoppedIsStillASlip) {
+  Feeder f;
+  f.learn_following();
+  for (int i = 0; i < 10; ++i) f.frame(0.15, 0.12);
+  for (int i = 0; i < 5; ++i) ASSERT_FALSE(f.frame(0.15, -0.05).slip);  // falling behind, under both rules
+  SlipVerdict v;
+  int frames = 0;
+  while (!v.slip && frames < 15) {
+    v = f.frame(0.0, -0.06);  // the hand stopped; the object keeps sliding back for a while
+    ++frames;
+  }
+  ASSERT_TRUE(v.slip);
+  EXPECT_LT(v.direction, 0.0);
+  EXPECT_GT(frames * kFrameNs, 200'000'000) << "this case must test beyond the fast rule's window";
+  EXPECT_LE(frames * kFrameNs, 500'000'000);
+}
+
+// box_heavy (mu 1.0, pd-damping, seed 7): at the cone's edge one contact rocked onto its pad's
+// edge and that pad's normal fell 3.5 deg behind while the other stayed on the true angle.
+// Nothing slid. A slip turns the object between both pads, so one normal alone is no slip.
+TEST(SlipDetector, OneNormalFallingBehindAloneIsNoSlip) {
+  SlipDetector det;
+  std::int64_t t = 0;
+  double steps = 0.0, psi = 0.0;
+  for (int i = 0; i < 120; ++i) {  // learn k ~ 0.8 out and back
+    const double s = i < 40 || i >= 80 ? 1.0 : -1.0;
+    steps += 0.1 * s;
+    psi += 0.08 * s;
+    det.observe(t += kFrameNs, {psi * kDegToRad, psi * kDegToRad}, 0.05, steps * kDegToRad);
+  }
+  double lagging = psi;
+  for (int i = 0; i < 60; ++i) {
+    steps += 0.15;
+    psi += 0.12;
+    lagging += i < 20 ? -0.2 : 0.12;  // one pad's normal falls 4 deg behind, then follows again
+    const auto v = det.observe(t += kFrameNs, {psi * kDegToRad, lagging * kDegToRad}, 0.3, steps * kDegToRad);
+    EXPECT_FALSE(v.slip) << i;
+  }
+  // Both falling behind by the same is the slip it is.
+  SlipVerdict v;
+  for (int i = 0; i < 30 && !v.slip; ++i) {
+    steps += 0.15;
+    psi -= 0.2;
+    lagging -= 0.2;
+    v = det.observe(t += kFrameNs, {psi * kDegToRad, lagging * kDegToRad}, 0.3, steps * kDegToRad);
+  }
+  EXPECT_TRUE(v.slip);
+}

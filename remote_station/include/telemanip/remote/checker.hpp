@@ -22,8 +22,10 @@
 //   limit than it is now. The way back and the force-only step therefore always exist, and
 //   the reserve keeps room for the force-only steps after the last rotation (B cause: reach).
 // - One push beyond reach is one B episode: B latches with the refused direction and the
-//   rotation stays frozen until the command reverses past release_deadband_rad; errors
-//   inside sr_deadband_rad give s_r = 0, so B cannot flicker where s_r changes sign.
+//   rotation stays frozen until the command reverses past release_deadband_rad, or has
+//   stood for release_dwell_iterations on the near side of gamma^r (it asks for nothing the
+//   hand cannot do: holding still is always possible); errors inside sr_deadband_rad give
+//   s_r = 0, so B cannot flicker where s_r changes sign.
 // - With B = 1, from any cause, the rotation is not made but a force-only step (s_r = 0) is,
 //   so the grip keeps regulating f_k while the operator pushes against the wall.
 // - Unknown friction (issue #24): a detected slip (CheckerInput::slip) is B = 1 with cause
@@ -50,19 +52,22 @@ namespace telemanip::remote {
 using devices::HandJoints;  // [left, right]
 
 struct CheckerParams {
-  double f_d_n = 5.0;                                // desired grasp force f_d [N]
-  double lambda_mm_per_n = 0.1;                      // eq. (13) gain [mm/N]
-  double dgamma_rad = 0.25 * kDegToRad;              // Delta_gamma per iteration
-  double mu = 0.4;                                   // assumed minimum friction coefficient (alpha = atan mu)
-  double tanh_scale_per_rad = kRadToDeg;             // eq. (10) argument scale
-  double joint_margin_rad = 5.0 * kDegToRad;         // IK limit margin
-  double beta_trend_smoothing = 0.3;                 // EMA weight of a new beta-per-step sample
-  double beta_trend_limit = 10.0;                    // |d beta / d rotation| clamp (a noisy sample must not explode)
-  double cone_release_rad = 0.05;                    // betas this far inside the cone forget the refused direction
-  double rotation_reserve_rad = 3.0 * kDegToRad;     // extra margin for rotation steps
-  double sr_deadband_rad = 0.1 * kDegToRad;          // |gamma^r - gamma^l| below: s_r = 0
-  double release_deadband_rad = 0.15 * kDegToRad;    // a latched B ends when the
-                                                     // command reverses this far
+  double f_d_n = 5.0;                              // desired grasp force f_d [N]
+  double lambda_mm_per_n = 0.1;                    // eq. (13) gain [mm/N]
+  double dgamma_rad = 0.25 * kDegToRad;            // Delta_gamma per iteration
+  double mu = 0.4;                                 // assumed minimum friction coefficient (alpha = atan mu)
+  double tanh_scale_per_rad = kRadToDeg;           // eq. (10) argument scale
+  double joint_margin_rad = 5.0 * kDegToRad;       // IK limit margin
+  double beta_trend_smoothing = 0.3;               // EMA weight of a new beta-per-step sample
+  double beta_trend_limit = 10.0;                  // |d beta / d rotation| clamp (a noisy sample must not explode)
+  double cone_release_rad = 0.05;                  // betas this far inside the cone forget the refused direction
+  double rotation_reserve_rad = 3.0 * kDegToRad;   // extra margin for rotation steps
+  double sr_deadband_rad = 0.1 * kDegToRad;        // |gamma^r - gamma^l| below: s_r = 0
+  double release_deadband_rad = 0.15 * kDegToRad;  // a latched B ends when the
+                                                   // command reverses this far
+  // ... or when it has stood this many iterations at or behind gamma^r (10 = 0.5 s at the
+  // default 20 Hz): an operator who came back and stopped a hair short of the deadband.
+  int release_dwell_iterations = 10;
   double learned_cone_margin_rad = 2.0 * kDegToRad;  // alpha stays this far inside a beta that slipped
   double min_alpha_rad = 3.0 * kDegToRad;            // the learned cone never shrinks below this
 };
@@ -185,6 +190,7 @@ class Checker {
   // The latched B episode: the refused direction (0 = none) and why.
   double latched_sign_ = 0.0;
   BCause latched_cause_ = BCause::kNone;
+  int near_side_iterations_ = 0;  // consecutive latched iterations with the command not past gamma^r
   // The friction learned from slips in this grasp (learned_ false: the assumed mu).
   bool learned_ = false;
   double learned_alpha_rad_ = 0.0;

@@ -25,6 +25,7 @@ void visit_fields(CheckerParams& c, V& v) {
   v.number("rotation_reserve_rad", c.rotation_reserve_rad, "rad", "reach reserve");
   v.number("sr_deadband_rad", c.sr_deadband_rad, "rad", "s_r deadband");
   v.number("release_deadband_rad", c.release_deadband_rad, "rad", "latch release");
+  v.integer("release_dwell_iterations", c.release_dwell_iterations, "latch release at the near side");
   v.number("learned_cone_margin_rad", c.learned_cone_margin_rad, "rad", "learned cone margin");
   v.number("min_alpha_rad", c.min_alpha_rad, "rad", "smallest learned cone");
 }
@@ -34,9 +35,10 @@ void visit_fields(SlipDetectorParams& s, V& v) {
   v.number("fast_threshold_rad", s.fast_threshold_rad, "rad", "");
   v.number("window_s", s.window_s, "s", "");
   v.number("creep_threshold_rad", s.creep_threshold_rad, "rad", "");
+  v.number("creep_window_s", s.creep_window_s, "s", "");
   v.number("min_beta_rad", s.min_beta_rad, "rad", "");
   v.number("min_follow", s.min_follow, "1", "");
-  v.number("min_spread_rad2", s.min_spread_rad2, "rad^2", "");
+  v.number("prior_weight_rad2", s.prior_weight_rad2, "rad^2", "");
   v.number("prior_follow", s.prior_follow, "1", "");
 }
 
