@@ -142,12 +142,13 @@ void GraspController::watch_for_slip(const GraspGeometry& grasp, const GraspInpu
   const SlipVerdict v = slip_detector_.observe(gin.frame_stamp_ns, psi, std::max(beta[0], beta[1]), steps);
   d.slip_observed = true;
   d.slip_residual_rad = v.residual_rad;
-  if (!v.slip) return;
-  d.slip_alarm = true;
+  if (!v.slip && !v.settled) return;
+  d.slip_alarm = v.slip;
   if (!cfg_.slip_response) return;
   estimator_.rebase(v.lost_rad);
   slip_detector_.steps_moved(v.lost_rad);
   for (auto& s : steps_history_) s.steps_rad += v.lost_rad;  // the same basis as the estimator's
+  if (!v.slip) return;  // the object settling after the last slip: gamma^r follows, nothing more
   in.slip = true;
   // The object fell behind the command (residual < 0): the positive push is what slipped.
   in.slip_direction = -v.direction;

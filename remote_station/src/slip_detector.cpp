@@ -114,11 +114,24 @@ SlipVerdict SlipDetector::observe(std::int64_t stamp_ns, const std::array<double
   const double rotated_creep = steps_rad - back(oldest_creep).steps_rad;
   const bool creep = std::abs(median) > params_.creep_threshold_rad && rotated_creep != 0.0 &&
                      median * (steps_rad - steps_ref_) < 0.0 && median * rotated_creep < 0.0;
-  if (!fast && !creep) return v;
-  v.slip = true;
-  v.lost_rad = median / k;
-  v.direction = median > 0.0 ? 1.0 : -1.0;
-  new_reference(stamp_ns, steps_rad);
+  if (fast || creep) {
+    v.slip = true;
+    v.lost_rad = median / k;
+    v.direction = median > 0.0 ? 1.0 : -1.0;
+    settle_until_ns_ = stamp_ns + s_to_ns(params_.settle_s);
+    settle_direction_ = v.direction;
+    new_reference(stamp_ns, steps_rad);
+    return v;
+  }
+  // After a slip the object often goes on sliding the same way for a while with the hand
+  // still (the Checker refused the next step): measured on a 44 mm box at mu 0.4, 0.4 deg in
+  // the second after the alarm. That is no new slip (no alarm, no B), but gamma^r must follow it.
+  const bool still = std::abs(steps_rad - steps_ref_) < 1e-9;
+  if (stamp_ns <= settle_until_ns_ && still && median * settle_direction_ > params_.settle_threshold_rad) {
+    v.settled = true;
+    v.lost_rad = median / k;
+    new_reference(stamp_ns, steps_rad);
+  }
   return v;
 }
 

@@ -189,3 +189,31 @@ TEST(SlipDetector, OneNormalFallingBehindAloneIsNoSlip) {
   }
   EXPECT_TRUE(v.slip);
 }
+
+// A 44 mm box at mu 0.4 (tools/slip_grid.py): after the alarm the Checker refused the next step
+// and the object went on sliding 0.4 deg the same way with the hand still. No second alarm,
+// but the slide is reported (settled) so that gamma^r follows it; a still hand's flicker is not.
+TEST(SlipDetector, AfterASlipTheFurtherSlideWithTheHandStillIsFollowedWithoutAnAlarm) {
+  Feeder f;
+  f.learn_following();
+  SlipVerdict v;
+  while (!v.slip) v = f.frame(0.15, 0.0);
+  f.steps_deg += v.lost_rad / kDegToRad;
+  f.det.steps_moved(v.lost_rad);
+  double followed_deg = 0.0;
+  for (int i = 0; i < 15; ++i) {  // 0.5 s: the object slides 0.6 deg more, the hand still
+    const auto s = f.frame(0.0, -0.04);
+    EXPECT_FALSE(s.slip) << i;
+    if (s.settled) {
+      EXPECT_LT(s.lost_rad, 0.0);
+      followed_deg += s.lost_rad / kDegToRad;
+      f.steps_deg += s.lost_rad / kDegToRad;
+      f.det.steps_moved(s.lost_rad);
+    }
+  }
+  // 0.6 deg of normal is 0.75 deg of steps at k = 0.8; the last move under the threshold may wait.
+  EXPECT_NEAR(followed_deg, -0.75, 0.3);
+  // Flicker both ways with the hand still, long after: nothing is followed.
+  for (int i = 0; i < 60; ++i) f.frame(0.0, 0.0);
+  for (int i = 0; i < 60; ++i) EXPECT_FALSE(f.frame(0.0, (i % 2 ? 1.0 : -1.0) * 0.5).settled) << i;
+}

@@ -36,6 +36,8 @@ void visit_fields(SlipDetectorParams& s, V& v) {
   v.number("window_s", s.window_s, "s", "");
   v.number("creep_threshold_rad", s.creep_threshold_rad, "rad", "");
   v.number("creep_window_s", s.creep_window_s, "s", "");
+  v.number("settle_s", s.settle_s, "s", "");
+  v.number("settle_threshold_rad", s.settle_threshold_rad, "rad", "");
   v.number("min_beta_rad", s.min_beta_rad, "rad", "");
   v.number("min_follow", s.min_follow, "1", "");
   v.number("prior_weight_rad2", s.prior_weight_rad2, "rad^2", "");

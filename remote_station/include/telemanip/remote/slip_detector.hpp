@@ -28,6 +28,10 @@
 // the Checker has refused the next step), the residual moving against that rotation (the
 // object fell behind the push). A hand still for longer never raises an alarm.
 //
+// After a slip the object may go on sliding the same way with the hand still: for settle_s the
+// detector reports each further move of at least settle_threshold_rad as `settled` (gamma^r is
+// re-based by it; no alarm, no B).
+//
 // When the detector cannot see (it then takes a new reference on every frame):
 // - on a round object the normals stay on the grasp line and turn by their own rule (opposite
 //   to the object on the cylinder and the ellipsoid measured): k < min_follow, and a sliding
@@ -48,8 +52,12 @@ struct SlipDetectorParams {
   double window_s = 0.20;                        // six frames at 30 fps, four Checker periods
   double creep_threshold_rad = 1.5 * kDegToRad;  // residual since the reference
   double creep_window_s = 0.5;                   // the creep rule needs the hand to have rotated within this
-  double min_beta_rad = 0.1;                     // below it no contact is near its cone: not watched
-  double min_follow = 0.3;                       // k below: the normals do not follow the object
+  // After a slip, while the hand stays still, the object's further slide the same way is
+  // followed (SlipVerdict::settled) for settle_s, in moves of at least settle_threshold_rad.
+  double settle_s = 1.5;
+  double settle_threshold_rad = 0.2 * kDegToRad;
+  double min_beta_rad = 0.1;  // below it no contact is near its cone: not watched
+  double min_follow = 0.3;    // k below: the normals do not follow the object
   double prior_weight_rad2 = (0.5 * kDegToRad) * (0.5 * kDegToRad);  // the prior's weight, as squared steps
   double prior_follow = 0.8;  // k before the data: a flat face (the boxes measured)
 };
@@ -63,6 +71,9 @@ struct SlipVerdict {
   double lost_rad = 0.0;      // with a slip: r / k, how far the object went from the steps
                               // estimate: the correction gamma^r needs [rad]
   bool watching = false;      // the object's faces follow the hand and a contact is near its cone
+  // No slip, but the object went on sliding after the last one with the hand still: lost_rad
+  // is the further correction gamma^r needs (no alarm, no B).
+  bool settled = false;
 };
 
 class SlipDetector {
@@ -110,6 +121,8 @@ class SlipDetector {
   double pooled_sxy_ = 0.0, pooled_sxx_ = 0.0;  // the ended stretches' centred sums [rad^2]
   std::array<double, 2> psi_ref_{0.0, 0.0};     // each normal's turn at the reference [rad]
   double steps_ref_ = 0.0;
+  std::int64_t settle_until_ns_ = 0;  // the last slip's settling ends [ns]
+  double settle_direction_ = 0.0;     // and the sign of its residual
   std::array<Sample, kHistory> history_{};
   std::size_t count_ = 0;  // samples since the reference, the reference's own (residual 0) included
 };
