@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Unknown friction, before and after (issue #24): a grid of objects that are not shipped
-(boxes of 30/36/44 mm x true mu 0.25-0.8, a hexagonal prism and a cylinder at low mu) under
+(boxes of 30/36/44 mm x true mu 0.25-0.8, a hexagonal prism and a cylinder at low mu, a
+pentagonal prism (no two faces parallel) at mu 0.3 and 0.7, a heavy 38 mm box at mu 0.6) under
 the `paper` and `reach` operators and the paper delay, with the default texel noise, run with
 --slip-response off (detect and log only: the Checker as before #24) and on (the default),
 over one or more seeds. Judged by the simulator's truth (tools/slip_audit.py).
@@ -23,6 +24,7 @@ BOX_SIZES_MM = (30, 36, 44)
 FRICTIONS = (0.25, 0.3, 0.4, 0.5, 0.8)
 OPERATORS = ("paper", "reach")
 HEX = "[[21.65, -12.5], [21.65, 12.5], [0.0, 25.0], [-21.65, 12.5], [-21.65, -12.5], [0.0, -25.0]]"
+PENT = "[[0.0, 22.0], [-20.9, 6.8], [-12.9, -17.8], [12.9, -17.8], [20.9, 6.8]]"
 
 
 def grid_objects(folder):
@@ -37,6 +39,13 @@ def grid_objects(folder):
         objs.append((f"hexprism43_mu{mu:g}", mu, f'shape = "prism"\nsize_mm = [20.0]\nvertices_mm = {HEX}\n'
                      f"mass_kg = 0.07\nfriction = {mu}\n"))
     objs.append(("cylinder_r17_mu0.2", 0.2, 'shape = "cylinder"\nsize_mm = [17.0, 30.0]\nmass_kg = 0.05\nfriction = 0.2\n'))
+    # No two faces parallel: the pads press on faces tilted 18 deg from the grasp line, so the
+    # grasp starts near its cone and the detector has no in-cone frame to learn k from.
+    for mu in (0.3, 0.7):
+        objs.append((f"pentprism44_mu{mu:g}", mu, f'shape = "prism"\nsize_mm = [20.0]\nvertices_mm = {PENT}\n'
+                     f"mass_kg = 0.07\nfriction = {mu}\n"))
+    # Heavy: the weight takes more of the cone.
+    objs.append(("box38_120g_mu0.6", 0.6, 'shape = "box"\nsize_mm = [38, 38, 38]\nmass_kg = 0.12\nfriction = 0.6\n'))
     out = []
     for name, mu, text in objs:
         path = os.path.join(folder, name + ".toml")
