@@ -10,7 +10,6 @@ Usage: tools/slip_grid.py [--build DIR] [--out DIR] [--seeds N] [--jobs N] [--js
 Prints a Markdown table per mode (worst case over the seeds in each cell) and the worst case
 over the grid."""
 import argparse
-import json
 import os
 import subprocess
 import sys
