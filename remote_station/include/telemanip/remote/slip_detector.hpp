@@ -88,7 +88,7 @@ class SlipDetector {
     steps_ref_ += correction_rad;
     end_stretch();  // the re-base is an offset, never part of a slope
   }
-  // psi per radian of the steps estimate, learned over this grasp (the prior until enough spread).
+  // psi per radian of the steps estimate, learned over this grasp (shrunk toward the prior).
   double follow_ratio() const;
   const SlipDetectorParams& params() const { return params_; }
 
