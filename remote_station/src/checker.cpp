@@ -82,9 +82,8 @@ void Checker::new_grasp() {
   have_prev_beta_ = false;
   trend_known_[0] = trend_known_[1] = false;
   beta_per_rad_[0] = beta_per_rad_[1] = 0.0;
-  blocked_sign_ = latched_sign_ = last_rotation_sign_ = 0.0;
-  latched_cause_ = BCause::kNone;
-  near_side_iterations_ = 0;
+  blocked_sign_ = last_rotation_sign_ = 0.0;
+  latch_ = {};
   prev_rotation_ = 0.0;
   recent_beta_count_ = 0;
 }
@@ -96,7 +95,7 @@ void Checker::new_grasp() {
 // settling back into the cone) teach nothing new.
 void Checker::learn_from_slip(const CheckerInput& in) {
   const double direction = in.slip_direction != 0.0 ? in.slip_direction : last_rotation_sign_;
-  const bool same_episode = latched_cause_ == BCause::kSlip && latched_sign_ == direction;
+  const bool same_episode = latch_.cause == BCause::kSlip && latch_.sign == direction;
   if (!same_episode && recent_beta_count_ > 0) {
     // The median of the recent betas: a single frame's beta can be off by a few degrees.
     const int n = std::min(recent_beta_count_, kBetaHistory);
@@ -111,9 +110,7 @@ void Checker::learn_from_slip(const CheckerInput& in) {
   trend_known_[0] = trend_known_[1] = false;
   have_prev_beta_ = false;  // no trend sample across the slip
   if (direction != 0.0) {
-    latched_sign_ = direction;
-    latched_cause_ = BCause::kSlip;
-    near_side_iterations_ = 0;
+    latch_ = {direction, BCause::kSlip};
     blocked_sign_ = direction;
   }
 }
@@ -164,14 +161,12 @@ Checker::Plan Checker::plan(const CheckerInput& in, const GraspGeometry& g, doub
 // direction, and holding still is possible. A command still pushing, however slightly, never
 // releases, so the wall's pull on the operator cannot split one push into several episodes.
 bool Checker::rotation_frozen(const CheckerInput& in) {
-  if (latched_sign_ == 0.0) return false;
-  const double toward_command = latched_sign_ * (in.gamma_l_rad - in.gamma_r_rad);
-  near_side_iterations_ = toward_command <= 0.0 ? near_side_iterations_ + 1 : 0;
+  if (latch_.sign == 0.0) return false;
+  const double toward_command = latch_.sign * (in.gamma_l_rad - in.gamma_r_rad);
+  latch_.near_side_iterations = toward_command <= 0.0 ? latch_.near_side_iterations + 1 : 0;
   if (toward_command < -params_.release_deadband_rad || !in.allow_rotation ||
-      near_side_iterations_ >= params_.release_dwell_iterations) {
-    latched_sign_ = 0.0;
-    latched_cause_ = BCause::kNone;
-    near_side_iterations_ = 0;
+      latch_.near_side_iterations >= params_.release_dwell_iterations) {
+    latch_ = {};
     return false;
   }
   return true;
@@ -248,9 +243,8 @@ bool Checker::try_rotation(const CheckerInput& in, const GraspGeometry& g, doubl
     last_rotation_sign_ = rotation > 0.0 ? 1.0 : -1.0;
     return true;
   }
-  latched_sign_ = rotation > 0.0 ? 1.0 : -1.0;  // refused: B latched for this push
-  near_side_iterations_ = 0;
-  latched_cause_ = reachable ? BCause::kFrictionCone : BCause::kReach;
+  // Refused: B latched for this push.
+  latch_ = {rotation > 0.0 ? 1.0 : -1.0, reachable ? BCause::kFrictionCone : BCause::kReach};
   return false;
 }
 
@@ -259,9 +253,9 @@ bool Checker::try_rotation(const CheckerInput& in, const GraspGeometry& g, doubl
 void Checker::hold_force(const CheckerInput& in, const GraspGeometry& g, double rotation, double e_n,
                          CheckerOutput& out) {
   auto& dg = out.diag;
-  out.b = latched_sign_ != 0.0;
-  out.cause = out.b ? latched_cause_ : BCause::kNone;
-  out.refused_direction = latched_sign_;
+  out.b = latch_.sign != 0.0;
+  out.cause = out.b ? latch_.cause : BCause::kNone;
+  out.refused_direction = latch_.sign;
   prev_rotation_ = 0.0;
   const Plan hold = plan(in, g, dg.phi_rad, 0.0, e_n, params_.joint_margin_rad);
   if (rotation == 0.0) {

@@ -187,10 +187,15 @@ class Checker {
   // well inside the cone: a step the other way leaves the wall and always passes, so a wall
   // can never deadlock the grasp however noisy the learned trend is.
   double blocked_sign_ = 0.0;
-  // The latched B episode: the refused direction (0 = none) and why.
-  double latched_sign_ = 0.0;
-  BCause latched_cause_ = BCause::kNone;
-  int near_side_iterations_ = 0;  // consecutive latched iterations with the command not past gamma^r
+  // The latched B episode: the refused direction (0 = none), why, and for how many
+  // consecutive iterations the command has not been past gamma^r. A new episode starts the
+  // count afresh by construction.
+  struct Latch {
+    double sign = 0.0;
+    BCause cause = BCause::kNone;
+    int near_side_iterations = 0;
+  };
+  Latch latch_;
   // The friction learned from slips in this grasp (learned_ false: the assumed mu).
   bool learned_ = false;
   double learned_alpha_rad_ = 0.0;
