@@ -4,7 +4,6 @@ the paper delay. The `reach` operator pushes to +70 and -70 deg of gamma^l and c
 `paper` operator meets the wall at +-25 deg. The bars of the contact issue (README figures come
 from tools/contact_audit.py, which computes the same numbers)."""
 import os
-import subprocess
 import sys
 import tempfile
 import unittest
@@ -17,6 +16,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "tools"))
 import contact_audit  # noqa: E402
 import slip_audit  # noqa: E402
+import slip_grid  # noqa: E402
 
 BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(HERE, "..", "..", "build"))
 SIM = os.path.join(BUILD, "sim", "telemanip_sim")
@@ -100,37 +100,27 @@ class ContactTruth(unittest.TestCase):
                     self.assertGreaterEqual(s, 3.0, "gamma^l must stop at least 3 deg short of the target")
 
 
-# Objects that are not shipped, on which the slip grid (tools/slip_grid.py) found a miss that
-# was then fixed: each case is the run that showed it, judged by the same truth figures.
-GRID_CASES = {
+# Cells of the slip grid (tools/slip_grid.py: objects that are not shipped) that missed and were
+# then fixed, each with the operator and seeds of the runs that showed it, judged by the same
+# truth figures.
+GRID_CASES = (
     # The follow ratio fitted to levels collapsed after an unseen slip and the detector stood
     # down: 4.75 s opposite to the command, 8.2 deg off at the end.
-    "box44_mu0.5": ('shape = "box"\nsize_mm = [44, 44, 44]\nmass_kg = 0.08\nfriction = 0.5\n', "paper", (1, 2)),
+    ("box44_mu0.5", "paper", (1, 2)),
     # The operator came back and stopped 0.13 deg behind gamma^r: B stayed 1 for 5 s (a jam).
-    "box36_mu0.25": ('shape = "box"\nsize_mm = [36, 36, 36]\nmass_kg = 0.08\nfriction = 0.25\n', "reach", (1,)),
-}
+    ("box36_mu0.25", "reach", (1,)),
+)
 
 
 class SlipGridCases(unittest.TestCase):
     def test_the_grid_cases_that_missed_hold_the_bars(self):
         with tempfile.TemporaryDirectory(prefix="telemanip_gridcase_") as tmp:
-            runs = []
-            for name, (spec, operator, seeds) in GRID_CASES.items():
-                path = os.path.join(tmp, name + ".toml")
-                with open(path, "w") as f:
-                    f.write(f'description = "slip grid case {name}"\n' + spec)
-                runs += [(name, path, operator, seed) for seed in seeds]
-
-            def run(case):
-                name, path, operator, seed = case
-                out = os.path.join(tmp, f"{name}_{operator}_{seed}")
-                subprocess.run([SIM, "--quiet", "--object", path, "--operator", operator, "--seed", str(seed),
-                                "--out", out], check=True, stdout=subprocess.DEVNULL, timeout=300)
-                return slip_audit.slip_figures(out)
-
+            paths = {name: path for name, _, path in slip_grid.grid_objects(os.path.join(tmp, "objects"))}
+            runs = [(name, operator, seed) for name, operator, seeds in GRID_CASES for seed in seeds]
             with ThreadPoolExecutor(2) as pool:
-                figures = list(pool.map(run, runs))
-            for (name, _, operator, seed), f in zip(runs, figures):
+                figures = list(pool.map(lambda r: slip_grid.run(SIM, paths[r[0]], r[1], "on", r[2],
+                                                                os.path.join(tmp, "_".join(map(str, r)))), runs))
+            for (name, operator, seed), f in zip(runs, figures):
                 with self.subTest(object=name, operator=operator, seed=seed):
                     self.assertLessEqual(f["opposite_s"], 0.2, "time opposite to the command with B = 0")
                     self.assertEqual(f["jam_s"], 0.0, "B = 1 for more than 1 s after the command came back")
@@ -138,7 +128,6 @@ class SlipGridCases(unittest.TestCase):
                     self.assertLessEqual(f["alarms"], 1, "one slip per grasp teaches the cone")
                     if operator == "paper":  # the paper operator ends at 0, within reach
                         self.assertLess(abs(f["final_error_deg"]), 2.0, "final command minus the true angle")
-
 
 if __name__ == "__main__":
     testmain.main()
