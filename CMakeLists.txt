@@ -20,14 +20,18 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 if(TELEMANIP_WERROR)
   add_compile_options(-Werror)
 endif()
-if(TELEMANIP_FUZZ)
-  # Everything in a fuzz tree is instrumented for libFuzzer and the sanitizers (only the fuzz
-  # targets and the libraries they use are built there).
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-endif()
 if(TELEMANIP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(TELEMANIP_FUZZ)
+  # The fuzz targets live in the sanitizer tree (cmake --preset asan), beside the whole suite.
+  if(NOT TELEMANIP_SANITIZE OR NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TELEMANIP_FUZZ needs clang and TELEMANIP_SANITIZE=ON (cmake --preset asan)")
+  endif()
+  # libFuzzer's coverage guidance goes into the libraries the fuzz targets reach (common,
+  # protocol, devices); anywhere else it only slows the sanitizer pass (the pad collider 2.5x).
+  set(TELEMANIP_FUZZ_COVERAGE -fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -18,6 +18,7 @@ add_library(telemanip_common
   ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
 target_include_directories(telemanip_common PUBLIC include)
 # nlohmann: the schema file holds an array of column objects, which JsonObject cannot build.
+target_compile_options(telemanip_common PRIVATE ${TELEMANIP_FUZZ_COVERAGE})  # empty outside the fuzz tree
 target_link_libraries(telemanip_common PUBLIC spdlog::spdlog fmt::fmt CLI11::CLI11 Threads::Threads
                       PRIVATE nlohmann_json::nlohmann_json)
 

@@ -11,4 +11,5 @@ add_library(telemanip_devices
   src/sdh2/sdh2_hand_config.cpp
   src/sdh2/sdh2_hand.cpp)
 target_include_directories(telemanip_devices PUBLIC include)
+target_compile_options(telemanip_devices PRIVATE ${TELEMANIP_FUZZ_COVERAGE})  # empty outside the fuzz tree
 target_link_libraries(telemanip_devices PUBLIC telemanip_common PRIVATE util tomlplusplus::tomlplusplus Threads::Threads)

@@ -17,4 +17,5 @@ add_library(telemanip_protocol
   src/source_budgets.cpp
   src/cookie_jar.cpp)
 target_include_directories(telemanip_protocol PUBLIC include)
+target_compile_options(telemanip_protocol PRIVATE ${TELEMANIP_FUZZ_COVERAGE})  # empty outside the fuzz tree
 target_link_libraries(telemanip_protocol PUBLIC telemanip_common PkgConfig::SODIUM Boost::headers)

@@ -1,42 +1,60 @@
 #!/usr/bin/env bash
-# The project's test command: installs what is missing, builds with warnings as errors,
-# runs the whole test suite (ctest) and a short libFuzzer smoke run of each fuzz target.
-# Usage: scripts/test.sh   (FUZZ_SECONDS=N changes each fuzz smoke run, default 20;
-#                           TELEMANIP_ASAN=1 also runs the whole suite under ASan + UBSan)
+# The project's test command (CI runs exactly this: .ci/run). Installs what is missing, then two
+# passes, each a build with warnings as errors and the whole suite under ctest:
+#   1. build/      GCC, RelWithDebInfo: what the programs are run from.
+#   2. build-asan/ clang, AddressSanitizer + UndefinedBehaviorSanitizer, assertions on, -O1,
+#                  with the libFuzzer targets: the same suite again plus a smoke run of each
+#                  fuzz target (ctest fuzz_smoke_*, 20 s each; -DTELEMANIP_FUZZ_SECONDS=N).
+# Most of the suite waits on real time (1 kHz stations, 60 s scenarios), so the passes overlap:
+# the first pass's suite runs while the sanitizer tree builds, and the sanitizer suite joins it
+# when the build is done. The tests that need the machine to themselves (ctest label `quiet`:
+# the floods, the relay's delay bounds) run last, alone.
+# Usage: scripts/test.sh                          (both passes)
+#        TELEMANIP_SANITIZERS=0 scripts/test.sh   (the first pass only: no sanitizers, no fuzzing)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 bash scripts/install_deps.sh
 jobs=$(nproc)
+logs=$(mktemp -d)
+trap 'rm -rf "$logs"' EXIT
 
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTELEMANIP_WERROR=ON >/dev/null
+cmake --preset default >/dev/null
 cmake --build build -j "$jobs"
 
-ctest --test-dir build --output-on-failure -j "$jobs" --timeout 600
-
-# Fuzz smoke runs: clang + libFuzzer, in their own build tree (only the fuzz targets and the
-# libraries they use, all instrumented). Each target starts from its kept corpus.
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DTELEMANIP_FUZZ=ON -DTELEMANIP_BENCH=OFF >/dev/null
-cmake --build build-fuzz -j "$jobs" --target fuzz_verify_decode fuzz_session_sequence fuzz_handshake fuzz_dsa_frames \
-  fuzz_sdh2_replies
-for target in verify_decode session_sequence handshake dsa_frames sdh2_replies; do
-  corpus=$(mktemp -d)
-  cp tests/fuzz/corpus_${target}/* "$corpus"/
-  log=$(mktemp)
-  if ! ./build-fuzz/tests/fuzz_${target} -max_total_time="${FUZZ_SECONDS:-20}" -print_final_stats=1 \
-      "$corpus" >"$log" 2>&1 || grep -q "SUMMARY:" "$log"; then
-    tail -40 "$log"
-    echo "fuzz smoke fuzz_${target}: FINDING (see above)"
-    exit 1
-  fi
-  echo "fuzz smoke fuzz_${target}: $(grep -E 'stat::number_of_executed_units' "$log" | awk '{print $2}') executions, no findings"
-  rm -rf "$corpus" "$log"
-done
-
-if [ "${TELEMANIP_ASAN:-0}" = 1 ]; then
-  # The whole suite again, built with AddressSanitizer + UndefinedBehaviorSanitizer (Debug).
-  cmake --preset asan >/dev/null
-  cmake --build build-asan -j "$jobs"
-  ctest --preset asan -j "$jobs" --timeout 900
+if [ "${TELEMANIP_SANITIZERS:-1}" = 0 ]; then
+  ctest --test-dir build --output-on-failure -j "$jobs" --timeout 600
+  exit 0
 fi
+
+# One ctest run in the background, its output kept whole and printed when it ends.
+start_suite() {  # NAME CTEST_ARGS...
+  local name=$1
+  shift
+  (ctest "$@" --output-on-failure -j "$jobs" -LE quiet >"$logs/$name.log" 2>&1; echo $? >"$logs/$name.rc") &
+}
+finish_suite() {  # NAME PID
+  wait "$2" || true
+  echo "==== $1 ===="
+  cat "$logs/$1.log"
+  return "$(cat "$logs/$1.rc")"
+}
+
+status=0
+start_suite main --test-dir build --timeout 600
+main_pid=$!
+cmake --preset asan >/dev/null
+if ! cmake --build build-asan -j "$jobs"; then
+  finish_suite main "$main_pid" || true
+  echo "test.sh: the sanitizer tree did not build (above)"
+  exit 1
+fi
+start_suite asan --preset asan --timeout 900
+asan_pid=$!
+finish_suite main "$main_pid" || status=1
+finish_suite asan "$asan_pid" || status=1
+
+echo "==== quiet (alone) ===="
+ctest --test-dir build --output-on-failure -L quiet --timeout 600 || status=1
+ctest --preset asan -L quiet --timeout 900 || status=1
+exit "$status"

@@ -51,9 +51,9 @@ target_compile_definitions(protocol_tests PRIVATE WIRE_VECTORS_FILE="${CMAKE_CUR
 gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 30)
 
 if(TELEMANIP_FUZZ)
-  # The libraries under test are built with -fsanitize=fuzzer-no-link,address,undefined in this
-  # tree (top-level CMakeLists.txt), so libFuzzer's coverage guidance and the sanitizers reach
-  # the codec, the MAC and the session guard, not only the harness.
+  # The libraries under test (common, protocol, devices) are built with -fsanitize=fuzzer-no-link
+  # in this tree (TELEMANIP_FUZZ_COVERAGE), so libFuzzer's coverage guidance and the sanitizers
+  # reach the codec, the MAC, the session guard and the device parsers, not only the harness.
   foreach(target fuzz_verify_decode fuzz_session_sequence fuzz_handshake)
     add_executable(${target} fuzz/${target}.cpp)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
@@ -68,6 +68,16 @@ if(TELEMANIP_FUZZ)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(${target} PRIVATE telemanip_devices)
+  endforeach()
+  # Each target's smoke run is a test of this tree (the sanitizer pass of scripts/test.sh), run
+  # by ctest beside the others.
+  set(TELEMANIP_FUZZ_SECONDS 20 CACHE STRING "Seconds of each libFuzzer smoke run (ctest fuzz_smoke_*)")
+  foreach(name verify_decode session_sequence handshake dsa_frames sdh2_replies)
+    add_test(NAME fuzz_smoke_${name}
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/smoke_run.sh $<TARGET_FILE:fuzz_${name}>
+                     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_${name} ${TELEMANIP_FUZZ_SECONDS}
+                     ${CMAKE_BINARY_DIR}/fuzz-findings/${name})
+    set_tests_properties(fuzz_smoke_${name} PROPERTIES COST ${TELEMANIP_FUZZ_SECONDS} TIMEOUT 300)
   endforeach()
 endif()
 
@@ -137,21 +147,33 @@ add_test(NAME format_check COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/ch
 set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77)
 
 # Integration: the real binaries over localhost, and the virtual-time runner (Python stdlib only).
-foreach(suite stations runner controllers python_client contact_truth relay netem_scripts netns bad_config attacks session_attacks faults package console
-      sweep_engine real_hand phantom recording foxglove)
-  add_test(NAME integration_${suite}
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${suite}.py)
-  set_tests_properties(integration_${suite} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"
+# ARGN: unittest's test names (one class of the file), where a file is split in two tests.
+function(add_integration_test name file)
+  add_test(NAME integration_${name} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_${file}.py ${ARGN})
+  set_tests_properties(integration_${name} PROPERTIES ENVIRONMENT "TELEMANIP_BUILD=${CMAKE_BINARY_DIR}"
                        TIMEOUT 600 SKIP_RETURN_CODE 77)
+endfunction()
+foreach(suite stations runner controllers python_client contact_truth relay netem_scripts netns bad_config session_attacks
+      faults package console sweep_engine real_hand phantom recording foxglove)
+  add_integration_test(${suite} ${suite})
 endforeach()
+add_integration_test(attacks attacks Attacks)
+add_integration_test(attacks_floods attacks Floods)
 # 320 runs of the paper scenario (4 schemes x 8 objects x 10 channel seeds), two at a time.
 set_tests_properties(integration_controllers PROPERTIES TIMEOUT 1800)
-# The flood test asserts loop lateness and the relay test its delay distribution: nothing else
-# runs beside them.
-set_tests_properties(integration_attacks integration_relay PROPERTIES RUN_SERIAL TRUE)
-# Three real-time 1 kHz processes (the emulator runs MuJoCo): alone, like a lab's machines.
-set_tests_properties(integration_real_hand PROPERTIES RUN_SERIAL TRUE)
-# The HD double's 1 kHz servo thread and both stations, the callback's stall watch at 8 ms: alone.
-set_tests_properties(integration_phantom PROPERTIES RUN_SERIAL TRUE)
+# The floods take both cores, and the relay test bounds its largest delay within 5 ms: nothing
+# else runs beside them. The real-time tests (PHANTOM double, real hand) run beside other tests:
+# their 1 kHz loops preempt (SCHED_FIFO servo, 100 us fair slice), measured beside a full build.
+# (label `quiet`: scripts/test.sh runs them after everything else, when the machine is idle).
+set_tests_properties(integration_attacks_floods integration_relay PROPERTIES RUN_SERIAL TRUE LABELS quiet)
+# The longest first (seconds, measured on the 2-core VM; ctest starts the highest COST first and
+# a clean clone has no cost data of its own), so that no long test starts last.
+foreach(cost_and_test 360:controllers 90:session_attacks 85:attacks 70:real_hand 65:phantom 65:stations 65:runner
+        60:faults 45:contact_truth 40:python_client 30:console 25:netns 15:recording 15:sweep_engine)
+  string(REPLACE ":" ";" pair ${cost_and_test})
+  list(GET pair 0 cost)
+  list(GET pair 1 suite)
+  set_tests_properties(integration_${suite} PROPERTIES COST ${cost})
+endforeach()
 # Both use the fixed namespace names tm_local/tm_remote.
 set_tests_properties(integration_netem_scripts integration_netns PROPERTIES RESOURCE_LOCK netns)

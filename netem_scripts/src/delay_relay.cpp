@@ -54,8 +54,7 @@ class Relay {
  public:
   Relay(asio::io_context& io, const Endpoint& listen, const Endpoint& forward, protocol::ChannelModel fwd,
         protocol::ChannelModel back, std::optional<Endpoint> client)
-      : io_(io),
-        front_(io),
+      : front_(io),
         rear_(io),
         forward_(to_asio(forward)),
         timer_(io),
@@ -156,7 +155,6 @@ class Relay {
     });
   }
 
-  asio::io_context& io_;
   udp::socket front_, rear_;
   udp::endpoint forward_, front_sender_, rear_sender_;
   std::optional<udp::endpoint> client_;

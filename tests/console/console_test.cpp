@@ -1,6 +1,7 @@
 // The console's configuration rules and its token; the server itself is tested in a real
 // browser (tests/integration/test_console.py).
 #include <gtest/gtest.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <array>

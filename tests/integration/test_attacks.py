@@ -80,7 +80,9 @@ class Capture(threading.Thread):
         self.sock.close()
 
 
-class Attacks(unittest.TestCase):
+class StationPair(unittest.TestCase):
+    """A key and a remote/local pair started on it; the tests are in the two classes below."""
+
     @classmethod
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_attack_")
@@ -116,6 +118,10 @@ class Attacks(unittest.TestCase):
         remote, port = self.start_remote(run_dir, rt)
         local, local_port = self.start_local(run_dir, port, duration_s, operator, rt)
         return remote, local, port, local_port
+
+
+class Attacks(StationPair):
+    """Forged, replayed, withheld and captured datagrams (ctest: integration_attacks)."""
 
     def test_attack_mix_is_rejected_by_reason_and_the_run_still_tracks(self):
         if os.geteuid() != 0:
@@ -406,6 +412,11 @@ class Attacks(unittest.TestCase):
         print(f"\nconfidentiality: logged values found in clear in {100 * found['insecure', TYPE_COMMAND]:.0f} % of "
               f"commands and {100 * found['insecure', TYPE_FEEDBACK]:.0f} % of feedback; sealed in "
               f"{100 * found['sealed', TYPE_COMMAND]:.0f} % and {100 * found['sealed', TYPE_FEEDBACK]:.0f} %")
+
+
+class Floods(StationPair):
+    """Floods saturate both cores, so ctest runs them apart from the real-time tests
+    (integration_attacks_floods, RESOURCE_LOCK quiet_host)."""
 
     def test_flood_at_both_stations(self):
         run_dir = os.path.join(self.tmp.name, "flood")

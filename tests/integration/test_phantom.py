@@ -4,6 +4,7 @@ remote_station over UDP on localhost. The paper scenario side by side with the s
 device, and the faults the double injects: an HD error, a callback that stops being called and a
 handle let go at a wall, each judged by the device's torque (local.csv) and by the object's true
 angle at the remote (remote.csv)."""
+import concurrent.futures
 import json
 import os
 import pty
@@ -91,19 +92,35 @@ class PhantomOnTheHdDouble(unittest.TestCase):
         subprocess.run([LOCAL, "--keygen", cls.key], check=True, stdout=subprocess.DEVNULL)
         cls.profile = os.path.join(cls.tmp.name, "profile.csv")
         scenario.write_profile(cls.profile)
+        # Every run at once, each pair on its own ports (a pair is ~5 % of a core; the double's
+        # servo thread is SCHED_FIFO): the suite waits ~65 s instead of ~200 s. Each test
+        # judges its own run.
+        runs = {
+            "sim": (cls.paper_run, "sim", [LOCAL], None),
+            "hd": (cls.paper_run, "hd", phantom(), {"TELEMANIP_HD_DOUBLE": "operator=paper"}),
+            "device_fault": (cls.fault_run, "device_fault", "device_fault@8", 3.0),
+            "comm_error": (cls.fault_run, "comm_error", "comm_error@8", 3.0, 20, PHANTOM_FILE_VM, "key"),
+            "stop_calling": (cls.fault_run, "stop_calling", "stop_calling@8", None, 20, PHANTOM_FILE),
+            "release": (cls.fault_run, "release", "release@14", None, 17),
+        }
+        with concurrent.futures.ThreadPoolExecutor(len(runs)) as pool:
+            cls.runs = {name: pool.submit(fn, *args) for name, (fn, *args) in runs.items()}
 
     @classmethod
     def tearDownClass(cls):
         cls.tmp.cleanup()
 
+    @classmethod
+    def paper_run(cls, name, local_cmd, env):
+        """The README's paper scenario: the paper operator, the paper delay, box40 (it meets
+        walls). Returns (the exit codes, the run's directory)."""
+        run_dir = os.path.join(cls.tmp.name, name)
+        return run_pair(run_dir, cls.key, 60, local_cmd, env=env, delay="paper", object_name="box40"), run_dir
+
     def test_paper_scenario_matches_the_simulated_device(self):
-        sim_dir, hd_dir = os.path.join(self.tmp.name, "sim"), os.path.join(self.tmp.name, "hd")
-        # The README's paper scenario: the paper operator, the paper delay, box40 (it meets walls).
-        rc = run_pair(sim_dir, self.key, 60, [LOCAL], delay="paper", object_name="box40")
+        (rc, sim_dir), (hd_rc, hd_dir) = self.runs["sim"].result(), self.runs["hd"].result()
         self.assertEqual(rc, (0, 0), log_tail(sim_dir))
-        rc = run_pair(hd_dir, self.key, 60, phantom(), env={"TELEMANIP_HD_DOUBLE": "operator=paper"}, delay="paper",
-                      object_name="box40")
-        self.assertEqual(rc, (0, 0), log_tail(hd_dir))
+        self.assertEqual(hd_rc, (0, 0), log_tail(hd_dir))
         sim, hd = figures(sim_dir), figures(hd_dir)
         print(f"side by side, simulated device vs HD double: {json.dumps({'sim': sim, 'hd_double': hd})}")
         with open(os.path.join(hd_dir, "local_summary.json")) as f:
@@ -117,11 +134,12 @@ class PhantomOnTheHdDouble(unittest.TestCase):
         self.assertGreaterEqual(hd["true_grip_in_band"], 0.98)
         self.assertGreaterEqual(sim["true_grip_in_band"], 0.98)
 
-    def fault_run(self, name, inject, rearm_after_s=None, duration_s=20, config=PHANTOM_FILE_VM, rearm_by="signal"):
+    @classmethod
+    def fault_run(cls, name, inject, rearm_after_s=None, duration_s=20, config=PHANTOM_FILE_VM, rearm_by="signal"):
         """The scenario profile with `inject` (the double's NAME@SECONDS); SIGUSR1 rearm_after_s
-        after the fault is logged. Returns (local rows, remote rows, local summary, remote summary,
-        the local clock's time of the fault line)."""
-        run_dir = os.path.join(self.tmp.name, name)
+        after the fault is logged. Returns (the local's exit code, local rows, remote rows, local
+        summary, remote summary)."""
+        run_dir = os.path.join(cls.tmp.name, name)
         # The operator's terminal: the station reads `r` + Enter from it (a pty: it is a tty).
         terminal, station_side = pty.openpty()
 
@@ -136,17 +154,22 @@ class PhantomOnTheHdDouble(unittest.TestCase):
                 local.send_signal(signal.SIGUSR1)
 
         try:
-            rc = run_pair(run_dir, self.key, duration_s, phantom(config),
-                          env={"TELEMANIP_HD_DOUBLE": f"operator={self.profile};inject={inject}"},
-                          operator=self.profile, during=operate, stdin=station_side)
+            rc = run_pair(run_dir, cls.key, duration_s, phantom(config),
+                          env={"TELEMANIP_HD_DOUBLE": f"operator={cls.profile};inject={inject}"},
+                          operator=cls.profile, during=operate, stdin=station_side)
         finally:
             os.close(terminal)
             os.close(station_side)
-        self.assertEqual(rc[0], 0)
         local, remote, lsum, rsum = scenario.load(run_dir)
         with open(os.path.join(run_dir, "local.log")) as f:
             events = [line for line in f if "[local] t" not in line]
         lsum["log_events"] = "".join(events[-12:])  # for the failure messages
+        return rc[0], local, remote, lsum, rsum
+
+    def fault_result(self, name):
+        """The fault run's rows and summaries, once its remote ended cleanly."""
+        rc, local, remote, lsum, rsum = self.runs[name].result()
+        self.assertEqual(rc, 0, lsum["log_events"])
         return local, remote, lsum, rsum
 
     def check_held_then_rearmed(self, local, remote, lsum, rsum, fault_s):
@@ -165,18 +188,18 @@ class PhantomOnTheHdDouble(unittest.TestCase):
         self.assertLessEqual(lsum["max_torque_step_nm"], 0.05 * TORQUE_LIMIT_NM)
 
     def test_an_hd_error_holds_the_remote_until_the_operator_rearms(self):
-        local, remote, lsum, rsum = self.fault_run("device_fault", "device_fault@8", rearm_after_s=3.0)
+        local, remote, lsum, rsum = self.fault_result("device_fault")
         self.check_held_then_rearmed(local, remote, lsum, rsum, 8.0)
         self.assertEqual(lsum["device_clock"]["callbacks_lost"], 1)
         self.assertGreater(lsum["device_clock"]["main_thread_steps"], 2500)
 
     def test_the_terminal_key_rearms_after_a_comm_error(self):
-        local, remote, lsum, rsum = self.fault_run("comm_error", "comm_error@8", rearm_after_s=3.0, rearm_by="key")
+        local, remote, lsum, rsum = self.fault_result("comm_error")
         self.check_held_then_rearmed(local, remote, lsum, rsum, 8.0)
         self.assertIn("HD_COMM_ERROR", lsum["log_events"])
 
     def test_a_callback_that_stops_is_noticed_within_10_ms_and_the_remote_holds(self):
-        local, remote, lsum, rsum = self.fault_run("stop_calling", "stop_calling@8", config=PHANTOM_FILE)
+        local, remote, lsum, rsum = self.fault_result("stop_calling")
         print(f"callback stopped: detected {lsum['device_clock']['loss_detected_after_max_ms']:.1f} ms after its last "
               f"frame; the remote held for {rsum['checker_iterations_held_for_operator_device']} Checker iterations")
         self.assertEqual(lsum["device_clock"]["callbacks_lost"], 1)
@@ -191,7 +214,7 @@ class PhantomOnTheHdDouble(unittest.TestCase):
         self.assertLess(max(angles) - min(angles), 0.3, "the object moved while the device was gone")
 
     def test_a_handle_let_go_at_the_wall_fades_the_torque_within_50_ms(self):
-        local, remote, lsum, rsum = self.fault_run("release", "release@14", duration_s=17)
+        local, remote, lsum, rsum = self.fault_result("release")
         t0 = local[0]["t_s"]
         before = [abs(r["tau_device_nm"]) for r in rows_between(local, t0 + 13.5, t0 + 14.0)]
         self.assertGreater(min(before), 0.1, "not pushing into the wall when the handle was let go")

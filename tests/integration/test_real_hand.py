@@ -4,6 +4,7 @@
 backed by the MuJoCo hand), in the paper scenario, judged by the emulator's truth. Over ptys
 with the cable pulled while holding and 10 % corrupted tactile frames, over TCP with the
 tactile line pulled, and over ptys with the pinch motors stuck for 4 s while the hand turns. Figures from tools/real_hand_run.py (the same the README quotes)."""
+import concurrent.futures
 import os
 import sys
 import tempfile
@@ -15,10 +16,37 @@ import testmain  # noqa: E402
 import real_hand_run  # noqa: E402
 
 
+# The three runs, each its own emulator, remote and local on their own ptys and ports. They
+# run at the same time (each set is ~10 % of a core), so the suite waits ~70 s instead of ~200 s;
+# each test judges its own run.
+RUNS = {
+    # Emulator time: the local starts ~5 s in; the cable is pulled in the hold at 8 deg,
+    # 10 % of the tactile frames are corrupted (CRC) during the first push.
+    "pty": ("pty", ("14:sdh2:close:1.5", "20:dsa:crc:6:0.1")),
+    "tcp": ("tcp", ("16:dsa:close:1.5",)),
+    # Emulator time: the pinch motors refuse to move for 4 s while the operator turns the
+    # object from 0 to 8 deg (the setpoint runs on without them).
+    "stuck": ("pty", ("9:sdh2:refuse:4",)),
+}
+
+
+def run_and_measure(out, transport, faults):
+    r = real_hand_run.run(out, transport, faults=faults)
+    f = real_hand_run.figures(out)
+    f.update(r)
+    return f
+
+
 class RealHand(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_real_hand_")
+        with concurrent.futures.ThreadPoolExecutor(len(RUNS)) as pool:
+            cls.runs = {name: pool.submit(run_and_measure, os.path.join(cls.tmp.name, name), *spec)
+                        for name, spec in RUNS.items()}
+
+    def figures_of(self, name):
+        return self.runs[name].result()  # re-raises the run's own error in its test
 
     @classmethod
     def tearDownClass(cls):
@@ -50,12 +78,7 @@ class RealHand(unittest.TestCase):
         self.assertLess(fault["true_angle_jump_at_rearm_deg"], 1.0, "the object jumped at the re-arm")
 
     def test_paper_scenario_over_ptys_with_a_pulled_cable_and_corrupted_frames(self):
-        out = os.path.join(self.tmp.name, "pty")
-        # Emulator time: the local starts ~5 s in; the cable is pulled in the hold at 8 deg,
-        # 10 % of the tactile frames are corrupted (CRC) during the first push.
-        r = real_hand_run.run(out, "pty", faults=("14:sdh2:close:1.5", "20:dsa:crc:6:0.1"))
-        f = real_hand_run.figures(out)
-        f.update(r)
+        f = self.figures_of("pty")
         self.check_paper_bars(f)
         pulled = [x for x in f["faults"] if x["kind"] == "close"]
         self.assertEqual(len(pulled), 1)
@@ -67,10 +90,7 @@ class RealHand(unittest.TestCase):
         self.assertLessEqual(f["checker_iterations"], dsa["frames"], "more Checker decisions than tactile frames")
 
     def test_paper_scenario_over_tcp_with_the_tactile_line_pulled(self):
-        out = os.path.join(self.tmp.name, "tcp")
-        r = real_hand_run.run(out, "tcp", faults=("16:dsa:close:1.5",))
-        f = real_hand_run.figures(out)
-        f.update(r)
+        f = self.figures_of("tcp")
         self.check_paper_bars(f)
         pulled = [x for x in f["faults"] if x["kind"] == "close"]
         self.assertEqual(len(pulled), 1)
@@ -78,12 +98,7 @@ class RealHand(unittest.TestCase):
         self.assertEqual(f["driver"]["sdh2"]["faults"], 0, "an SDH2 fault with only the tactile line pulled")
 
     def test_stuck_motors_while_turning_end_without_a_lunge(self):
-        out = os.path.join(self.tmp.name, "stuck")
-        # Emulator time: the pinch motors refuse to move for 4 s while the operator turns the
-        # object from 0 to 8 deg (the setpoint runs on without them).
-        r = real_hand_run.run(out, "pty", faults=("9:sdh2:refuse:4",))
-        f = real_hand_run.figures(out)
-        f.update(r)
+        f = self.figures_of("stuck")
         # The paper's bars hold across the stuck motors: the station took no rotation step while
         # the fingers were behind their targets, so the freed motors had at most behind_deg to go
         # (before, the targets ran on while the motors stood, and the freed fingers lunged after
@@ -96,7 +111,7 @@ class RealHand(unittest.TestCase):
         self.assertIsNotNone(stuck[0]["rearmed_after_s"], "never re-armed after the stuck motors")
         self.assertLess(stuck[0]["joint_jump_at_rearm_deg"], 1.0, "the fingers jumped at the re-arm")
         self.assertLess(stuck[0]["true_angle_jump_at_rearm_deg"], 1.0, "the object jumped at the re-arm")
-        with open(os.path.join(out, "remote.log")) as log:
+        with open(os.path.join(self.tmp.name, "stuck", "remote.log")) as log:
             self.assertIn("does not follow", log.read())
 
 

@@ -112,8 +112,7 @@ ObjectSolid object_solid_of(const ObjectSpec& spec, int geom, int body) {
 }
 
 PadCollider::PadCollider(const mjModel* m, std::vector<PadColumnSolid> columns, ObjectSolid object)
-    : model_(m),
-      columns_(std::move(columns)),
+    : columns_(std::move(columns)),
       column_of_geom_(static_cast<std::size_t>(m->ngeom), -1),
       object_(std::move(object)) {
   for (std::size_t i = 0; i < columns_.size(); ++i)

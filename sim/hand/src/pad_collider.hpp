@@ -93,7 +93,6 @@ class PadCollider {
   int column_index(int geom) const;
   int collide_column(const mjData* d, const PadColumnSolid& col, mjContact* con, bool pad_first) const;
 
-  const mjModel* model_;
   std::vector<PadColumnSolid> columns_;
   std::vector<int> column_of_geom_;  // geom id -> index in columns_, or -1
   ObjectSolid object_;

@@ -18,7 +18,11 @@
 #include <utility>
 #include <vector>
 
-#include <CLI/CLI.hpp>
+// CLI::App is only named here: the TUs that register or parse include <CLI/CLI.hpp> themselves
+// (CLI11 is header-only and costs ~5 s of compile time per TU at -O2 -g; 57 TUs included it).
+namespace CLI {
+class App;
+}  // namespace CLI
 
 namespace telemanip {
 
