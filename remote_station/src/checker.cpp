@@ -210,13 +210,17 @@ void Checker::predict_cone(const double (&beta)[2], double rotation, CheckerDiag
                           beta[1] + (trend_known_[1] ? beta_per_rad_[1] * rotation : 0.0)};
   dg.beta1_pred_rad = pred[0];
   dg.beta2_pred_rad = pred[1];
-  // The refused direction is forgotten once both betas are well inside the cone, and only
-  // while both trends are known: without a trend every step counts as increasing beta, so the
-  // way back must stay open (a beta that flickers inside for one frame after a slip, when the
-  // trends were dropped, would otherwise close both directions).
-  if (std::max(beta[0], beta[1]) < dg.alpha_rad - params_.cone_release_rad && trend_known_[0] && trend_known_[1])
-    blocked_sign_ = 0.0;
+  // A step against the refused direction retraces valid ground: it is judged before the
+  // refusal may be forgotten, so the step back is never refused (never jam).
   const bool retracing = blocked_sign_ * rotation < 0.0;
+  // The refused direction is forgotten once both betas are well inside the cone, only while
+  // both trends are known (without a trend every step counts as increasing beta, so the way
+  // back must stay open: a beta that flickers inside for one frame after a slip, when the
+  // trends were dropped, would otherwise close both directions), and never while a refusal is
+  // latched: else a latch that outlived its blocked direction released onto a cone check.
+  if (std::max(beta[0], beta[1]) < dg.alpha_rad - params_.cone_release_rad && trend_known_[0] && trend_known_[1] &&
+      latch_.sign == 0.0)
+    blocked_sign_ = 0.0;
   for (int i = 0; i < 2; ++i) {
     // Without a learned trend a step is taken to increase beta (the cautious reading).
     const bool increases = !trend_known_[i] || pred[i] > beta[i];

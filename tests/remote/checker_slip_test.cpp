@@ -92,9 +92,19 @@ TEST(CheckerSlip, PropertyACommandThatTurnsBackAlwaysEndsTheRefusal) {
     const double base_ds = 0.025 * (uni(rng) - 0.5);
     CheckerOutput last;
     for (int k = 0; k < 150; ++k) {
-      Pinch p = symmetric_pinch(0.016 + 0.008 * uni(rng), 3.0 + 4.0 * uni(rng));
+      // Each draw its own statement: the order of evaluation of a call's arguments, or of the
+      // operands of +, is unspecified, and GCC and clang draw them in opposite orders (clang's
+      // order found the jam this property now also guards against: a refusal that outlived
+      // its blocked direction).
+      const double half_width_m = 0.016 + 0.008 * uni(rng);
+      const double force_n = 3.0 + 4.0 * uni(rng);
+      Pinch p = symmetric_pinch(half_width_m, force_n);
       // Contacts jitter on the pads, and now and then one flickers 3 mm (as the sim's do).
-      for (auto& ct : p.contact) ct.at.s_m += base_ds + 0.004 * (uni(rng) - 0.5) - (uni(rng) < 0.1 ? 0.003 : 0.0);
+      for (auto& ct : p.contact) {
+        const double jitter_m = 0.004 * (uni(rng) - 0.5);
+        const double flicker_m = uni(rng) < 0.1 ? 0.003 : 0.0;
+        ct.at.s_m += base_ds + jitter_m - flicker_m;
+      }
       const double gamma_r_deg = 10.0 * (uni(rng) - 0.5);
       const bool refused = last.b && (last.cause == BCause::kFrictionCone || last.cause == BCause::kSlip);
       const bool turn_back = refused && uni(rng) < 0.5;
