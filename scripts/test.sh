@@ -5,10 +5,10 @@
 #   2. build-asan/ clang, AddressSanitizer + UndefinedBehaviorSanitizer, assertions on, -O1,
 #                  with the libFuzzer targets: the same suite again plus a smoke run of each
 #                  fuzz target (ctest fuzz_smoke_*, 20 s each; -DTELEMANIP_FUZZ_SECONDS=N).
-# Most of the suite waits on real time (1 kHz stations, 60 s scenarios), so the passes overlap:
-# the first pass's suite runs while the sanitizer tree builds, and the sanitizer suite joins it
-# when the build is done. The tests that need the machine to themselves (ctest label `quiet`:
-# the floods, the relay's delay bounds) run last, alone.
+# Both trees are built first (the compilers keep both cores busy), then the two suites run at the
+# same time: much of each waits on real time (1 kHz stations, 60 s scenarios at 1x), and the
+# other's simulations fill those cores. The tests that need the machine to themselves (ctest
+# label `quiet`: the floods, the relay's delay bounds) run last, alone.
 # Usage: scripts/test.sh                          (both passes)
 #        TELEMANIP_SANITIZERS=0 scripts/test.sh   (the first pass only: no sanitizers, no fuzzing)
 set -euo pipefail
@@ -31,7 +31,11 @@ fi
 start_suite() {  # NAME CTEST_ARGS...
   local name=$1
   shift
-  (ctest "$@" --output-on-failure -j "$jobs" -LE quiet >"$logs/$name.log" 2>&1; echo $? >"$logs/$name.rc") &
+  (
+    set +e  # the exit code is kept, not acted on, here
+    ctest "$@" --output-on-failure -j "$jobs" -LE quiet >"$logs/$name.log" 2>&1
+    echo $? >"$logs/$name.rc"
+  ) &
 }
 finish_suite() {  # NAME PID
   wait "$2" || true
@@ -40,15 +44,12 @@ finish_suite() {  # NAME PID
   return "$(cat "$logs/$1.rc")"
 }
 
+cmake --preset asan >/dev/null
+cmake --build build-asan -j "$jobs"
+
 status=0
 start_suite main --test-dir build --timeout 600
 main_pid=$!
-cmake --preset asan >/dev/null
-if ! cmake --build build-asan -j "$jobs"; then
-  finish_suite main "$main_pid" || true
-  echo "test.sh: the sanitizer tree did not build (above)"
-  exit 1
-fi
 start_suite asan --preset asan --timeout 900
 asan_pid=$!
 finish_suite main "$main_pid" || status=1

@@ -98,8 +98,10 @@ class Foxglove(unittest.TestCase):
             matched = 0
             for row in scenario.read_csv(os.path.join(d, "local.csv")):
                 i = bisect.bisect_left(times, row["t_s"])
-                near = [j for j in (i - 1, i) if 0 <= j < len(times) and abs(times[j] - row["t_s"]) < 1.5e-4]
-                if not near:
+                # A late tick and the one that catches up can fall within 0.3 ms of each other
+                # (a loaded machine): a row near two ticks is ambiguous and is not compared.
+                near = [j for j in (i - 2, i - 1, i, i + 1) if 0 <= j < len(times) and abs(times[j] - row["t_s"]) < 3e-4]
+                if len(near) != 1 or abs(times[near[0]] - row["t_s"]) >= 1.5e-4:
                     continue
                 m = device[near[0]][1]
                 matched += 1
