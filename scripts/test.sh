@@ -5,10 +5,11 @@
 #   2. build-asan/ clang, AddressSanitizer + UndefinedBehaviorSanitizer, assertions on, -O1,
 #                  with the libFuzzer targets: the same suite again plus a smoke run of each
 #                  fuzz target (ctest fuzz_smoke_*, 20 s each; -DTELEMANIP_FUZZ_SECONDS=N).
-# Both trees are built first (the compilers keep both cores busy), then the two suites run at the
-# same time: much of each waits on real time (1 kHz stations, 60 s scenarios at 1x), and the
-# other's simulations fill those cores. The tests that need the machine to themselves (ctest
-# label `quiet`: the floods, the relay's delay bounds) run last, alone.
+# Much of the main suite waits on real time (1 kHz stations, 60 s scenarios at 1x), so it runs
+# while the sanitizer tree builds, and the sanitizer suite starts when that build is done. (Both
+# suites at once was tried: the sanitized real-time tests then missed their timing bounds, a
+# re-key 0.27 s against 0.1 s and a stuck motor never noticed.) The tests that need the machine
+# to themselves (ctest label `quiet`: the floods, the relay's delay bounds) run last, alone.
 # Usage: scripts/test.sh                          (both passes)
 #        TELEMANIP_SANITIZERS=0 scripts/test.sh   (the first pass only: no sanitizers, no fuzzing)
 set -euo pipefail
@@ -44,15 +45,18 @@ finish_suite() {  # NAME PID
   return "$(cat "$logs/$1.rc")"
 }
 
-cmake --preset asan >/dev/null
-cmake --build build-asan -j "$jobs"
-
 status=0
 start_suite main --test-dir build --timeout 600
 main_pid=$!
+cmake --preset asan >/dev/null
+if ! cmake --build build-asan -j "$jobs"; then
+  finish_suite main "$main_pid" || true
+  echo "test.sh: the sanitizer tree did not build (above)"
+  exit 1
+fi
+finish_suite main "$main_pid" || status=1
 start_suite asan --preset asan --timeout 900
 asan_pid=$!
-finish_suite main "$main_pid" || status=1
 finish_suite asan "$asan_pid" || status=1
 
 echo "==== quiet (alone) ===="
