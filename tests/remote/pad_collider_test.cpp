@@ -440,8 +440,8 @@ std::vector<Case> made_here() {
 }
 
 // The share of the exact comparison's poses to run: TELEMANIP_COLLIDER_POSE_SHARE (the
-// sanitizer pass sets 0.1: its dense sampling is 20-50x slower there, over 5 min for all the
-// poses; the MuJoCo comparisons run the collider's code in full either way).
+// sanitizer pass sets 0.1, and below 1 the exact comparison skips itself: its dense sampling
+// is 20-50x slower there; the MuJoCo comparisons run the collider's code in full either way).
 double pose_share() {
   const char* e = std::getenv("TELEMANIP_COLLIDER_POSE_SHARE");
   const double share = e ? std::atof(e) : 1.0;
@@ -466,7 +466,11 @@ TEST(PadCollider, AgreesWithMujocoOnShapesNotShipped) {
 }
 
 TEST(PadCollider, MatchesTheExactSolidsOnShippedAndOtherShapes) {
-  // Every pose in the main pass; a tenth of them in the sanitizer pass (pose_share()).
+  // The dense sampling runs 20-50x slower under the sanitizers (over 6 min for a tenth of the
+  // poses): the sanitizer pass covers the collider's code through the MuJoCo comparisons above,
+  // the main pass runs this one in full.
+  if (pose_share() < 1.0)
+    GTEST_SKIP() << "TELEMANIP_COLLIDER_POSE_SHARE < 1 (the sanitizer pass): run in the main pass";
   std::vector<Case> cases = made_here();
   for (const char* name : {"box40", "cylinder_r20", "sphere_r15", "prism_hex"})
     cases.push_back({load_object(name), 1.0});
