@@ -416,7 +416,7 @@ class Attacks(StationPair):
 
 class Floods(StationPair):
     """Floods saturate both cores, so ctest runs them apart from the real-time tests
-    (integration_attacks_floods, RESOURCE_LOCK quiet_host)."""
+    (integration_attacks_floods: RUN_SERIAL, label quiet)."""
 
     def test_flood_at_both_stations(self):
         run_dir = os.path.join(self.tmp.name, "flood")
