@@ -80,28 +80,35 @@ class PythonClient(unittest.TestCase):
                             for r in feedback))
         # The remote's gamma^l at each row is the value of a command it held: the row's time
         # minus its command_age is the send time of the newest command received (CLOCK_MONOTONIC,
-        # the client's clock on this host), and the Checker's gamma^l was taken at the last
-        # channel tick (Delta_r3 = 10 ms) before the row, so it is one of the commands sent in
-        # the 15 ms up to that send time. A value garbled, stale or of another command fails.
+        # the client's clock on this host). The Checker's gamma^l was taken at a channel tick
+        # (Delta_r3 = 10 ms) after the previous row and at or before this one: a row's grid
+        # moves after a stall but the channel's catches up, so one of its ticks always lies
+        # between two rows 50 ms apart. So the value is one of the commands sent after the
+        # previous row's newest and up to this row's newest, whatever the load did to the
+        # ticks; a value garbled, stale or of another command fails.
         with open(os.path.join(d, "remote.csv")) as f:
             remote_rows = list(csv.DictReader(f))
         times = [t for t, _ in sent]
-        errors = []
+        slack_ns = 1e5  # 0.1 ms: the CSV's 9 digits of t_s
+        errors, previous_newest_ns = [], None
         for r in remote_rows:
             age = float(r["command_age_s"])
             if not math.isfinite(age):
                 continue
             newest_sent_ns = (float(r["t_s"]) - age) * 1e9
-            hi = bisect.bisect_right(times, newest_sent_ns + 1e5)  # 0.1 ms: the CSV's 9 digits
-            lo = bisect.bisect_left(times, newest_sent_ns - 15e6)
+            hi = bisect.bisect_right(times, newest_sent_ns + slack_ns)
+            lo = 0 if previous_newest_ns is None else bisect.bisect_left(times, previous_newest_ns - slack_ns)
+            previous_newest_ns = newest_sent_ns
             if hi == 0 or hi > len(times) - 1:
                 continue  # before the first command or after the last
             errors.append(min(abs(float(r["gamma_l_rx_rad"]) - v) for _, v in sent[lo:hi]))
         self.assertGreater(len(errors), 0.9 * DURATION_S * 20)  # the remote's 20 rows/s
-        rms_deg = math.degrees(math.sqrt(sum(e * e for e in errors) / len(errors)))
-        print(f"  {len(sent)} commands accepted, {len(feedback)} feedback decoded, gamma_l RMS {rms_deg:.2e} deg "
-              f"over {len(errors)} rows", file=sys.stderr)
-        self.assertLess(rms_deg, 0.001)
+        worst_deg = math.degrees(max(errors))
+        print(f"  {len(sent)} commands accepted, {len(feedback)} feedback decoded, gamma_l worst error "
+              f"{worst_deg:.2e} deg over {len(errors)} rows", file=sys.stderr)
+        # Equal to the CSV's 9 significant digits (1e-9 rad of a 0.17 rad amplitude); one
+        # command's step of the sine is 0.04 deg.
+        self.assertLess(worst_deg, 1e-6)
 
     def test_a_restarted_remote_asks_for_a_new_session_and_the_client_re_keys(self):
         # Section 5: the new remote holds no session, answers the client's data with a RETRY,
