@@ -34,6 +34,20 @@ if(TELEMANIP_FUZZ)
   set(TELEMANIP_FUZZ_COVERAGE -fsanitize=fuzzer-no-link)
 endif()
 
+# Code that runs inside every physics step of the simulator (the pad collider, the tactile
+# synthesis), and the dense reference the collider is tested against, is optimised in every
+# build type. In the clang sanitizer tree it also gets a high
+# inlining threshold: its small fixed-size Eigen products, instrumented, grow past clang's
+# default and stay calls (34 % of a sanitized runner step was Eigen's evaluators, un-inlined).
+# The sanitizers still check every line of it.
+function(telemanip_optimise_hot_sources)
+  set(options -O2)
+  if(TELEMANIP_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    list(APPEND options -mllvm -inline-threshold=5000)
+  endif()
+  set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTIES COMPILE_OPTIONS "${options}")
+endfunction()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(fmt REQUIRED)

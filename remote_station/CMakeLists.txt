@@ -20,6 +20,9 @@ add_library(telemanip_remote
   src/remote_console.cpp
   src/remote_events.cpp)
 target_include_directories(telemanip_remote PUBLIC include)
+# The texel geometry: the simulator's tactile synthesis calls it for every contact of every
+# physics step (CMakeLists.txt, telemanip_optimise_hot_sources).
+telemanip_optimise_hot_sources(src/tactile_layout.cpp)
 # The station's code for any hand: no MuJoCo (the simulated hand is sim/hand).
 target_link_libraries(telemanip_remote PUBLIC telemanip_protocol telemanip_devices Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 

@@ -125,6 +125,9 @@ add_executable(remote_tests
 target_link_libraries(remote_tests PRIVATE telemanip_sim_hand mujoco_debian GTest::gtest_main)
 # pad_collider_test reaches into the simulated hand's internals (the collider, the model text).
 target_include_directories(remote_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/hand/src)
+# Its exact comparison samples the solids densely with small Eigen products: 8 min under the
+# sanitizers at -O1 (CMakeLists.txt, telemanip_optimise_hot_sources).
+telemanip_optimise_hot_sources(remote/pad_collider_test.cpp)
 gtest_discover_tests(remote_tests DISCOVERY_TIMEOUT 30)
 
 # The wire format's test vectors recomputed by an independent implementation (Python).

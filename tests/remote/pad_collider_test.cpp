@@ -439,21 +439,9 @@ std::vector<Case> made_here() {
       {shape("prism_penta", "prism", {25}, {{18, 0}, {5.6, 17.1}, {-14.6, 10.6}, {-14.6, -10.6}, {5.6, -17.1}}), 2.0}};
 }
 
-// The share of the exact comparison's poses to run: TELEMANIP_COLLIDER_POSE_SHARE (the
-// sanitizer pass sets 0.1, and below 1 the exact comparison skips itself: its dense sampling
-// is 20-50x slower there; the MuJoCo comparisons run the collider's code in full either way).
-double pose_share() {
-  const char* e = std::getenv("TELEMANIP_COLLIDER_POSE_SHARE");
-  const double share = e ? std::atof(e) : 1.0;
-  return share > 0.0 && share <= 1.0 ? share : 1.0;
-}
-int poses(int full) {
-  return std::max(1, static_cast<int>(full * pose_share()));
-}
-
 void expect_within(const Stats& s, const std::string& name) {
   EXPECT_EQ(s.failures, 0) << name;
-  EXPECT_GE(s.compared, std::max(3, static_cast<int>(30 * pose_share())))
+  EXPECT_GE(s.compared, 30)
       << name << ": too few contacts compared for the test to mean anything";
 }
 
@@ -466,17 +454,12 @@ TEST(PadCollider, AgreesWithMujocoOnShapesNotShipped) {
 }
 
 TEST(PadCollider, MatchesTheExactSolidsOnShippedAndOtherShapes) {
-  // The dense sampling runs 20-50x slower under the sanitizers (over 6 min for a tenth of the
-  // poses): the sanitizer pass covers the collider's code through the MuJoCo comparisons above,
-  // the main pass runs this one in full.
-  if (pose_share() < 1.0)
-    GTEST_SKIP() << "TELEMANIP_COLLIDER_POSE_SHARE < 1 (the sanitizer pass): run in the main pass";
   std::vector<Case> cases = made_here();
   for (const char* name : {"box40", "cylinder_r20", "sphere_r15", "prism_hex"})
     cases.push_back({load_object(name), 1.0});
   for (const auto& c : cases) {
     if (c.spec.shape == "ellipsoid") continue;  // no closed-form distance to compare with
-    expect_within(against_exact(c.spec, poses(60), c.max_tilt_deg, 13), c.spec.name);
+    expect_within(against_exact(c.spec, 60, c.max_tilt_deg, 13), c.spec.name);
   }
 }
 
