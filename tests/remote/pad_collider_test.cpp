@@ -441,8 +441,7 @@ std::vector<Case> made_here() {
 
 void expect_within(const Stats& s, const std::string& name) {
   EXPECT_EQ(s.failures, 0) << name;
-  EXPECT_GE(s.compared, 30)
-      << name << ": too few contacts compared for the test to mean anything";
+  EXPECT_GE(s.compared, 30) << name << ": too few contacts compared for the test to mean anything";
 }
 
 TEST(PadCollider, AgreesWithMujocoOnEveryShippedObject) {
