@@ -30,12 +30,12 @@ if [ "${TELEMANIP_SANITIZERS:-1}" = 0 ]; then
 fi
 
 # One ctest run in the background, its output kept whole and printed when it ends.
-start_suite() {  # NAME SLOTS CTEST_ARGS...
-  local name=$1 slots=$2
-  shift 2
+start_suite() {  # NAME CTEST_ARGS...
+  local name=$1
+  shift
   (
     set +e  # the exit code is kept, not acted on, here
-    ctest "$@" --output-on-failure -j "$slots" -LE quiet >"$logs/$name.log" 2>&1
+    ctest "$@" --output-on-failure -j "$jobs" -LE quiet >"$logs/$name.log" 2>&1
     echo $? >"$logs/$name.rc"
   ) &
 }
@@ -47,7 +47,7 @@ finish_suite() {  # NAME PID
 }
 
 status=0
-start_suite main "$jobs" --test-dir build --timeout 600
+start_suite main --test-dir build --timeout 600
 main_pid=$!
 cmake --preset asan >/dev/null
 if ! cmake --build build-asan -j "$jobs"; then
@@ -56,10 +56,7 @@ if ! cmake --build build-asan -j "$jobs"; then
   exit 1
 fi
 finish_suite main "$main_pid" || status=1
-# One slot more than cores: alone, this suite left a third of the CPU idle (at -j 2: 493 s, 672
-# CPU-s), its longest tests being real-time runs that mostly wait; at -j 3, 374 s (2026-12-24).
-# The every-controller test's two workers count as two slots (PROCESSORS, tests/CMakeLists.txt).
-start_suite asan $((jobs + 1)) --preset asan --timeout 900
+start_suite asan --preset asan --timeout 900
 asan_pid=$!
 finish_suite asan "$asan_pid" || status=1
 

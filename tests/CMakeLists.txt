@@ -164,11 +164,6 @@ add_integration_test(attacks attacks Attacks)
 add_integration_test(attacks_floods attacks Floods)
 # 320 runs of the paper scenario (4 schemes x 8 objects x 10 channel seeds), two at a time.
 set_tests_properties(integration_controllers PROPERTIES TIMEOUT 1800)
-# The sanitizer suite runs with a slot more than cores (scripts/test.sh): there its two workers
-# take two slots. (In the main suite, -j 2, that would leave nothing beside it for its 6 min.)
-if(TELEMANIP_SANITIZE)
-  set_tests_properties(integration_controllers PROPERTIES PROCESSORS 2)
-endif()
 # The floods take both cores, and the relay test bounds its largest delay within 5 ms: nothing
 # else runs beside them. The real-time tests (PHANTOM double, real hand) run beside other tests:
 # their 1 kHz loops preempt (SCHED_FIFO servo, 100 us fair slice), measured beside a full build.
