@@ -36,10 +36,10 @@ endif()
 
 # Code that runs inside every physics step of the simulator (the pad collider, the tactile
 # synthesis), and the dense reference the collider is tested against, is optimised in every
-# build type. In the clang sanitizer tree it also gets a high
-# inlining threshold: its small fixed-size Eigen products, instrumented, grow past clang's
-# default and stay calls (34 % of a sanitized runner step was Eigen's evaluators, un-inlined).
-# The sanitizers still check every line of it.
+# build type. In the clang sanitizer tree it also gets a high inlining threshold: its small
+# fixed-size Eigen products, instrumented, grow past clang's default and stay calls (34 % of a
+# sanitized runner step was Eigen's evaluators, un-inlined). The sanitizers still check every
+# line of it.
 function(telemanip_optimise_hot_sources)
   set(options -O2)
   if(TELEMANIP_SANITIZE AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
