@@ -16,6 +16,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(__file__))
 import testmain  # noqa: E402
+import scenario  # noqa: E402
 from test_stations import listening_port  # noqa: E402
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
@@ -86,22 +87,21 @@ class PythonClient(unittest.TestCase):
         # between two rows 50 ms apart. So the value is one of the commands sent after the
         # previous row's newest and up to this row's newest, whatever the load did to the
         # ticks; a value garbled, stale or of another command fails.
-        with open(os.path.join(d, "remote.csv")) as f:
-            remote_rows = list(csv.DictReader(f))
+        remote_rows = scenario.read_csv(os.path.join(d, "remote.csv"))  # floats, header checked
         times = [t for t, _ in sent]
         slack_ns = 1e5  # 0.1 ms: the CSV's 9 digits of t_s
         errors, previous_newest_ns = [], None
         for r in remote_rows:
-            age = float(r["command_age_s"])
+            age = r["command_age_s"]
             if not math.isfinite(age):
                 continue
-            newest_sent_ns = (float(r["t_s"]) - age) * 1e9
+            newest_sent_ns = (r["t_s"] - age) * 1e9
             hi = bisect.bisect_right(times, newest_sent_ns + slack_ns)
             lo = 0 if previous_newest_ns is None else bisect.bisect_left(times, previous_newest_ns - slack_ns)
             previous_newest_ns = newest_sent_ns
             if hi == 0 or hi > len(times) - 1:
                 continue  # before the first command or after the last
-            errors.append(min(abs(float(r["gamma_l_rx_rad"]) - v) for _, v in sent[lo:hi]))
+            errors.append(min(abs(r["gamma_l_rx_rad"] - v) for _, v in sent[lo:hi]))
         self.assertGreater(len(errors), 0.9 * DURATION_S * 20)  # the remote's 20 rows/s
         worst_deg = math.degrees(max(errors))
         print(f"  {len(sent)} commands accepted, {len(feedback)} feedback decoded, gamma_l worst error "
