@@ -36,8 +36,7 @@ namespace websocket = beast::websocket;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
-constexpr std::size_t kHeaderLimit = 8 * 1024;     // bytes of HTTP request header
-constexpr std::size_t kClientMessageLimit = 4096;  // bytes of one WebSocket message from a client
+constexpr std::size_t kConsoleMessageLimit_bytes = 4096;  // one WebSocket message from a client
 constexpr auto kHttpTimeout = std::chrono::seconds(10);
 
 const char* content_type(const std::string& path) {
@@ -76,7 +75,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   WsSession(tcp::socket socket, ConsoleServer::Impl& server) : ws_(std::move(socket)), server_(server) {}
 
   void start(http::request<http::empty_body> request) {
-    ws_.read_message_max(kClientMessageLimit);
+    ws_.read_message_max(kConsoleMessageLimit_bytes);
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.async_accept(request, [self = shared_from_this()](beast::error_code ec) { self->on_accept(ec); });
   }
@@ -161,7 +160,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   void read() {
     parser_.emplace();
-    parser_->header_limit(kHeaderLimit);
+    parser_->header_limit(kHttpHeaderLimit_bytes);
     parser_->body_limit(0);  // GET only: any body is too large
     stream_.expires_after(kHttpTimeout);
     http::async_read(stream_, buffer_, *parser_,

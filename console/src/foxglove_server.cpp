@@ -27,6 +27,13 @@
 #include "web_util.hpp"
 
 namespace telemanip::console {
+// One advertised topic. Outside the anonymous namespace: Impl, a member of the exported class,
+// holds them (GCC's -Wsubobject-linkage, where the file is compiled as part of a unity batch).
+struct FoxgloveChannel {
+  std::uint16_t id;
+  std::string topic, schema_name, schema;
+};
+
 namespace {
 
 namespace asio = boost::asio;
@@ -37,13 +44,7 @@ using tcp = asio::ip::tcp;
 using nlohmann::json;
 
 constexpr char kSubprotocol[] = "foxglove.websocket.v1";
-constexpr std::size_t kHeaderLimit = 8 * 1024;
-constexpr std::size_t kClientMessageLimit = 64 * 1024;
-
-struct Channel {
-  std::uint16_t id;
-  std::string topic, schema_name, schema;
-};
+constexpr std::size_t kFoxgloveMessageLimit_bytes = 64 * 1024;  // one WebSocket message from a client
 
 // One binary Message Data frame: opcode 0x01, u32 subscription id, u64 timestamp, payload.
 std::string message_frame(std::uint32_t subscription, std::uint64_t t_ns, std::string_view payload) {
@@ -55,7 +56,7 @@ std::string message_frame(std::uint32_t subscription, std::uint64_t t_ns, std::s
   return f;
 }
 
-json advertise(const std::vector<Channel>& channels) {
+json advertise(const std::vector<FoxgloveChannel>& channels) {
   json list = json::array();
   for (const auto& c : channels)
     list.push_back({{"id", c.id},
@@ -83,7 +84,7 @@ struct FoxgloveServer::Impl {
 
   // Shared with the recording's threads.
   std::mutex mutex;
-  std::vector<Channel> channels;
+  std::vector<FoxgloveChannel> channels;
   struct Pending {
     std::uint16_t channel;
     std::uint64_t t_ns;
@@ -106,7 +107,7 @@ class FoxgloveSession : public std::enable_shared_from_this<FoxgloveSession> {
   FoxgloveSession(tcp::socket socket, FoxgloveServer::Impl& server) : ws_(std::move(socket)), server_(server) {}
 
   void start(http::request<http::empty_body> request) {
-    ws_.read_message_max(kClientMessageLimit);
+    ws_.read_message_max(kFoxgloveMessageLimit_bytes);
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.set_option(websocket::stream_base::decorator(
         [](websocket::response_type& res) { res.set(http::field::sec_websocket_protocol, kSubprotocol); }));
@@ -127,7 +128,7 @@ class FoxgloveSession : public std::enable_shared_from_this<FoxgloveSession> {
     }
   }
 
-  void advertise_channels(const std::vector<Channel>& channels) {
+  void advertise_channels(const std::vector<FoxgloveChannel>& channels) {
     if (open_) send_text(advertise(channels).dump());
   }
 
@@ -139,7 +140,7 @@ class FoxgloveSession : public std::enable_shared_from_this<FoxgloveSession> {
     open_ = true;
     ++server_.accepted;
     send_text(server_.server_info());
-    std::vector<Channel> channels;
+    std::vector<FoxgloveChannel> channels;
     {
       const std::lock_guard<std::mutex> lock(server_.mutex);
       channels = server_.channels;
@@ -254,7 +255,7 @@ class FoxgloveHandshake : public std::enable_shared_from_this<FoxgloveHandshake>
  public:
   FoxgloveHandshake(tcp::socket socket, FoxgloveServer::Impl& server) : stream_(std::move(socket)), server_(server) {}
   void read() {
-    parser_.header_limit(kHeaderLimit);
+    parser_.header_limit(kHttpHeaderLimit_bytes);
     parser_.body_limit(0);
     stream_.expires_after(std::chrono::seconds(10));
     http::async_read(stream_, buffer_, parser_,
@@ -369,7 +370,7 @@ FoxgloveServer::~FoxgloveServer() {
 
 void FoxgloveServer::add_channel(std::uint16_t id, const std::string& topic, const std::string& schema_name,
                                  std::string_view jsonschema) {
-  Channel c{id, topic, schema_name, std::string(jsonschema)};
+  FoxgloveChannel c{id, topic, schema_name, std::string(jsonschema)};
   {
     const std::lock_guard<std::mutex> lock(impl_->mutex);
     impl_->channels.push_back(c);

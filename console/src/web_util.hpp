@@ -17,6 +17,9 @@
 
 namespace telemanip::console {
 
+// Bytes of one HTTP request's header either server reads before it refuses the request.
+constexpr std::size_t kHttpHeaderLimit_bytes = 8 * 1024;
+
 // The value of name=... in a query string, or nullopt.
 inline std::optional<std::string> query_value(boost::beast::string_view target, const std::string& name) {
   const auto q = target.find('?');

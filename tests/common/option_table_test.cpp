@@ -20,14 +20,14 @@ using namespace telemanip;
 
 namespace {
 
-enum class Mode { kSlow, kFast };
+enum class DemoMode { kSlow, kFast };
 
 struct Demo {
   double step_rad = 0.049;  // in deg not a round number: (0.049 / k) * k != 0.049
   double force_n = 5.0;
   double stiffness = NAN;  // auto
   int clients = 32;
-  Mode mode = Mode::kSlow;
+  DemoMode mode = DemoMode::kSlow;
   std::string object = "box40";
   bool verbose = false;
 };
@@ -40,7 +40,7 @@ void declare(OptionTable& t, Demo& d) {
   t.number("--force", d.force_n, "N", Range::open_closed(0, 20), "a force");
   t.number("--stiffness", d.stiffness, "Nm/rad", Range::at_least(0), "a spring", 1.0, "half the bound");
   t.integer("--clients", d.clients, "", Range::closed(1, 1000), "clients");
-  t.choice("--mode", d.mode, {{"slow", Mode::kSlow}, {"fast", Mode::kFast}}, "a mode");
+  t.choice("--mode", d.mode, {{"slow", DemoMode::kSlow}, {"fast", DemoMode::kFast}}, "a mode");
   t.text("--object", d.object, "NAME", "an object");
   t.flag("--verbose", d.verbose, "talk");
 }
@@ -74,7 +74,7 @@ TEST(OptionTable, ValuesAreConvertedIntoTheMembersUnit) {
   const Demo d = parse({"--step-deg", "2", "--force", "7.5", "--mode", "fast", "--object", "cyl", "--verbose"});
   EXPECT_DOUBLE_EQ(d.step_rad, 2 * kDegToRadTest);
   EXPECT_EQ(d.force_n, 7.5);
-  EXPECT_EQ(d.mode, Mode::kFast);
+  EXPECT_EQ(d.mode, DemoMode::kFast);
   EXPECT_EQ(d.object, "cyl");
   EXPECT_TRUE(d.verbose);
 }
@@ -84,7 +84,7 @@ TEST(OptionTable, AnUntouchedDefaultKeepsTheMemberBitForBit) {
   const Demo d = parse({});
   EXPECT_EQ(d.step_rad, defaults.step_rad);  // not rad -> deg -> rad
   EXPECT_TRUE(std::isnan(d.stiffness));      // "auto" stays auto
-  EXPECT_EQ(d.mode, Mode::kSlow);
+  EXPECT_EQ(d.mode, DemoMode::kSlow);
 }
 
 TEST(OptionTable, AValueOutsideItsRangeIsOneLineWithTheRangeAndTheUnit) {
@@ -103,7 +103,7 @@ TEST(OptionTable, TheTomlConfigTakesTheSameNamesAndRanges) {
   const Demo d = parse({"--config", path.string()});
   EXPECT_EQ(d.force_n, 9.0);
   EXPECT_DOUBLE_EQ(d.step_rad, kDegToRadTest);
-  EXPECT_EQ(d.mode, Mode::kFast);
+  EXPECT_EQ(d.mode, DemoMode::kFast);
   std::ofstream(path) << "force = 90.0\n";
   EXPECT_EQ(error_of({"--config", path.string()}), "--force must be in (0, 20] N (got 90)");
   std::filesystem::remove(path);

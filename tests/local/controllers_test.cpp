@@ -11,7 +11,7 @@
 using namespace telemanip::local;
 
 namespace {
-constexpr double kDt = 0.001;
+constexpr double kTick_s = 0.001;
 
 ControllerParams with_kind(ControllerKind k) {
   ControllerParams p;
@@ -38,13 +38,13 @@ TEST(Controllers, PdDampingIsSpringTowardGammaRMinusDampingOnGammaLRate) {
   in.q_l_rad = 0.25;  // gamma^l = 0.1
   in.gamma_r_rad = 0.0;
   ControllerOutput out;
-  for (int i = 0; i < 200; ++i) out = c->step(in, kDt);  // at rest: the rate filter settles at 0
+  for (int i = 0; i < 200; ++i) out = c->step(in, kTick_s);  // at rest: the rate filter settles at 0
   EXPECT_NEAR(out.tau_l, -p.pdd_k_nm_per_rad * 0.1, 1e-9);
   EXPECT_NEAR(out.tau_device_nm, p.fk_scale * out.tau_l, 1e-12);
   // Moving at a constant 1 rad/s of q: the damping adds -B fk_scale * 1 once the filter settles.
   for (int i = 0; i < 500; ++i) {
-    in.q_l_rad += kDt;
-    out = c->step(in, kDt);
+    in.q_l_rad += kTick_s;
+    out = c->step(in, kTick_s);
   }
   const double gamma_l = p.fk_scale * in.q_l_rad;
   EXPECT_NEAR(out.tau_l, -p.pdd_k_nm_per_rad * gamma_l - p.pdd_b_nms_per_rad * p.fk_scale, 1e-3);
@@ -83,25 +83,25 @@ TEST(Controllers, ModelMediatedRendersALearnedWallAtOnceWithoutB) {
   auto c = make_controller(p);
   ControllerInput in;
   in.q_l_rad = 0.0;
-  EXPECT_EQ(c->step(in, kDt).tau_device_nm, 0.0);  // free motion: nothing felt
+  EXPECT_EQ(c->step(in, kTick_s).tau_device_nm, 0.0);  // free motion: nothing felt
   in.b = true;
   in.b_direction = 1.0;
   in.gamma_r_rad = 0.1;
   in.q_l_rad = 0.3 / p.fk_scale;
-  const auto at_wall = c->step(in, kDt);
+  const auto at_wall = c->step(in, kTick_s);
   EXPECT_NEAR(at_wall.tau_wall, -p.wall_stiffness * 0.2, 1e-9);
   // Back inside: B falls, nothing felt; then out again with B = 0 still: the wall is there at
   // once (the pd's WallSpring would wait for the next B, a round trip later).
   in.b = false;
   in.b_direction = 0.0;
   in.q_l_rad = 0.0;
-  EXPECT_EQ(c->step(in, kDt).tau_l, 0.0);
+  EXPECT_EQ(c->step(in, kTick_s).tau_l, 0.0);
   in.q_l_rad = 0.2 / p.fk_scale;
-  EXPECT_NEAR(c->step(in, kDt).tau_l, -p.wall_stiffness * 0.1, 1e-9);
+  EXPECT_NEAR(c->step(in, kTick_s).tau_l, -p.wall_stiffness * 0.1, 1e-9);
   auto pd = make_controller(with_kind(ControllerKind::kPd));
-  pd->step(ControllerInput{}, kDt);
+  pd->step(ControllerInput{}, kTick_s);
   ControllerInput same = in;
-  EXPECT_EQ(pd->step(same, kDt).tau_wall, 0.0);
+  EXPECT_EQ(pd->step(same, kTick_s).tau_wall, 0.0);
 }
 
 TEST(Controllers, WaveFeelsTheImpedanceThenTheReturnedWaveAndSendsU) {
@@ -112,25 +112,25 @@ TEST(Controllers, WaveFeelsTheImpedanceThenTheReturnedWaveAndSendsU) {
   EXPECT_EQ(c->port_kind(), telemanip::protocol::PortKind::kWave);
   ControllerInput in;
   for (int i = 0; i < 400; ++i) {  // 1 rad/s of q: gamma^l_dot = 0.4 once the filter settles
-    in.q_l_rad += kDt;
-    c->step(in, kDt);
+    in.q_l_rad += kTick_s;
+    c->step(in, kTick_s);
   }
   const double b = p.ports.wave_b_nms_per_rad;
-  in.q_l_rad += kDt;
-  auto out = c->step(in, kDt);
+  in.q_l_rad += kTick_s;
+  auto out = c->step(in, kTick_s);
   EXPECT_NEAR(out.tau_l, -b * 0.4, 1e-3);  // nothing back yet: a damper of impedance b
   EXPECT_NEAR(out.port_value, std::sqrt(2 * b) * 0.4, 1e-3);
   in.port_value = 0.1;
   in.port_fresh = true;
   in.port_send_ns = 1;
   in.port_receive_ns = 2;
-  in.q_l_rad += kDt;
-  out = c->step(in, kDt);
+  in.q_l_rad += kTick_s;
+  out = c->step(in, kTick_s);
   EXPECT_NEAR(out.tau_l, -(b * 0.4 - std::sqrt(2 * b) * 0.1), 1e-3);
   in.link_ok = false;  // a lost link: the held wave is dropped
   in.port_fresh = false;
-  in.q_l_rad += kDt;
-  EXPECT_NEAR(c->step(in, kDt).port_value, std::sqrt(2 * b) * 0.4, 1e-3);
+  in.q_l_rad += kTick_s;
+  EXPECT_NEAR(c->step(in, kTick_s).port_value, std::sqrt(2 * b) * 0.4, 1e-3);
 }
 
 TEST(Controllers, TdpaNeverLetsOutMoreEnergyThanTheRemoteSentIn) {
@@ -150,8 +150,8 @@ TEST(Controllers, TdpaNeverLetsOutMoreEnergyThanTheRemoteSentIn) {
       in.port_value = budget;
       in.port_fresh = true;
     }
-    in.q_l_rad += 0.25 * kDt;
-    const auto out = c->step(in, kDt);
+    in.q_l_rad += 0.25 * kTick_s;
+    const auto out = c->step(in, kTick_s);
     in.port_fresh = false;
     // No energy yet: once the operator moves (the first tick has no rate), the passivity
     // controller takes all of the spring's push.
@@ -172,8 +172,8 @@ TEST(Controllers, TdpaNeverLetsOutMoreEnergyThanTheRemoteSentIn) {
   auto d = make_controller(p);
   telemanip::local::ControllerOutput out;
   for (int i = 0; i < 500; ++i) {
-    push.q_l_rad += kDt;
-    out = d->step(push, kDt);
+    push.q_l_rad += kTick_s;
+    out = d->step(push, kTick_s);
   }
   EXPECT_GT(out.port_value, 0.0);
   EXPECT_NEAR(out.port_value, d->port_figures().energy_in_j, 1e-15);
@@ -189,8 +189,8 @@ TEST(Controllers, TdpaStartsItsBudgetAgainWhenTheRemoteRestarts) {
   in.port_value = 1.0;  // plenty
   in.port_fresh = true;
   for (int i = 0; i < 1000; ++i) {
-    in.q_l_rad += 0.25 * kDt;
-    c->step(in, kDt);
+    in.q_l_rad += 0.25 * kTick_s;
+    c->step(in, kTick_s);
     in.port_fresh = false;
   }
   const double used = c->port_figures().energy_out_j;
@@ -201,8 +201,8 @@ TEST(Controllers, TdpaStartsItsBudgetAgainWhenTheRemoteRestarts) {
   in.port_fresh = true;
   double tau = 0.0;
   for (int i = 0; i < 10; ++i) {
-    in.q_l_rad += 0.25 * kDt;
-    tau = c->step(in, kDt).tau_l;
+    in.q_l_rad += 0.25 * kTick_s;
+    tau = c->step(in, kTick_s).tau_l;
     in.port_fresh = false;
   }
   EXPECT_GT(tau, 0.0);  // the spring still pulls toward gamma^r: the new budget pays for it

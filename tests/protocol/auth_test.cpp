@@ -19,18 +19,14 @@ using namespace telemanip;
 using namespace telemanip::protocol;
 using telemanip::protocol::testing::key_of;
 using telemanip::protocol::testing::KeyedPair;
+using telemanip::protocol::testing::kMs;
+using telemanip::protocol::testing::sealed_command;
 
 namespace {
 std::string temp_path(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("telemanip_test_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
-}
-std::vector<std::uint8_t> sealed_command(MessageSender& s, std::int64_t now_ns, double gamma = 0.1) {
-  CommandMsg m;
-  m.gamma_l_rad = gamma;
-  auto b = s.seal(m, now_ns);
-  return {b.begin(), b.end()};
 }
 }  // namespace
 
@@ -125,7 +121,6 @@ TEST(KeyFile, TheWipeGuardWipesOnAnError) {
 TEST(Receiver, CommandsDelayedBeyondTheBoundAreTooLateAndMoveNothing) {
   // Commands withheld for 3 s and delivered 20 s later (a relay that holds packets back, or an attacker):
   // authentic and newer than anything accepted, but beyond the delay condition (3) assumes.
-  constexpr std::int64_t kMs = 1'000'000;
   KeyedPair pair(key_of(1));
   MessageSender tx(pair.initiator, 11);
   MessageReceiver<CommandMsg> rx(pair.responder);

@@ -6,11 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include "keyed_pair.hpp"
+
 using telemanip::protocol::DelayBoundGuard;
+using telemanip::protocol::testing::kMs;
+using telemanip::protocol::testing::kS;
 
 namespace {
-constexpr std::int64_t kMs = 1'000'000;
-constexpr std::int64_t kS = 1'000 * kMs;
 
 // A peer whose clock reads receiver time + offset_ns, gaining ppm against it.
 struct PeerClock {

@@ -13,15 +13,14 @@
 
 using namespace telemanip::protocol;
 using telemanip::protocol::testing::address_for_test;
+using telemanip::protocol::testing::Bytes;
+using telemanip::protocol::testing::copy_bytes;
 using telemanip::protocol::testing::key_of;
 using telemanip::protocol::testing::KeyedPair;
+using telemanip::protocol::testing::kMs;
+using telemanip::protocol::testing::sealed_command;
 
 namespace {
-constexpr std::int64_t kMs = 1'000'000;
-using Bytes = std::vector<std::uint8_t>;
-Bytes copy(std::span<const std::uint8_t> s) {
-  return {s.begin(), s.end()};
-}
 
 const PeerAddress kFrom = address_for_test(1);
 
@@ -41,15 +40,15 @@ HandshakeConfig fake_wall_config() {
 Bytes handshake(SecureChannel& initiator, SecureChannel& responder, std::int64_t now_ns, Bytes* hello_out = nullptr) {
   std::span<const std::uint8_t> reply, none;
   for (int round = 0; round < 2; ++round) {
-    const Bytes hello = copy(initiator.poll(now_ns));
+    const Bytes hello = copy_bytes(initiator.poll(now_ns));
     EXPECT_EQ(hello.size(), kHelloSize);
     const DecodeStatus s = responder.on_handshake(hello, kFrom, now_ns, reply);
     if (s == DecodeStatus::kCookieRequired) {
-      EXPECT_EQ(initiator.on_handshake(copy(reply), kFrom, now_ns, none), DecodeStatus::kOk);
+      EXPECT_EQ(initiator.on_handshake(copy_bytes(reply), kFrom, now_ns, none), DecodeStatus::kOk);
       continue;
     }
     EXPECT_EQ(s, DecodeStatus::kOk);
-    const Bytes welcome = copy(reply);
+    const Bytes welcome = copy_bytes(reply);
     EXPECT_EQ(initiator.on_handshake(welcome, kFrom, now_ns, none), DecodeStatus::kOk);
     if (hello_out) *hello_out = hello;
     return welcome;
@@ -58,11 +57,6 @@ Bytes handshake(SecureChannel& initiator, SecureChannel& responder, std::int64_t
   return {};
 }
 
-Bytes command(MessageSender& tx, std::int64_t now_ns, double gamma = 0.1) {
-  CommandMsg m;
-  m.gamma_l_rad = gamma;
-  return copy(tx.seal(m, now_ns));
-}
 }  // namespace
 
 TEST(Handshake, EstablishesOneSessionWithTheSameIdOnBothSides) {
@@ -75,13 +69,13 @@ TEST(Handshake, EstablishesOneSessionWithTheSameIdOnBothSides) {
   EXPECT_NE(responder.find(initiator.live().id()), SecureChannel::Slot::kNone);
   MessageSender tx(initiator, 0);
   MessageReceiver<CommandMsg> rx(responder);
-  EXPECT_EQ(rx.on_datagram(command(tx, 1), 1), DecodeStatus::kOk);
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 1), 1), DecodeStatus::kOk);
   EXPECT_EQ(responder.live().id(), initiator.live().id());
   EXPECT_EQ(responder.counters().sessions_confirmed, 1u);
   // And the other direction opens too.
   MessageSender back(responder, 0);
   MessageReceiver<FeedbackMsg> lrx(initiator);
-  EXPECT_EQ(lrx.on_datagram(copy(back.seal(FeedbackMsg{}, 2)), 2), DecodeStatus::kOk);
+  EXPECT_EQ(lrx.on_datagram(copy_bytes(back.seal(FeedbackMsg{}, 2)), 2), DecodeStatus::kOk);
 }
 
 TEST(Handshake, ReplayedTruncatedOrWronglyKeyedMessagesAreRejectedAndChangeNothing) {
@@ -91,14 +85,14 @@ TEST(Handshake, ReplayedTruncatedOrWronglyKeyedMessagesAreRejectedAndChangeNothi
   const Bytes welcome = handshake(initiator, responder, 0, &hello);
   MessageSender tx(initiator, 0);
   MessageReceiver<CommandMsg> rx(responder);
-  ASSERT_EQ(rx.on_datagram(command(tx, 1), 1), DecodeStatus::kOk);
+  ASSERT_EQ(rx.on_datagram(sealed_command(tx, 1), 1), DecodeStatus::kOk);
   const std::uint64_t live = responder.live().id();
   std::span<const std::uint8_t> reply;
   EXPECT_EQ(responder.on_handshake(hello, kFrom, 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
   EXPECT_TRUE(reply.empty());
   EXPECT_EQ(responder.on_handshake(std::span(hello).first(50), kFrom, 10 * kMs, reply), DecodeStatus::kTruncated);
   SecureChannel impostor(wrong, Role::kInitiator);
-  EXPECT_EQ(responder.on_handshake(copy(impostor.poll(0)), kFrom, 10 * kMs, reply), DecodeStatus::kBadMac);
+  EXPECT_EQ(responder.on_handshake(copy_bytes(impostor.poll(0)), kFrom, 10 * kMs, reply), DecodeStatus::kBadMac);
   Bytes flipped = hello;
   flipped[60] ^= 1;  // the MAC
   EXPECT_EQ(responder.on_handshake(flipped, kFrom, 10 * kMs, reply), DecodeStatus::kBadMac);
@@ -109,7 +103,7 @@ TEST(Handshake, ReplayedTruncatedOrWronglyKeyedMessagesAreRejectedAndChangeNothi
   EXPECT_EQ(initiator.on_handshake(theirs, kFrom, 10 * kMs, reply), DecodeStatus::kHandshakeReplay);
   EXPECT_EQ(responder.live().id(), live);
   EXPECT_EQ(responder.counters().hellos_accepted, 1u);
-  EXPECT_EQ(rx.on_datagram(command(tx, 20 * kMs), 20 * kMs), DecodeStatus::kOk);
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 20 * kMs), 20 * kMs), DecodeStatus::kOk);
 }
 
 TEST(Handshake, ALowOrderEphemeralKeyIsRefused) {
@@ -142,7 +136,7 @@ TEST(Handshake, HellosAreRateLimitedPerSourceAndX25519OverAll) {
   for (int i = 0; i < 20; ++i) {
     SecureChannel initiator(auth, Role::kInitiator);
     std::span<const std::uint8_t> reply;
-    const auto s = responder.on_handshake(copy(initiator.poll(0)), kFrom, 0, reply);
+    const auto s = responder.on_handshake(copy_bytes(initiator.poll(0)), kFrom, 0, reply);
     answered += s == DecodeStatus::kCookieRequired;
     limited += s == DecodeStatus::kRateLimited;
   }
@@ -152,18 +146,18 @@ TEST(Handshake, HellosAreRateLimitedPerSourceAndX25519OverAll) {
   SecureChannel other(auth, Role::kInitiator);
   const PeerAddress elsewhere = address_for_test(2);
   std::span<const std::uint8_t> reply, none;
-  ASSERT_EQ(responder.on_handshake(copy(other.poll(0)), elsewhere, 0, reply), DecodeStatus::kCookieRequired);
-  ASSERT_EQ(other.on_handshake(copy(reply), elsewhere, 0, none), DecodeStatus::kOk);
-  EXPECT_EQ(responder.on_handshake(copy(other.poll(0)), elsewhere, 0, reply), DecodeStatus::kOk);
+  ASSERT_EQ(responder.on_handshake(copy_bytes(other.poll(0)), elsewhere, 0, reply), DecodeStatus::kCookieRequired);
+  ASSERT_EQ(other.on_handshake(copy_bytes(reply), elsewhere, 0, none), DecodeStatus::kOk);
+  EXPECT_EQ(responder.on_handshake(copy_bytes(other.poll(0)), elsewhere, 0, reply), DecodeStatus::kOk);
   EXPECT_EQ(responder.counters().hellos_accepted, 1u);
   // X25519 itself is bounded over all sources: 20 initiators with cookies at once, 3 more.
   int x25519 = 0;
   for (int i = 0; i < 20; ++i) {
     SecureChannel initiator(auth, Role::kInitiator);
     const PeerAddress from = address_for_test(static_cast<std::uint8_t>(10 + i));
-    ASSERT_EQ(responder.on_handshake(copy(initiator.poll(0)), from, 0, reply), DecodeStatus::kCookieRequired);
-    ASSERT_EQ(initiator.on_handshake(copy(reply), from, 0, none), DecodeStatus::kOk);
-    x25519 += responder.on_handshake(copy(initiator.poll(0)), from, 0, reply) == DecodeStatus::kOk;
+    ASSERT_EQ(responder.on_handshake(copy_bytes(initiator.poll(0)), from, 0, reply), DecodeStatus::kCookieRequired);
+    ASSERT_EQ(initiator.on_handshake(copy_bytes(reply), from, 0, none), DecodeStatus::kOk);
+    x25519 += responder.on_handshake(copy_bytes(initiator.poll(0)), from, 0, reply) == DecodeStatus::kOk;
   }
   EXPECT_EQ(x25519, 3);
 }
@@ -174,19 +168,19 @@ TEST(Handshake, TheLiveSessionStaysUntilANewOneIsConfirmedByData) {
   handshake(first, responder, 0);
   MessageSender tx1(first, 0);
   MessageReceiver<CommandMsg> rx(responder);
-  ASSERT_EQ(rx.on_datagram(command(tx1, 1, 0.1), 1), DecodeStatus::kOk);
+  ASSERT_EQ(rx.on_datagram(sealed_command(tx1, 1, 0.1), 1), DecodeStatus::kOk);
   const std::uint64_t old_id = responder.live().id();
   // The operator's station restarts and handshakes again.
   SecureChannel second(auth, Role::kInitiator);
   handshake(second, responder, 100 * kMs);
   EXPECT_EQ(responder.live().id(), old_id);  // still live, still sealing feedback under the old keys
-  EXPECT_EQ(rx.on_datagram(command(tx1, 110 * kMs, 0.2), 110 * kMs), DecodeStatus::kOk);
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx1, 110 * kMs, 0.2), 110 * kMs), DecodeStatus::kOk);
   MessageSender tx2(second, 0);
-  EXPECT_EQ(rx.on_datagram(command(tx2, 120 * kMs, 0.3), 120 * kMs), DecodeStatus::kOk);
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx2, 120 * kMs, 0.3), 120 * kMs), DecodeStatus::kOk);
   EXPECT_EQ(responder.live().id(), second.live().id());
   EXPECT_EQ(rx.counters().sessions_adopted, 2u);
   // Now the old session's datagrams no longer open: its keys are gone.
-  EXPECT_EQ(rx.on_datagram(command(tx1, 130 * kMs, 0.4), 130 * kMs), DecodeStatus::kUnknownSession);
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx1, 130 * kMs, 0.4), 130 * kMs), DecodeStatus::kUnknownSession);
   EXPECT_DOUBLE_EQ(rx.newest().gamma_l_rad, 0.3);
 }
 
@@ -200,9 +194,9 @@ TEST(Handshake, ARestartedResponderAsksForANewHandshakeWithARetry) {
   SecureChannel restarted(auth, Role::kResponder, cfg);  // holds no session
   MessageSender tx(initiator, 0);
   MessageReceiver<CommandMsg> rx(restarted);
-  const Bytes cmd = command(tx, 10 * kMs);
+  const Bytes cmd = sealed_command(tx, 10 * kMs);
   ASSERT_EQ(rx.on_datagram(cmd, 10 * kMs), DecodeStatus::kUnknownSession);
-  const Bytes retry = copy(restarted.on_unknown_session(rx.last_unknown_session(), kFrom, 10 * kMs));
+  const Bytes retry = copy_bytes(restarted.on_unknown_session(rx.last_unknown_session(), kFrom, 10 * kMs));
   ASSERT_EQ(retry.size(), kRetrySize);
   EXPECT_TRUE(restarted.on_unknown_session(rx.last_unknown_session(), kFrom, 11 * kMs).empty());  // rate-limited
   EXPECT_TRUE(initiator.poll(20 * kMs).empty());                                                  // nothing to do yet
@@ -213,7 +207,7 @@ TEST(Handshake, ARestartedResponderAsksForANewHandshakeWithARetry) {
   handshake(initiator, restarted, 250 * kMs);
   EXPECT_NE(initiator.live().id(), before);
   EXPECT_EQ(restarted.counters().cookies_sent, 0u);  // the RETRY carried the cookie: one round trip
-  EXPECT_EQ(rx.on_datagram(command(tx, 251 * kMs), 251 * kMs), DecodeStatus::kOk);
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 251 * kMs), 251 * kMs), DecodeStatus::kOk);
   // A RETRY about a session no longer in use is a replay.
   EXPECT_EQ(initiator.on_handshake(retry, kFrom, 260 * kMs, reply), DecodeStatus::kHandshakeReplay);
 }
@@ -225,20 +219,20 @@ TEST(Handshake, ASilentPeerIsReKeyedAndAnUnansweredHelloResent) {
   cfg.rekey_after_silence_ns = 300 * kMs;
   SecureChannel initiator(auth, Role::kInitiator, cfg), responder(auth, Role::kResponder, cfg);
   std::span<const std::uint8_t> cookie;
-  ASSERT_EQ(responder.on_handshake(copy(initiator.poll(0)), kFrom, 0, cookie), DecodeStatus::kCookieRequired);
-  ASSERT_EQ(initiator.on_handshake(copy(cookie), kFrom, 0, cookie), DecodeStatus::kOk);
-  const Bytes first = copy(initiator.poll(0));  // at once, with the cookie
+  ASSERT_EQ(responder.on_handshake(copy_bytes(initiator.poll(0)), kFrom, 0, cookie), DecodeStatus::kCookieRequired);
+  ASSERT_EQ(initiator.on_handshake(copy_bytes(cookie), kFrom, 0, cookie), DecodeStatus::kOk);
+  const Bytes first = copy_bytes(initiator.poll(0));  // at once, with the cookie
   EXPECT_TRUE(initiator.poll(99 * kMs).empty());
-  const Bytes second = copy(initiator.poll(100 * kMs));  // the first went unanswered
+  const Bytes second = copy_bytes(initiator.poll(100 * kMs));  // the first went unanswered
   ASSERT_EQ(second.size(), kHelloSize);
   EXPECT_NE(first, second);
   // The WELCOME to the FIRST hello still counts (it may simply have been slow) ...
   std::span<const std::uint8_t> welcome, none;
   ASSERT_EQ(responder.on_handshake(first, kFrom, 150 * kMs, welcome), DecodeStatus::kOk);
-  ASSERT_EQ(initiator.on_handshake(copy(welcome), kFrom, 150 * kMs, none), DecodeStatus::kOk);
+  ASSERT_EQ(initiator.on_handshake(copy_bytes(welcome), kFrom, 150 * kMs, none), DecodeStatus::kOk);
   // ... and the wall clock standing still does not make the next HELLO look like a replay.
   EXPECT_TRUE(initiator.poll(400 * kMs).empty());
-  const Bytes rekey = copy(initiator.poll(451 * kMs));  // 300 ms without anything authentic
+  const Bytes rekey = copy_bytes(initiator.poll(451 * kMs));  // 300 ms without anything authentic
   ASSERT_EQ(rekey.size(), kHelloSize);
   EXPECT_EQ(responder.on_handshake(rekey, kFrom, 451 * kMs, welcome), DecodeStatus::kOk);
 }
@@ -250,5 +244,5 @@ TEST(Handshake, InsecureChannelsNeverHandshake) {
   std::span<const std::uint8_t> reply;
   Authenticator auth(key_of(1));
   SecureChannel keyed(auth, Role::kInitiator);
-  EXPECT_EQ(initiator.on_handshake(copy(keyed.poll(0)), kFrom, 0, reply), DecodeStatus::kBadType);
+  EXPECT_EQ(initiator.on_handshake(copy_bytes(keyed.poll(0)), kFrom, 0, reply), DecodeStatus::kBadType);
 }

@@ -21,15 +21,14 @@
 using namespace telemanip;
 using namespace telemanip::protocol;
 using telemanip::protocol::testing::address_for_test;
+using telemanip::protocol::testing::Bytes;
+using telemanip::protocol::testing::copy_bytes;
 using telemanip::protocol::testing::key_of;
+using telemanip::protocol::testing::kMs;
+using telemanip::protocol::testing::kS;
+using telemanip::protocol::testing::sealed_command;
 
 namespace {
-constexpr std::int64_t kMs = 1'000'000;
-constexpr std::int64_t kS = 1'000 * kMs;
-using Bytes = std::vector<std::uint8_t>;
-Bytes copy(std::span<const std::uint8_t> s) {
-  return {s.begin(), s.end()};
-}
 const PeerAddress kLocal = address_for_test(1);
 const PeerAddress kStranger = address_for_test(66);
 
@@ -40,7 +39,7 @@ DecodeStatus handshake(SecureChannel& initiator, SecureChannel& responder, std::
   std::span<const std::uint8_t> reply, none;
   DecodeStatus s = DecodeStatus::kOk;
   for (int round = 0; round < 2; ++round) {
-    const Bytes hello = copy(initiator.poll(now_ns));
+    const Bytes hello = copy_bytes(initiator.poll(now_ns));
     if (hello.empty()) {
       ADD_FAILURE() << "no HELLO due at " << now_ns << " ns";
       return DecodeStatus::kCount;
@@ -48,16 +47,10 @@ DecodeStatus handshake(SecureChannel& initiator, SecureChannel& responder, std::
     if (sent_hellos) sent_hellos->push_back(hello);
     s = responder.on_handshake(hello, from, now_ns, reply);
     if (s != DecodeStatus::kOk && s != DecodeStatus::kCookieRequired) return s;
-    EXPECT_EQ(initiator.on_handshake(copy(reply), from, now_ns, none), DecodeStatus::kOk);
+    EXPECT_EQ(initiator.on_handshake(copy_bytes(reply), from, now_ns, none), DecodeStatus::kOk);
     if (s == DecodeStatus::kOk) return s;
   }
   return s;
-}
-
-Bytes command(MessageSender& tx, std::int64_t now_ns, double gamma = 0.1) {
-  CommandMsg m;
-  m.gamma_l_rad = gamma;
-  return copy(tx.seal(m, now_ns));
 }
 
 HandshakeConfig named(std::string_view own, std::string_view peer = {}) {
@@ -71,16 +64,16 @@ HandshakeConfig named(std::string_view own, std::string_view peer = {}) {
 TEST(Cookies, TheFirstHelloIsAnsweredWithACookieAndNoX25519) {
   Authenticator auth(key_of(1));
   SecureChannel initiator(auth, Role::kInitiator), responder(auth, Role::kResponder);
-  const Bytes hello = copy(initiator.poll(0));
+  const Bytes hello = copy_bytes(initiator.poll(0));
   std::span<const std::uint8_t> reply;
   ASSERT_EQ(responder.on_handshake(hello, kLocal, 0, reply), DecodeStatus::kCookieRequired);
   EXPECT_EQ(reply.size(), kCookieMessageSize);
   EXPECT_LT(reply.size(), hello.size());  // no amplification
   EXPECT_EQ(responder.counters().hellos_accepted, 0u);
   std::span<const std::uint8_t> none;
-  ASSERT_EQ(initiator.on_handshake(copy(reply), kLocal, 0, none), DecodeStatus::kOk);
-  const Bytes cookie_reply = copy(reply);
-  const Bytes second = copy(initiator.poll(0));  // at once
+  ASSERT_EQ(initiator.on_handshake(copy_bytes(reply), kLocal, 0, none), DecodeStatus::kOk);
+  const Bytes cookie_reply = copy_bytes(reply);
+  const Bytes second = copy_bytes(initiator.poll(0));  // at once
   ASSERT_EQ(second.size(), kHelloSize);
   // The COOKIE answered the first HELLO, once: replayed, it answers nothing outstanding.
   EXPECT_EQ(initiator.on_handshake(cookie_reply, kLocal, 0, none), DecodeStatus::kHandshakeReplay);
@@ -120,9 +113,9 @@ TEST(Cookies, ACookieIsBoundToTheAddressItWasGivenTo) {
   Authenticator auth(key_of(1));
   SecureChannel initiator(auth, Role::kInitiator), responder(auth, Role::kResponder);
   std::span<const std::uint8_t> reply, none;
-  ASSERT_EQ(responder.on_handshake(copy(initiator.poll(0)), kLocal, 0, reply), DecodeStatus::kCookieRequired);
-  ASSERT_EQ(initiator.on_handshake(copy(reply), kLocal, 0, none), DecodeStatus::kOk);
-  const Bytes with_cookie = copy(initiator.poll(0));
+  ASSERT_EQ(responder.on_handshake(copy_bytes(initiator.poll(0)), kLocal, 0, reply), DecodeStatus::kCookieRequired);
+  ASSERT_EQ(initiator.on_handshake(copy_bytes(reply), kLocal, 0, none), DecodeStatus::kOk);
+  const Bytes with_cookie = copy_bytes(initiator.poll(0));
   EXPECT_EQ(responder.on_handshake(with_cookie, kStranger, 0, reply), DecodeStatus::kCookieRequired);
   EXPECT_EQ(responder.counters().hellos_accepted, 0u);
 }
@@ -146,7 +139,7 @@ TEST(SourceBudgets, AStrangerCannotSpendTheInitiatorsRetry) {
   for (std::int64_t t = 0; t < 1000 * kMs; t += kMs) {
     to_stranger += !restarted.on_unknown_session(0x1234, kStranger, t).empty();
     if (t == 600 * kMs) {  // the real initiator's first command after the restart, mid-flood
-      const Bytes retry = copy(restarted.on_unknown_session(initiator.live().id(), kLocal, t));
+      const Bytes retry = copy_bytes(restarted.on_unknown_session(initiator.live().id(), kLocal, t));
       ASSERT_EQ(retry.size(), kRetrySize) << "the stranger spent the initiator's RETRY";
       std::span<const std::uint8_t> none;
       ASSERT_EQ(initiator.on_handshake(retry, kLocal, t, none), DecodeStatus::kOk);
@@ -180,13 +173,13 @@ TEST(Identities, AHandshakeSplicedBetweenTwoPairsThatShareAKeyIsRefused) {
   SecureChannel ra(auth, Role::kResponder, remote_a), rb(auth, Role::kResponder, remote_b);
   std::span<const std::uint8_t> reply;
   // local A's HELLO (answered by its own remote with a cookie first) delivered to remote B.
-  const Bytes hello = copy(local_a.poll(0));
+  const Bytes hello = copy_bytes(local_a.poll(0));
   EXPECT_EQ(rb.on_handshake(hello, kLocal, 0, reply), DecodeStatus::kWrongIdentity);
   EXPECT_TRUE(reply.empty());
   EXPECT_EQ(handshake(local_a, ra, 2 * kS, kLocal), DecodeStatus::kOk);  // its HELLO resent
   // A local B that names remote A is not one remote A accepts.
   SecureChannel local_b(auth, Role::kInitiator, named("local-b", "remote-a"));
-  EXPECT_EQ(ra.on_handshake(copy(local_b.poll(0)), kStranger, 0, reply), DecodeStatus::kWrongIdentity);
+  EXPECT_EQ(ra.on_handshake(copy_bytes(local_b.poll(0)), kStranger, 0, reply), DecodeStatus::kWrongIdentity);
   EXPECT_EQ(rb.counters().cookies_sent + rb.counters().hellos_accepted, 0u);
 }
 
@@ -282,7 +275,7 @@ TEST(Sessions, ASessionWhoseReKeyGoesUnansweredEndsAtItsLifetime) {
   SecureChannel initiator(auth, Role::kInitiator, cfg), responder(auth, Role::kResponder, cfg);
   ASSERT_EQ(handshake(initiator, responder, 0, kLocal), DecodeStatus::kOk);
   EXPECT_TRUE(initiator.poll(999 * kMs).empty());
-  const Bytes rekey = copy(initiator.poll(1 * kS));  // due; the responder never hears it
+  const Bytes rekey = copy_bytes(initiator.poll(1 * kS));  // due; the responder never hears it
   ASSERT_EQ(rekey.size(), kHelloSize);
   initiator.tick(2 * kS - 1);
   EXPECT_FALSE(initiator.live().empty());
@@ -314,14 +307,14 @@ TEST(Sessions, TheRespondersSilentSessionIsRetiredAndARetryBringsItBack) {
   ASSERT_EQ(handshake(initiator, responder, 0, kLocal), DecodeStatus::kOk);
   MessageSender tx(initiator, 0);
   MessageReceiver<CommandMsg> rx(responder);
-  ASSERT_EQ(rx.on_datagram(command(tx, 1), 1), DecodeStatus::kOk);
+  ASSERT_EQ(rx.on_datagram(sealed_command(tx, 1), 1), DecodeStatus::kOk);
   responder.tick(1 * kS);
   EXPECT_FALSE(responder.live().empty());
   responder.tick(1 * kS + 2);
   EXPECT_TRUE(responder.live().empty());
   EXPECT_EQ(responder.counters().sessions_retired, 1u);
   // Commands injected later under it no longer open; the sender gets a RETRY.
-  EXPECT_EQ(rx.on_datagram(command(tx, 2 * kS), 2 * kS), DecodeStatus::kUnknownSession);
+  EXPECT_EQ(rx.on_datagram(sealed_command(tx, 2 * kS), 2 * kS), DecodeStatus::kUnknownSession);
   EXPECT_EQ(responder.on_unknown_session(rx.last_unknown_session(), kLocal, 2 * kS).size(), kRetrySize);
 }
 
@@ -333,11 +326,11 @@ TEST(Sessions, AReplacedSessionsLateDatagramIsStaleNotAccepted) {
   ASSERT_EQ(handshake(initiator, responder, 0, kLocal), DecodeStatus::kOk);
   MessageSender tx(initiator, 0);
   MessageReceiver<CommandMsg> rx(responder);
-  ASSERT_EQ(rx.on_datagram(command(tx, 1, 0.1), 1), DecodeStatus::kOk);
-  const Bytes late_old = command(tx, 2, 0.2);  // sealed under the old session, delivered late
+  ASSERT_EQ(rx.on_datagram(sealed_command(tx, 1, 0.1), 1), DecodeStatus::kOk);
+  const Bytes late_old = sealed_command(tx, 2, 0.2);  // sealed under the old session, delivered late
   ASSERT_EQ(handshake(initiator, responder, 1 * kS, kLocal), DecodeStatus::kOk);
   EXPECT_EQ(initiator.live_continues(), responder.live().id());
-  ASSERT_EQ(rx.on_datagram(command(tx, 1 * kS + 1, 0.3), 1 * kS + 1), DecodeStatus::kOk);
+  ASSERT_EQ(rx.on_datagram(sealed_command(tx, 1 * kS + 1, 0.3), 1 * kS + 1), DecodeStatus::kOk);
   EXPECT_EQ(responder.counters().rekeys, 1u);
   EXPECT_EQ(rx.on_datagram(late_old, 1 * kS + 2), DecodeStatus::kReplay);
   EXPECT_EQ(rx.counters().stale, 1u);
