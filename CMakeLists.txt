@@ -89,6 +89,19 @@ if(TELEMANIP_BENCH)
   add_subdirectory(bench)
 endif()
 
+# The sanitizer tree's cold code, which no test runs in a hot loop (the browser console and the
+# unit-test programs themselves), is compiled at -O0, still instrumented: under ASan + UBSan the
+# optimiser is most of a file's compile time (foxglove_server.cpp 50 s at -O1, 21 s at -O0). The
+# rest keeps -O1: the stations, the Checker and the simulator at -O0 made the sanitized runner
+# 23x -> 13x real time, and the replay tools at -O0 made the recording test 21 -> 28 s. (Hot
+# source files keep their own -O2, above.)
+if(TELEMANIP_SANITIZE)
+  foreach(target telemanip_console protocol_tests recording_tests device_tests console_tests common_tests local_tests
+                 phantom_tests remote_tests)
+    target_compile_options(${target} PRIVATE -O0)
+  endforeach()
+endif()
+
 # Install like a Debian user expects: programs in bin/, data in share/telemanip/ (the programs
 # find their objects relative to their own location), and `cpack -G DEB` for a .deb whose
 # dependencies dpkg-shlibdeps computes from the binaries.
