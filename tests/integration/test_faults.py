@@ -1,5 +1,6 @@
 #!/usr/bin/python3
 """Faults with the real binaries: kill -9 of either station mid-run and its restart."""
+import concurrent.futures
 import json
 import math
 import os
@@ -24,50 +25,66 @@ class Faults(unittest.TestCase):
         cls.tmp = tempfile.TemporaryDirectory(prefix="telemanip_faults_")
         cls.key = os.path.join(cls.tmp.name, "k.key")
         subprocess.run([LOCAL, "--keygen", cls.key], check=True, stdout=subprocess.DEVNULL)
+        # The two faults are independent pairs on their own ports (a few % of a core each): they
+        # run at once, as the PHANTOM test's runs do; each test judges its own run.
+        cls.pool = concurrent.futures.ThreadPoolExecutor(2)
+        cls.runs = {"remote_kill": cls.pool.submit(cls.kill_and_restart_remote, "remote_kill"),
+                    "local_kill": cls.pool.submit(cls.kill_and_restart_local, "local_kill")}
 
     @classmethod
     def tearDownClass(cls):
+        cls.pool.shutdown()
         cls.tmp.cleanup()
 
-    def remote(self, run_dir, port=0, name="remote.log"):
+    @classmethod
+    def remote(cls, run_dir, port=0, name="remote.log"):
         """Starts the remote (port 0: a free one) and returns it with the port it bound."""
         log = os.path.join(run_dir, name)
-        p = subprocess.Popen([REMOTE, "--key-file", self.key, "--bind", f"127.0.0.1:{port}", "--delay", DELAY,
+        p = subprocess.Popen([REMOTE, "--key-file", cls.key, "--bind", f"127.0.0.1:{port}", "--delay", DELAY,
                               "--object", "ellipsoid_25x18", "--duration", "0", "--log-dir", run_dir],
                              stdout=open(log, "w"), stderr=subprocess.STDOUT)
         return p, listening_port(log, p)
 
-    def wait_until_holding(self, run_dir, remote):
+    @staticmethod
+    def wait_until_holding(run_dir, remote):
         # The remote's status line says when the grasp is acquired; a fixed sleep would not.
         wait_for_line(os.path.join(run_dir, "remote.log"), "grasp holding", remote, timeout_s=60)
 
-    def local(self, run_dir, port, duration_s, operator="hold", name="local.log"):
-        return subprocess.Popen([LOCAL, "--key-file", self.key, "--remote", f"127.0.0.1:{port}", "--delay", DELAY,
+    @classmethod
+    def local(cls, run_dir, port, duration_s, operator="hold", name="local.log"):
+        return subprocess.Popen([LOCAL, "--key-file", cls.key, "--remote", f"127.0.0.1:{port}", "--delay", DELAY,
                                  "--operator", operator, "--duration", str(duration_s), "--log-dir", run_dir],
                                 stdout=open(os.path.join(run_dir, name), "w"), stderr=subprocess.STDOUT)
 
-    def test_remote_killed_and_restarted(self):
-        run_dir = os.path.join(self.tmp.name, "remote_kill")
+    @classmethod
+    def kill_and_restart_remote(cls, name):
+        """The remote killed once the grasp holds and restarted on its port 4 s later. Returns
+        (the run's folder, when it was killed, when the new one listened: CLOCK_MONOTONIC s)."""
+        run_dir = os.path.join(cls.tmp.name, name)
         os.makedirs(run_dir)
-        remote, port = self.remote(run_dir)
+        remote, port = cls.remote(run_dir)
         # The operator holds at 5 deg (inside the ellipsoid's reach), so the coupling carries a
         # torque when the link is lost and when it comes back: the torque-step check below
         # then judges a real transition, not a device resting at 0 Nm.
         profile = os.path.join(run_dir, "to_5deg.csv")
         with open(profile, "w") as f:
             f.write(f"t_s,gamma_target_rad\n0,0\n3,{5 * math.pi / 180}\n")
-        local = self.local(run_dir, port, 20, operator=profile)
+        local = cls.local(run_dir, port, 20, operator=profile)
         try:
-            self.wait_until_holding(run_dir, remote)
+            cls.wait_until_holding(run_dir, remote)
             killed_at = time.monotonic_ns() / 1e9  # CLOCK_MONOTONIC, as t_s in the CSVs
             remote.send_signal(signal.SIGKILL)
             remote.wait()
             time.sleep(4)
-            remote, _ = self.remote(run_dir, port, "remote2.log")  # the same port, a new session
+            remote, _ = cls.remote(run_dir, port, "remote2.log")  # the same port, a new session
             listening_at = time.monotonic_ns() / 1e9
             local.wait(timeout=40)
         finally:
             stop(local, remote)
+        return run_dir, killed_at, listening_at
+
+    def test_remote_killed_and_restarted(self):
+        run_dir, killed_at, listening_at = self.runs["remote_kill"].result()
         rows = scenario.read_csv(os.path.join(run_dir, "local.csv"))
         lost = [r for r in rows if r["t_s"] > killed_at and r["link_ok"] == 0]
         self.assertTrue(lost, "LINK_LOST never reported")
@@ -105,26 +122,33 @@ class Faults(unittest.TestCase):
         self.assertGreaterEqual(lsum["link_lost_events"], 1)
         self.assertIn("LINK_LOST", open(os.path.join(run_dir, "local.log")).read())
 
-    def test_local_killed_watchdog_holds_then_control_resumes(self):
-        run_dir = os.path.join(self.tmp.name, "local_kill")
+    @classmethod
+    def kill_and_restart_local(cls, name):
+        """The local killed after a second of control, restarted 31 s later for 8 s. Returns (the
+        run's folder, when it was killed, when it was restarted: CLOCK_MONOTONIC s)."""
+        run_dir = os.path.join(cls.tmp.name, name)
         os.makedirs(run_dir)
-        remote, port = self.remote(run_dir)
-        local = self.local(run_dir, port, 60)
+        remote, port = cls.remote(run_dir)
+        local = cls.local(run_dir, port, 60)
         profile = os.path.join(run_dir, "to_8deg.csv")
         with open(profile, "w") as f:
             f.write(f"t_s,gamma_target_rad\n0,0\n1,{8 * math.pi / 180}\n")
         try:
-            self.wait_until_holding(run_dir, remote)
+            cls.wait_until_holding(run_dir, remote)
             time.sleep(1)  # a second of control before the kill
             local.send_signal(signal.SIGKILL)
             killed_at = time.monotonic_ns() / 1e9
             local.wait()
             time.sleep(31)
             restarted_at = time.monotonic_ns() / 1e9
-            local = self.local(run_dir, port, 8, profile, "local2.log")
+            local = cls.local(run_dir, port, 8, profile, "local2.log")
             local.wait(timeout=40)
         finally:
             stop(local, remote)
+        return run_dir, killed_at, restarted_at
+
+    def test_local_killed_watchdog_holds_then_control_resumes(self):
+        run_dir, killed_at, restarted_at = self.runs["local_kill"].result()
         remote_csv = os.path.join(run_dir, "remote.csv")
         rows, schema = scenario.read_csv(remote_csv), scenario.schema(remote_csv)
         held = [r for r in rows if killed_at + 1.1 <= r["t_s"] <= restarted_at]

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
 """Integration: both real binaries on localhost over UDP (short runs, small delays)."""
+import concurrent.futures
 import os
 import re
 import subprocess
@@ -80,16 +81,32 @@ class Stations(unittest.TestCase):
         subprocess.run([REMOTE, "--keygen", cls.other_key], check=True, stdout=subprocess.DEVNULL)
         cls.profile = os.path.join(cls.tmp.name, "profile.csv")
         scenario.write_profile(cls.profile)
+        # The runs are independent pairs on their own ports (a few % of a core each): they run
+        # at once, as the PHANTOM test's do, and each test waits for its own.
+        runs = {
+            "good": (cls.key, cls.key, scenario.DURATION_S, "constant:delay=0.05", "constant:delay=0.05", cls.profile),
+            "wrong": (cls.other_key, cls.key, 3, "none", "none", "hold"),
+        }
+        for controller in ("wave", "tdpa"):
+            runs[controller] = (cls.key, cls.key, 20, "constant:delay=0.1", "constant:delay=0.1", "paper", "box40",
+                                ("--controller", controller))
+        cls.pool = concurrent.futures.ThreadPoolExecutor(len(runs))
+        cls.runs = {name: cls.pool.submit(cls.run_in_dir, name, *args) for name, args in runs.items()}
 
     @classmethod
     def tearDownClass(cls):
+        cls.pool.shutdown()
         cls.tmp.cleanup()
 
-    def test_paper_behaviour_over_udp_with_right_key(self):
-        run_dir = os.path.join(self.tmp.name, "good")
+    @classmethod
+    def run_in_dir(cls, name, *args):
+        """run_pair in the run's own folder; returns (the exit codes, the folder)."""
+        run_dir = os.path.join(cls.tmp.name, name)
         os.makedirs(run_dir)
-        rc = run_pair(run_dir, self.key, self.key, scenario.DURATION_S, "constant:delay=0.05", "constant:delay=0.05",
-                      self.profile)
+        return run_pair(run_dir, *args), run_dir
+
+    def test_paper_behaviour_over_udp_with_right_key(self):
+        rc, run_dir = self.runs["good"].result()
         self.assertEqual(rc, (0, 0))
         local, remote, lsum, rsum = scenario.check_run(self, run_dir)
         self.assertEqual(rsum["packets"]["command_rejected"], 0)
@@ -108,10 +125,7 @@ class Stations(unittest.TestCase):
         # real link (wire v3) and the remote's port runs on what arrives.
         for controller, kind in (("wave", 1), ("tdpa", 2)):
             with self.subTest(controller=controller):
-                run_dir = os.path.join(self.tmp.name, controller)
-                os.makedirs(run_dir)
-                rc = run_pair(run_dir, self.key, self.key, 20, "constant:delay=0.1", "constant:delay=0.1", "paper",
-                              object_name="box40", local_args=("--controller", controller))
+                rc, run_dir = self.runs[controller].result()
                 self.assertEqual(rc, (0, 0))
                 _, _, lsum, rsum = scenario.load(run_dir)
                 self.assertEqual(lsum["controller"], controller)
@@ -130,9 +144,7 @@ class Stations(unittest.TestCase):
                     self.assertGreater(rsum["port"]["energy_out_j"], 0.0)
 
     def test_wrong_key_every_datagram_rejected(self):
-        run_dir = os.path.join(self.tmp.name, "wrong")
-        os.makedirs(run_dir)
-        rc = run_pair(run_dir, self.other_key, self.key, 3, "none", "none", "hold")
+        rc, run_dir = self.runs["wrong"].result()
         _, remote, lsum, rsum = scenario.load(run_dir)
         # The local station's run failed (exit 3, said in its summary); the remote only waited.
         self.assertEqual(rc, (0, 3))
