@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Integration: the virtual-time runner over shipped objects and every delay model, and
-its determinism."""
+its determinism. The runs of a test go two at a time (each is one core's work)."""
+import concurrent.futures
 import filecmp
 import os
 import subprocess
@@ -16,6 +17,12 @@ BUILD = os.environ.get("TELEMANIP_BUILD", os.path.join(os.path.dirname(__file__)
 SIM = os.path.join(BUILD, "sim", "telemanip_sim")
 # Every assertion under every delay model, on objects with faces (line contacts) and without.
 OBJECTS = ["box40", "box_heavy", "prism_hex", "ellipsoid_25x18", "sphere_r15", "cylinder_r20"]
+
+
+def two_at_a_time(fn, calls):
+    """fn(*args) for each args of calls, two at a time; their results in calls' order."""
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        return list(pool.map(lambda args: fn(*args), calls))
 
 
 class Runner(unittest.TestCase):
@@ -49,21 +56,21 @@ class Runner(unittest.TestCase):
                         "--out", out], check=True, stdout=subprocess.DEVNULL, timeout=120)
 
     def test_objects_and_delay_models(self):
-        for obj in OBJECTS:
-            for name, spec in self.delays.items():
-                with self.subTest(object=obj, delay=name):
-                    out = os.path.join(self.tmp.name, f"{obj}_{name}")
-                    self.sim(out, obj, spec)
-                    scenario.check_run(self, out)
+        runs = [(os.path.join(self.tmp.name, f"{obj}_{name}"), obj, spec, name) for obj in OBJECTS
+                for name, spec in self.delays.items()]
+        two_at_a_time(self.sim, [run[:3] for run in runs])
+        for out, obj, _, name in runs:
+            with self.subTest(object=obj, delay=name):
+                scenario.check_run(self, out)
 
     def test_every_shipped_object_is_held_and_walls_under_the_paper_delay(self):
         shipped = sorted(f[:-5] for f in os.listdir(os.path.join(os.path.dirname(__file__), "..", "..",
                                                                   "remote_station", "objects")) if f.endswith(".toml"))
         self.assertGreaterEqual(len(shipped), 6)
-        for obj in shipped:
+        outs = [os.path.join(self.tmp.name, f"all_{obj}") for obj in shipped]
+        two_at_a_time(self.sim, [(out, obj, "paper") for out, obj in zip(outs, shipped)])
+        for out, obj in zip(outs, shipped):
             with self.subTest(object=obj):
-                out = os.path.join(self.tmp.name, f"all_{obj}")
-                self.sim(out, obj, "paper")
                 local, remote, _, rsum = scenario.load(out)
                 hold = [r for r in remote if r["grasp_state"] == scenario.holding(os.path.join(out, "remote.csv"))]
                 self.assertGreater(len(hold), 200, "grasp not acquired and held")
@@ -107,23 +114,26 @@ class Runner(unittest.TestCase):
         # paper's coupling with d half of what condition (3) asks holds still: condition (3) is
         # sufficient, and conservative here (the operator's hand and the rate-limited remote
         # damp the loop), so that run must not be flagged, nor may it ring.
-        for obj in ("box40", "prism_hex"):
+        objects = ("box40", "prism_hex")
+        gains = {"ring": ["--k", "60", "--p", "50", "--d", "0.2"], "hold": ["--d", "0.65"]}
+        keys = [(obj, kind) for obj in objects for kind in gains]
+        calls = [(os.path.join(self.tmp.name, f"{kind}_{obj}"), obj, gains[kind]) for obj, kind in keys]
+        figures = dict(zip(keys, two_at_a_time(self.run_gains, calls)))
+        for obj in objects:
             with self.subTest(object=obj, gains="k60 p50 d0.2"):
-                lsum, ringing = self.run_gains(os.path.join(self.tmp.name, f"ring_{obj}"), obj,
-                                               ["--k", "60", "--p", "50", "--d", "0.2"])
+                lsum, ringing = figures[obj, "ring"]
                 self.assertGreater(ringing, 10.0, "the run built to ring did not ring")
                 self.assertTrue(lsum["stability"]["unstable"], lsum["stability"])
                 self.assertLess(lsum["metrics"]["energy"]["operator_work_min_j"], -1.0, "an unstable run gave no energy back")
             with self.subTest(object=obj, gains="d0.65"):
-                lsum, ringing = self.run_gains(os.path.join(self.tmp.name, f"hold_{obj}"), obj, ["--d", "0.65"])
+                lsum, ringing = figures[obj, "hold"]
                 self.assertLess(ringing, 2.0)
                 self.assertFalse(lsum["stability"]["unstable"], lsum["stability"])
 
     def test_same_seed_identical_csvs_other_seed_differs(self):
         a, b, c = (os.path.join(self.tmp.name, n) for n in ("det_a", "det_b", "det_c"))
-        self.sim(a, "box40", "jitter:min=0,max=0.3,loss=0.1")
-        self.sim(b, "box40", "jitter:min=0,max=0.3,loss=0.1")
-        self.sim(c, "box40", "jitter:min=0,max=0.3,loss=0.1", seed=2)
+        delay = "jitter:min=0,max=0.3,loss=0.1"
+        two_at_a_time(self.sim, [(a, "box40", delay), (b, "box40", delay), (c, "box40", delay, 2)])
         for name in ("local.csv", "remote.csv"):
             self.assertTrue(filecmp.cmp(os.path.join(a, name), os.path.join(b, name), shallow=False), name)
         self.assertFalse(filecmp.cmp(os.path.join(a, "local.csv"), os.path.join(c, "local.csv"), shallow=False))

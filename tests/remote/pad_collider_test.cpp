@@ -451,14 +451,23 @@ TEST(PadCollider, AgreesWithMujocoOnShapesNotShipped) {
   for (const auto& c : made_here()) expect_within(against_mujoco(c.spec, 150, c.max_tilt_deg, 11), c.spec.name);
 }
 
-TEST(PadCollider, MatchesTheExactSolidsOnShippedAndOtherShapes) {
-  std::vector<Case> cases = made_here();
-  for (const char* name : {"box40", "cylinder_r20", "sphere_r15", "prism_hex"})
-    cases.push_back({load_object(name), 1.0});
+// Two tests, not one, so that ctest runs them side by side (the dense reference is slow).
+void expect_exact_on(const std::vector<Case>& cases) {
   for (const auto& c : cases) {
     if (c.spec.shape == "ellipsoid") continue;  // no closed-form distance to compare with
     expect_within(against_exact(c.spec, 60, c.max_tilt_deg, 13), c.spec.name);
   }
+}
+
+TEST(PadCollider, MatchesTheExactSolidsOnShippedShapes) {
+  std::vector<Case> cases;
+  for (const char* name : {"box40", "cylinder_r20", "sphere_r15", "prism_hex"})
+    cases.push_back({load_object(name), 1.0});
+  expect_exact_on(cases);
+}
+
+TEST(PadCollider, MatchesTheExactSolidsOnShapesNotShipped) {
+  expect_exact_on(made_here());
 }
 
 }  // namespace
