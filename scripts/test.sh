@@ -3,7 +3,8 @@
 # passes, each a build with warnings as errors and the whole suite under ctest:
 #   1. build/      GCC, RelWithDebInfo: what the programs are run from.
 #   2. build-asan/ clang, AddressSanitizer + UndefinedBehaviorSanitizer, assertions on, -O1 (the
-#                  code inside each physics step -O2 with a high inlining threshold),
+#                  code inside each physics step -O2 with a high inlining threshold, the console
+#                  and the unit-test programs -O0),
 #                  with the libFuzzer targets: the same suite again plus a smoke run of each
 #                  fuzz target (ctest fuzz_smoke_*, 20 s each; -DTELEMANIP_FUZZ_SECONDS=N).
 # Much of the main suite waits on real time (1 kHz stations, 60 s scenarios at 1x), so it runs
