@@ -23,7 +23,7 @@
         --map     tools/stability_map.py: the P+d stability map (small grid), its CSV and figure
         --map-full the same on the large grid (2160 points, 25 s each; about half an hour here)
         --compare tools/controller_comparison.py --grid full: the five controllers, the paper scenario on
-                  every shipped object over 10 seeds and a map per controller (2660 points; about 45 minutes here)
+                  every shipped object over 10 seeds and a map per controller (2660 points; about 21 minutes here)
         --all     all of the above
 
 A block sits between `<!-- begin generated: NAME -->` and `<!-- end generated: NAME -->`; NAME
