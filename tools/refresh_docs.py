@@ -21,7 +21,7 @@
                   and its snapshot-to-screen latency
         --options tools/option_tables.py: every program's options, from the programs' own tables
         --map     tools/stability_map.py: the P+d stability map (small grid), its CSV and figure
-        --map-full the same on the large grid (2160 points, 25 s each; about half an hour here)
+        --map-full the same on the large grid (2160 points, 25 s each; about 13 minutes here)
         --compare tools/controller_comparison.py --grid full: the five controllers, the paper scenario on
                   every shipped object over 10 seeds and a map per controller (2660 points; about 21 minutes here)
         --all     all of the above
@@ -156,7 +156,7 @@ def measure_map():
 
 def measure_map_full():
     # The large grid at 25 s a point (the `paper` operator's first push and its rest at 0), so
-    # that its 2160 points take about half an hour on 2 cores; a rerun resumes from the points done.
+    # that its 2160 points take about 13 minutes on 2 cores; a rerun resumes from the points done.
     out = os.path.join(ROOT, "runs", "stability_map_full25")
     run(PY, "tools/stability_map.py", "--grid", "full", "--duration", "25", "--out", out, "--json",
         os.path.join(FIGURES, "stability_map_full.json"))
