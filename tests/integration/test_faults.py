@@ -27,13 +27,12 @@ class Faults(unittest.TestCase):
         subprocess.run([LOCAL, "--keygen", cls.key], check=True, stdout=subprocess.DEVNULL)
         # The two faults are independent pairs on their own ports (a few % of a core each): they
         # run at once, as the PHANTOM test's runs do; each test judges its own run.
-        cls.pool = concurrent.futures.ThreadPoolExecutor(2)
-        cls.runs = {"remote_kill": cls.pool.submit(cls.kill_and_restart_remote, "remote_kill"),
-                    "local_kill": cls.pool.submit(cls.kill_and_restart_local, "local_kill")}
+        with concurrent.futures.ThreadPoolExecutor(2) as pool:
+            cls.runs = {"remote_kill": pool.submit(cls.kill_and_restart_remote, "remote_kill"),
+                        "local_kill": pool.submit(cls.kill_and_restart_local, "local_kill")}
 
     @classmethod
     def tearDownClass(cls):
-        cls.pool.shutdown()
         cls.tmp.cleanup()
 
     @classmethod

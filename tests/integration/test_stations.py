@@ -82,7 +82,7 @@ class Stations(unittest.TestCase):
         cls.profile = os.path.join(cls.tmp.name, "profile.csv")
         scenario.write_profile(cls.profile)
         # The runs are independent pairs on their own ports (a few % of a core each): they run
-        # at once, as the PHANTOM test's do, and each test waits for its own.
+        # at once, as the PHANTOM test's do, and each test judges its own.
         runs = {
             "good": (cls.key, cls.key, scenario.DURATION_S, "constant:delay=0.05", "constant:delay=0.05", cls.profile),
             "wrong": (cls.other_key, cls.key, 3, "none", "none", "hold"),
@@ -90,12 +90,11 @@ class Stations(unittest.TestCase):
         for controller in ("wave", "tdpa"):
             runs[controller] = (cls.key, cls.key, 20, "constant:delay=0.1", "constant:delay=0.1", "paper", "box40",
                                 ("--controller", controller))
-        cls.pool = concurrent.futures.ThreadPoolExecutor(len(runs))
-        cls.runs = {name: cls.pool.submit(cls.run_in_dir, name, *args) for name, args in runs.items()}
+        with concurrent.futures.ThreadPoolExecutor(len(runs)) as pool:
+            cls.runs = {name: pool.submit(cls.run_in_dir, name, *args) for name, args in runs.items()}
 
     @classmethod
     def tearDownClass(cls):
-        cls.pool.shutdown()
         cls.tmp.cleanup()
 
     @classmethod
