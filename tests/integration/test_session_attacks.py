@@ -294,9 +294,10 @@ class SessionAttacks(unittest.TestCase):
         self.assertEqual(rc_b, 0)
 
     def test_re_keying_every_2_s_loses_no_command(self):
-        """--rekey-after 2 on both stations for 20 s: nine re-keys, every command sent accepted,
-        none rejected or stale either way. (The 10-minute run at the default interval, with the
-        loops' lateness beside a run without re-keys, is tools/rekey_soak.py.)"""
+        """--rekey-after 2 on both stations for 20 s: nine re-keys, a command sent on every tick
+        and every one accepted, none rejected or stale either way. (The 10-minute run at the
+        default interval, with the loops' lateness beside a run without re-keys, is
+        tools/rekey_soak.py.)"""
         run_dir = os.path.join(self.tmp.name, "rekey")
         os.makedirs(run_dir)
         remote, port = self.remote(run_dir, extra=["--rekey-after", "2"])
@@ -313,20 +314,28 @@ class SessionAttacks(unittest.TestCase):
         ages = [r["command_age_s"] for r in rows if r["command_age_s"] == r["command_age_s"] and r["t_s"] < local_end]
         after_first = ages[next(i for i, a in enumerate(ages) if a < 0.05):]
         commands = lp["commands_sent"] - lp["handshake_sent"]  # the link's count includes its HELLOs
+        # The loops' own worst lateness: a stall of the loop that sends, or of the one that logs
+        # the age, shows there too (a VM stall, or two FIFO peers of another test on both cores).
+        stall_s = 1e-6 * max(lsum["loop"]["lateness_max_us"], rsum["loop"]["lateness_max_us"])
         print(f"\nre-keying every 2 s: {lp['handshake']['rekeys']} re-keys; commands sent {commands}, "
               f"accepted {rp['command_accepted']}, rejected {rp['command_rejected']}; largest command age "
               f"{1000 * max(after_first):.1f} ms (20 Hz samples); lateness p99 local "
-              f"{lsum['loop']['lateness_p99_us']} us, remote {rsum['loop']['lateness_p99_us']} us")
+              f"{lsum['loop']['lateness_p99_us']} us, remote {rsum['loop']['lateness_p99_us']} us, worst of both "
+              f"{1000 * stall_s:.1f} ms")
         self.assertGreaterEqual(lp["handshake"]["rekeys"], 8)
         self.assertEqual(rp["handshake"]["rekeys"], lp["handshake"]["rekeys"])
         self.assertEqual(rp["command_rejected"], 0, rp["rejected_by_reason"])
         self.assertEqual(lp["feedback_rejected"], 0, lp["rejected_by_reason"])
         self.assertEqual(rp["command_stale"] + lp["feedback_stale"], 0)
+        # Every tick the local stepped sent a command (no_session: the ticks before the first
+        # session was live): a re-key withholds none. The loop's last wake-up ends the run unstepped.
+        self.assertEqual(commands + lp["no_session"], lsum["loop"]["ticks"] - 1)
         # No shim delay on localhost and the remote outlives the local: every command arrives.
         self.assertEqual(rp["command_accepted"], commands)
         # Commands came every millisecond through every re-key (20 Hz samples of their age while
-        # the local ran; a VM stall of a few ms may show).
-        self.assertLess(max(after_first), 0.02)
+        # the local ran): no gap beyond 20 ms that the loops' own lateness does not explain. (CI
+        # once saw a 37.9 ms age in the sanitizer pass, with another real-time test beside it.)
+        self.assertLess(max(after_first), 0.02 + stall_s)
 
     def test_a_delay_that_grows_to_95_percent_of_the_bound_and_stays_is_never_refused(self):
         """Both stations' shims delay their datagrams 0 s, then growing over 6 s to 0.6175 s
