@@ -29,6 +29,7 @@ VARIANTS = [
     ("analytic pads, noslip 4", ["--noslip-iterations=4"]),
     ("analytic pads, noslip 2", ["--noslip-iterations=2"]),
     ("analytic pads, noslip 0", ["--noslip-iterations=0"]),
+    ("analytic pads, no noslip, impratio 100", ["--noslip-iterations=0", "--impratio=100"]),
     ("analytic pads, Newton tolerance 1e-6", ["--solver-tolerance=1e-6"]),
     ("analytic pads, Newton 10 iterations", ["--solver-iterations=10"]),
     ("analytic pads, pyramidal cones", ["--friction-cone=pyramidal"]),

@@ -152,7 +152,7 @@ std::string actuator(const char* joint, double kp, double kv) {
 std::string make_hand_xml(const ObjectSpec& o, const MujocoHandParams& p, double object_y_m) {
   return fmt::format(R"(<mujoco model="sdh2_tip_pinch">
   <compiler angle="degree" autolimits="true"/>
-  <option timestep="0.001" cone="{cone}" iterations="{iterations}" tolerance="{tolerance}" noslip_iterations="{noslip}" noslip_tolerance="{noslip_tolerance}" gravity="0 0 0"/>
+  <option timestep="0.001" cone="{cone}" iterations="{iterations}" tolerance="{tolerance}" noslip_iterations="{noslip}" noslip_tolerance="{noslip_tolerance}" impratio="{impratio}" gravity="0 0 0"/>
   <asset>
 {pad_meshes}    {object_mesh}
   </asset>
@@ -175,7 +175,7 @@ std::string make_hand_xml(const ObjectSpec& o, const MujocoHandParams& p, double
 </mujoco>
 )",
                      fmt::arg("noslip", p.noslip_iterations), fmt::arg("noslip_tolerance", p.noslip_tolerance),
-                     fmt::arg("cone", p.elliptic_cones ? "elliptic" : "pyramidal"),
+                     fmt::arg("impratio", p.impratio), fmt::arg("cone", p.elliptic_cones ? "elliptic" : "pyramidal"),
                      fmt::arg("iterations", p.solver_iterations), fmt::arg("tolerance", p.solver_tolerance),
                      fmt::arg("pad_meshes", pad_mesh_assets()), fmt::arg("object_mesh", object_mesh_asset(o)),
                      fmt::arg("left", finger("L", 1.0, p)), fmt::arg("right", finger("R", -1.0, p)),

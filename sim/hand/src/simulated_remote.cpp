@@ -23,6 +23,9 @@ void add_simulated_hand_options(OptionTable& t, SimulatedHandOptions& o) {
             "MuJoCo's Newton solver: most iterations per step");
   t.number("--solver-tolerance", o.params.solver_tolerance, "", Range::closed(0, 1),
            "MuJoCo's Newton solver: tolerance that ends its iterations");
+  t.number("--impratio", o.params.impratio, "", Range::at_least(1),
+           "MuJoCo's friction-to-normal impedance ratio (elliptic cones): above 1 the solver holds a contact "
+           "inside its cone without noslip");
   t.choice("--friction-cone", o.params.elliptic_cones, {{"elliptic", true}, {"pyramidal", false}},
            "MuJoCo's friction cones");
   t.choice("--pad-contacts", o.params.analytic_pad_contacts, {{"analytic", true}, {"mujoco", false}},

@@ -47,6 +47,10 @@ struct MujocoHandParams {
   int solver_iterations = 100;
   double solver_tolerance = 1e-8;
   bool elliptic_cones = true;
+  // The ratio of the friction rows' impedance to the normal's (MuJoCo's impratio): above 1 the
+  // main solver itself keeps a contact inside its cone from creeping, the alternative to noslip
+  // that PAPER-NOTES names (100). README 'Simulation speed' measures it.
+  double impratio = 1.0;
   // Pad-column contacts from the shapes' closed forms (pad_collider.hpp) instead of MuJoCo's
   // MPR on the column meshes; false only to compare the two.
   bool analytic_pad_contacts = true;
