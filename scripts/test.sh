@@ -1,17 +1,22 @@
 #!/usr/bin/env bash
 # The project's test command (CI runs exactly this: .ci/run). Installs what is missing, then two
 # passes, each a build with warnings as errors and the whole suite under ctest:
-#   1. build/      GCC, RelWithDebInfo: what the programs are run from.
+#   1. build/      GCC, RelWithDebInfo (-O2 -g1): what the programs are run from.
 #   2. build-asan/ clang, AddressSanitizer + UndefinedBehaviorSanitizer, assertions on, -O1 (the
 #                  code inside each physics step -O2 with a high inlining threshold, the console
 #                  and the unit-test programs -O0),
 #                  with the libFuzzer targets: the same suite again plus a smoke run of each
 #                  fuzz target (ctest fuzz_smoke_*, 20 s each; -DTELEMANIP_FUZZ_SECONDS=N).
-# Much of the main suite waits on real time (1 kHz stations, 60 s scenarios at 1x), so it runs
-# while the sanitizer tree builds, and the sanitizer suite starts when that build is done. (Both
-# suites at once was tried: the sanitized real-time tests then missed their timing bounds, a
-# re-key 0.27 s against 0.1 s and a stuck motor never noticed.) The tests that need the machine
-# to themselves (ctest label `quiet`: the floods, the relay's delay bounds) run last, alone.
+# The suite is of three kinds, run so that both cores stay busy and no timing bound is disturbed:
+#   - real time (no label): 1 kHz stations, emulated devices, 60 s scenarios at 1x. They wait far
+#     more than they compute (0.1-0.8 of a core each), at normal priority, two at a time, one
+#     tree after the other. (Both trees' at once was tried: the sanitized ones then missed their
+#     timing bounds, a re-key 0.27 s against 0.1 s and a stuck motor never noticed.)
+#   - virtual time (label `virtual_time`: the runner's scenarios, the fuzz smoke runs): bound by
+#     the CPU alone, run at nice 19 beside the real-time tests, so they take only the cycles the
+#     real-time tests leave; the sanitizer tree builds beside them at nice 10 (before them: its
+#     real-time tests wait on it).
+#   - `quiet` (the floods, the relay's delay bounds): last, with the machine to themselves.
 # Usage: scripts/test.sh                          (both passes)
 #        TELEMANIP_SANITIZERS=0 scripts/test.sh   (the first pass only: no sanitizers, no fuzzing)
 set -euo pipefail
@@ -30,13 +35,14 @@ if [ "${TELEMANIP_SANITIZERS:-1}" = 0 ]; then
   exit 0
 fi
 
-# One ctest run in the background, its output kept whole and printed when it ends.
-start_suite() {  # NAME CTEST_ARGS...
-  local name=$1
-  shift
+# One ctest run in the background (NAME NICENESS CTEST_ARGS...), its output kept whole and printed
+# when it ends.
+start_suite() {
+  local name=$1 niceness=$2
+  shift 2
   (
     set +e  # the exit code is kept, not acted on, here
-    ctest "$@" --output-on-failure -j "$jobs" -LE quiet >"$logs/$name.log" 2>&1
+    nice -n "$niceness" ctest "$@" --output-on-failure -j "$jobs" >"$logs/$name.log" 2>&1
     echo $? >"$logs/$name.rc"
   ) &
 }
@@ -48,18 +54,25 @@ finish_suite() {  # NAME PID
 }
 
 status=0
-start_suite main --test-dir build --timeout 600
-main_pid=$!
+start_suite main_virtual 19 --test-dir build --timeout 1800 -L virtual_time
+main_virtual_pid=$!
+start_suite main_real 0 --test-dir build --timeout 600 -LE "virtual_time|quiet"
+main_real_pid=$!
 cmake --preset asan >/dev/null
-if ! cmake --build build-asan -j "$jobs"; then
-  finish_suite main "$main_pid" || true
+if ! nice -n 10 cmake --build build-asan -j "$jobs"; then
+  finish_suite main_real "$main_real_pid" || true
+  finish_suite main_virtual "$main_virtual_pid" || true
   echo "test.sh: the sanitizer tree did not build (above)"
   exit 1
 fi
-finish_suite main "$main_pid" || status=1
-start_suite asan --preset asan --timeout 900
-asan_pid=$!
-finish_suite asan "$asan_pid" || status=1
+start_suite asan_virtual 19 --preset asan --timeout 1800 -L virtual_time
+asan_virtual_pid=$!
+finish_suite main_real "$main_real_pid" || status=1
+start_suite asan_real 0 --preset asan --timeout 900 -LE "virtual_time|quiet"
+asan_real_pid=$!
+finish_suite asan_real "$asan_real_pid" || status=1
+finish_suite main_virtual "$main_virtual_pid" || status=1
+finish_suite asan_virtual "$asan_virtual_pid" || status=1
 
 echo "==== quiet (alone) ===="
 ctest --test-dir build --output-on-failure -L quiet --timeout 600 || status=1

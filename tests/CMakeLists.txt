@@ -77,7 +77,7 @@ if(TELEMANIP_FUZZ)
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/smoke_run.sh $<TARGET_FILE:fuzz_${name}>
                      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_${name} ${TELEMANIP_FUZZ_SECONDS}
                      ${CMAKE_BINARY_DIR}/fuzz-findings/${name})
-    set_tests_properties(fuzz_smoke_${name} PROPERTIES COST ${TELEMANIP_FUZZ_SECONDS} TIMEOUT 300)
+    set_tests_properties(fuzz_smoke_${name} PROPERTIES COST ${TELEMANIP_FUZZ_SECONDS} TIMEOUT 300 LABELS virtual_time)
   endforeach()
 endif()
 
@@ -178,5 +178,9 @@ foreach(cost_and_test 360:controllers 90:session_attacks 85:attacks 70:real_hand
   list(GET pair 1 suite)
   set_tests_properties(integration_${suite} PROPERTIES COST ${cost})
 endforeach()
+# Bound by the CPU alone, on virtual time (label `virtual_time`): scripts/test.sh runs them at
+# nice 19 beside the real-time tests, which wait far more than they compute.
+set_tests_properties(integration_controllers integration_runner integration_contact_truth
+                     integration_sweep_engine PROPERTIES LABELS virtual_time)
 # Both use the fixed namespace names tm_local/tm_remote.
 set_tests_properties(integration_netem_scripts integration_netns PROPERTIES RESOURCE_LOCK netns)

@@ -41,7 +41,7 @@ def start_pair(run_dir, key, seconds, rekey_after_s, rt):
 
 
 def report(run_dir):
-    _, _, lsum, rsum = scenario.load(run_dir)
+    lsum, rsum = scenario.summaries(run_dir)
     lp, rp = lsum["packets"], rsum["packets"]
     rows = scenario.read_csv(os.path.join(run_dir, "remote.csv"))
     local_end = scenario.read_csv(os.path.join(run_dir, "local.csv"))[-1]["t_s"]

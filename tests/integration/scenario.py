@@ -39,6 +39,13 @@ def load(run_dir):
     return local.rows, remote.rows, local.summary, remote.summary
 
 
+def summaries(run_dir):
+    """(local, remote) summaries of a run folder, its CSVs not read (a 60 s run's local.csv
+    takes ~0.1 s of Python to parse)."""
+    return tuple(telemetry.load_json(telemetry.summary_path(os.path.join(run_dir, f"{side}.csv")))
+                 for side in ("local", "remote"))
+
+
 def check_run(test, run_dir):
     """The end-to-end assertions of the issue, on a run folder."""
     local_side, remote_side = telemetry.load_run(run_dir)

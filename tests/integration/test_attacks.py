@@ -451,7 +451,7 @@ class Floods(StationPair):
         # half that beside a build): it is reported, never asserted. What must hold at any rate is
         # below: every datagram counted, the loops on time, no memory growth.
         print(f"\nflood: {rate:.0f} datagrams/s to each station for 5 s")
-        _, _, lsum, rsum = scenario.load(run_dir)
+        lsum, rsum = scenario.summaries(run_dir)
         self.assertEqual(rsum["packets"]["command_rejected"], sent, "remote: not every datagram counted")
         self.assertEqual(lsum["packets"]["feedback_rejected"], sent, "local: not every datagram counted")
         # Lateness is a speed figure (benchmarks measure it; here it is only printed): on a loaded
@@ -511,7 +511,7 @@ class Floods(StationPair):
             stop(local, remote)
         sent = sum(c.value for c in counts)
         rate = sent / 2 / flood_s  # to each station
-        _, _, lsum, rsum = scenario.load(run_dir)
+        lsum, rsum = scenario.summaries(run_dir)
         self.assertLess(t_local, 1.0, "local station did not honour SIGINT within 1 s under flood")
         self.assertLess(t_remote, 1.0, "remote station did not honour SIGINT within 1 s under flood")
         # Lateness is a speed figure (benchmarks measure it; here it is only printed): on a loaded

@@ -79,7 +79,8 @@ class Controllers(unittest.TestCase):
                   f"{flagged[c]} runs flagged", file=sys.stderr)
 
     def controller_run_figures(self, controller, out, check_schema):
-        _, remote, lsum, rsum = scenario.load(out)
+        lsum, rsum = scenario.summaries(out)
+        remote = scenario.read_csv(os.path.join(out, "remote.csv"))  # 20 Hz; the local's 200 Hz rows are not needed
         self.assertEqual(lsum["controller"], controller)
         if check_schema:
             # Every summary figure the schema documents is in the summary, and defined once.

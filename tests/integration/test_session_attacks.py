@@ -307,7 +307,7 @@ class SessionAttacks(unittest.TestCase):
             local.wait(timeout=60)
         finally:
             stop(local, remote)
-        _, _, lsum, rsum = scenario.load(run_dir)
+        lsum, rsum = scenario.summaries(run_dir)
         lp, rp = lsum["packets"], rsum["packets"]
         rows = scenario.read_csv(os.path.join(run_dir, "remote.csv"))
         local_end = scenario.read_csv(os.path.join(run_dir, "local.csv"))[-1]["t_s"]
@@ -364,8 +364,8 @@ class SessionAttacks(unittest.TestCase):
                 local.wait(timeout=60)
             finally:
                 stop(local, remote)
-        _, _, lsum, rsum = scenario.load(results["bound"][2])
-        _, _, _, csum = scenario.load(results["control"][2])
+        lsum, rsum = scenario.summaries(results["bound"][2])
+        _, csum = scenario.summaries(results["control"][2])
         late = (rsum["packets"]["rejected_by_reason"]["too_late"], lsum["packets"]["rejected_by_reason"]["too_late"])
         print(f"\ndelay growing to 95 % of the bound and staying: {late[0]} commands and {late[1]} feedback refused "
               f"too_late of {rsum['packets']['command_accepted']} and {lsum['packets']['feedback_accepted']} accepted; "

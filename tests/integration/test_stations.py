@@ -126,7 +126,7 @@ class Stations(unittest.TestCase):
             with self.subTest(controller=controller):
                 rc, run_dir = self.runs[controller].result()
                 self.assertEqual(rc, (0, 0))
-                _, _, lsum, rsum = scenario.load(run_dir)
+                lsum, rsum = scenario.summaries(run_dir)
                 self.assertEqual(lsum["controller"], controller)
                 self.assertEqual(rsum["packets"]["command_rejected"], 0)
                 self.assertEqual(lsum["packets"]["feedback_rejected"], 0)
