@@ -8,15 +8,18 @@
 #                  with the libFuzzer targets: the same suite again plus a smoke run of each
 #                  fuzz target (ctest fuzz_smoke_*, 20 s each; -DTELEMANIP_FUZZ_SECONDS=N).
 # The suite is of three kinds, run so that both cores stay busy and no timing bound is disturbed:
-#   - real time (no label): 1 kHz stations, emulated devices, 60 s scenarios at 1x. They wait far
-#     more than they compute (0.1-0.8 of a core each), at normal priority, two at a time, one
+#   - real time (no label): 1 kHz stations, emulated devices, 60 s scenarios at 1x; with them the
+#     unit tests and the fuzz smoke runs (their budget is wall time). The real-time ones wait far
+#     more than they compute (0.1-0.8 of a core each). At normal priority, two at a time, one
 #     tree after the other. (Both trees' at once was tried: the sanitized ones then missed their
 #     timing bounds, a re-key 0.27 s against 0.1 s and a stuck motor never noticed.)
-#   - virtual time (label `virtual_time`: the runner's scenarios, the fuzz smoke runs): bound by
-#     the CPU alone, run at nice 19 beside the real-time tests, so they take only the cycles the
-#     real-time tests leave; the sanitizer tree builds beside them at nice 10 (before them: its
-#     real-time tests wait on it).
-#   - `quiet` (the floods, the relay's delay bounds): last, with the machine to themselves.
+#   - virtual time (label `virtual_time`: the runner's scenarios): bound by the CPU alone, run at
+#     nice 19 beside the real-time tests, so they take only the cycles the real-time tests leave;
+#     the sanitizer tree builds beside them at nice 10 (before them: its real-time tests wait on
+#     it).
+#   - `quiet` (the floods, the relay's delay bounds): after every other real-time test, one at a
+#     time, with only the nice-19 virtual-time tests beside them (measured: the floods' rates and
+#     lateness and the relay's largest delay as with the machine idle).
 # Usage: scripts/test.sh                          (both passes)
 #        TELEMANIP_SANITIZERS=0 scripts/test.sh   (the first pass only: no sanitizers, no fuzzing)
 set -euo pipefail
@@ -71,10 +74,10 @@ finish_suite main_real "$main_real_pid" || status=1
 start_suite asan_real 0 --preset asan --timeout 900 -LE "virtual_time|quiet"
 asan_real_pid=$!
 finish_suite asan_real "$asan_real_pid" || status=1
-finish_suite main_virtual "$main_virtual_pid" || status=1
-finish_suite asan_virtual "$asan_virtual_pid" || status=1
 
-echo "==== quiet (alone) ===="
+echo "==== quiet (no other real-time test beside them) ===="
 ctest --test-dir build --output-on-failure -L quiet --timeout 600 || status=1
 ctest --preset asan -L quiet --timeout 900 || status=1
+finish_suite main_virtual "$main_virtual_pid" || status=1
+finish_suite asan_virtual "$asan_virtual_pid" || status=1
 exit "$status"

@@ -77,7 +77,7 @@ if(TELEMANIP_FUZZ)
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/smoke_run.sh $<TARGET_FILE:fuzz_${name}>
                      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus_${name} ${TELEMANIP_FUZZ_SECONDS}
                      ${CMAKE_BINARY_DIR}/fuzz-findings/${name})
-    set_tests_properties(fuzz_smoke_${name} PROPERTIES COST ${TELEMANIP_FUZZ_SECONDS} TIMEOUT 300 LABELS virtual_time)
+    set_tests_properties(fuzz_smoke_${name} PROPERTIES COST ${TELEMANIP_FUZZ_SECONDS} TIMEOUT 300)
   endforeach()
 endif()
 
@@ -164,10 +164,11 @@ add_integration_test(attacks attacks Attacks)
 add_integration_test(attacks_floods attacks Floods)
 # 320 runs of the paper scenario (4 schemes x 8 objects x 10 channel seeds), two at a time.
 set_tests_properties(integration_controllers PROPERTIES TIMEOUT 1800)
-# The floods take both cores, and the relay test bounds its largest delay within 5 ms: nothing
-# else runs beside them. The real-time tests (PHANTOM double, real hand) run beside other tests:
-# their 1 kHz loops preempt (SCHED_FIFO servo, 100 us fair slice), measured beside a full build.
-# (label `quiet`: scripts/test.sh runs them after everything else, when the machine is idle).
+# The floods take both cores, and the relay test bounds its largest delay within 5 ms: no other
+# real-time test runs beside them. The real-time tests (PHANTOM double, real hand) run beside other
+# tests: their 1 kHz loops preempt (SCHED_FIFO servo, 100 us fair slice), measured beside a full
+# build. (label `quiet`: scripts/test.sh runs them one at a time after every other real-time test,
+# with only the nice-19 virtual-time tests beside them.)
 set_tests_properties(integration_attacks_floods integration_relay PROPERTIES RUN_SERIAL TRUE LABELS quiet)
 # The longest first (seconds, measured on the 2-core VM; ctest starts the highest COST first and
 # a clean clone has no cost data of its own), so that no long test starts last.
@@ -179,7 +180,8 @@ foreach(cost_and_test 360:controllers 90:session_attacks 85:attacks 70:real_hand
   set_tests_properties(integration_${suite} PROPERTIES COST ${cost})
 endforeach()
 # Bound by the CPU alone, on virtual time (label `virtual_time`): scripts/test.sh runs them at
-# nice 19 beside the real-time tests, which wait far more than they compute.
+# nice 19 beside the real-time tests, which wait far more than they compute. (Not the fuzz smoke
+# runs: their budget is wall time, and at nice 19 they would fuzz less.)
 set_tests_properties(integration_controllers integration_runner integration_contact_truth
                      integration_sweep_engine PROPERTIES LABELS virtual_time)
 # Both use the fixed namespace names tm_local/tm_remote.
