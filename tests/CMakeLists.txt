@@ -184,5 +184,11 @@ endforeach()
 # runs: their budget is wall time, and at nice 19 they would fuzz less.)
 set_tests_properties(integration_controllers integration_runner integration_contact_truth
                      integration_sweep_engine PROPERTIES LABELS virtual_time)
+# Each starts all its runs at once, every run with its own 1 kHz SCHED_FIFO threads (the real
+# hand's remotes and emulators, the PHANTOM double's servo threads and the stations): not the two
+# files at once, so that no more than one file's FIFO threads share the two cores. (CI once saw
+# three PHANTOM runs' servo callbacks all go silent for > 50 ms at one instant, with both
+# files running.)
+set_tests_properties(integration_real_hand integration_phantom PROPERTIES RESOURCE_LOCK fifo_runs_at_once)
 # Both use the fixed namespace names tm_local/tm_remote.
 set_tests_properties(integration_netem_scripts integration_netns PROPERTIES RESOURCE_LOCK netns)
