@@ -10,8 +10,9 @@
 # The suite is of three kinds, run so that both cores stay busy and no timing bound is disturbed:
 #   - real time (no label): 1 kHz stations, emulated devices, 60 s scenarios at 1x; with them the
 #     unit tests and the fuzz smoke runs (their budget is wall time). The real-time ones wait far
-#     more than they compute (0.1-0.8 of a core each). At normal priority, two at a time, one
-#     tree after the other. (Both trees' at once was tried: the sanitized ones then missed their
+#     more than they compute (0.1-0.8 of a core each). At normal priority, one tree after the
+#     other: the main tree's one at a time (beside the sanitizer build), the sanitizer tree's two
+#     at a time. (Both trees' at once was tried: the sanitized ones then missed their
 #     timing bounds, a re-key 0.27 s against 0.1 s and a stuck motor never noticed.)
 #   - virtual time (label `virtual_time`: the runner's scenarios): bound by the CPU alone, run at
 #     nice 19 beside the real-time tests, so they take only the cycles the real-time tests leave;
@@ -38,14 +39,14 @@ if [ "${TELEMANIP_SANITIZERS:-1}" = 0 ]; then
   exit 0
 fi
 
-# One ctest run in the background (NAME NICENESS CTEST_ARGS...), its output kept whole and printed
-# when it ends.
+# One ctest run in the background (NAME NICENESS SLOTS CTEST_ARGS...), its output kept whole and
+# printed when it ends.
 start_suite() {
-  local name=$1 niceness=$2
-  shift 2
+  local name=$1 niceness=$2 slots=$3
+  shift 3
   (
     set +e  # the exit code is kept, not acted on, here
-    nice -n "$niceness" ctest "$@" --output-on-failure -j "$jobs" >"$logs/$name.log" 2>&1
+    nice -n "$niceness" ctest "$@" --output-on-failure -j "$slots" >"$logs/$name.log" 2>&1
     echo $? >"$logs/$name.rc"
   ) &
 }
@@ -57,9 +58,12 @@ finish_suite() {  # NAME PID
 }
 
 status=0
-start_suite main_virtual 19 --test-dir build --timeout 1800 -L virtual_time
+start_suite main_virtual 19 "$jobs" --test-dir build --timeout 1800 -L virtual_time
 main_virtual_pid=$!
-start_suite main_real 0 --test-dir build --timeout 600 -LE "virtual_time|quiet"
+# One at a time while the sanitizer tree builds: two of them at once beside that build failed the
+# PHANTOM double's servo watch in 2 of 3 CI-like runs (its SCHED_FIFO servo threads silent for
+# 15-50 ms); the sanitizer tree's real-time tests wait on that build anyway.
+start_suite main_real 0 1 --test-dir build --timeout 600 -LE "virtual_time|quiet"
 main_real_pid=$!
 cmake --preset asan >/dev/null
 if ! nice -n 10 cmake --build build-asan -j "$jobs"; then
@@ -68,10 +72,10 @@ if ! nice -n 10 cmake --build build-asan -j "$jobs"; then
   echo "test.sh: the sanitizer tree did not build (above)"
   exit 1
 fi
-start_suite asan_virtual 19 --preset asan --timeout 1800 -L virtual_time
+start_suite asan_virtual 19 "$jobs" --preset asan --timeout 1800 -L virtual_time
 asan_virtual_pid=$!
 finish_suite main_real "$main_real_pid" || status=1
-start_suite asan_real 0 --preset asan --timeout 900 -LE "virtual_time|quiet"
+start_suite asan_real 0 "$jobs" --preset asan --timeout 900 -LE "virtual_time|quiet"
 asan_real_pid=$!
 finish_suite asan_real "$asan_real_pid" || status=1
 

@@ -15,14 +15,18 @@ namespace telemanip {
 
 RealtimeResult request_realtime(int priority) {
   RealtimeResult r;
+  // Memory first, priority after: mlockall faults in every page the process has mapped (7.5 ms
+  // for remote_station here, more when sanitized), and at SCHED_FIFO that time is taken from
+  // every other real-time thread on the CPU (another station's loop, a haptic servo thread).
+  r.mlocked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+  const int mlock_errno = errno;
   sched_param param{};
   param.sched_priority = priority;
   const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
   r.fifo = rc == 0;
   r.detail =
       r.fifo ? "SCHED_FIFO prio " + std::to_string(priority) : std::string("no SCHED_FIFO (") + std::strerror(rc) + ")";
-  r.mlocked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-  r.detail += r.mlocked ? ", memory locked" : std::string(", no mlockall (") + std::strerror(errno) + ")";
+  r.detail += r.mlocked ? ", memory locked" : std::string(", no mlockall (") + std::strerror(mlock_errno) + ")";
   return r;
 }
 
