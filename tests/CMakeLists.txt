@@ -164,11 +164,10 @@ add_integration_test(attacks attacks Attacks)
 add_integration_test(attacks_floods attacks Floods)
 # 320 runs of the paper scenario (4 schemes x 8 objects x 10 channel seeds), two at a time.
 set_tests_properties(integration_controllers PROPERTIES TIMEOUT 1800)
-# The floods take both cores, and the relay test bounds its largest delay within 5 ms: no other
-# real-time test runs beside them. The real-time tests (PHANTOM double, real hand) run beside other
-# tests: their 1 kHz loops preempt (SCHED_FIFO servo, 100 us fair slice), measured beside a full
-# build. (label `quiet`: scripts/test.sh runs them one at a time after every other real-time test,
-# with only the nice-19 virtual-time tests beside them.)
+# The floods take both cores, and the relay test bounds its largest delay within 5 ms: nothing
+# else runs beside them. The real-time tests (PHANTOM double, real hand) run beside other tests:
+# their 1 kHz loops preempt (SCHED_FIFO servo, 100 us fair slice), measured beside a full build.
+# (label `quiet`: scripts/test.sh runs them after everything else, when the machine is idle).
 set_tests_properties(integration_attacks_floods integration_relay PROPERTIES RUN_SERIAL TRUE LABELS quiet)
 # The longest first (seconds, measured on the 2-core VM; ctest starts the highest COST first and
 # a clean clone has no cost data of its own), so that no long test starts last.
@@ -179,11 +178,6 @@ foreach(cost_and_test 360:controllers 90:session_attacks 85:attacks 70:real_hand
   list(GET pair 1 suite)
   set_tests_properties(integration_${suite} PROPERTIES COST ${cost})
 endforeach()
-# Bound by the CPU alone, on virtual time (label `virtual_time`): scripts/test.sh runs them at
-# nice 19 beside the real-time tests, which wait far more than they compute. (Not the fuzz smoke
-# runs: their budget is wall time, and at nice 19 they would fuzz less.)
-set_tests_properties(integration_controllers integration_runner integration_contact_truth
-                     integration_sweep_engine PROPERTIES LABELS virtual_time)
 # Each starts all its runs at once, every run with its own 1 kHz SCHED_FIFO threads (the real
 # hand's remotes and emulators, the PHANTOM double's servo threads and the stations): not the two
 # files at once, so that no more than one file's FIFO threads share the two cores. (CI once saw
