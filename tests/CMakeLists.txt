@@ -180,9 +180,10 @@ foreach(cost_and_test 360:controllers 90:session_attacks 85:attacks 70:real_hand
 endforeach()
 # Each starts all its runs at once, every run with its own 1 kHz SCHED_FIFO threads (the real
 # hand's remotes and emulators, the PHANTOM double's servo threads and the stations): not the two
-# files at once, so that no more than one file's FIFO threads share the two cores. (CI once saw
-# three PHANTOM runs' servo callbacks all go silent for > 50 ms at one instant, with both
-# files running.)
+# files at once, so that no more than one file's FIFO threads share the two cores. (A CI-like run
+# once saw three PHANTOM runs' servo callbacks all go silent for > 50 ms at one instant, with both
+# files running; the lock did not stop it under another test schedule, and the cause is not found.
+# The schedule of scripts/test.sh has not shown it.)
 set_tests_properties(integration_real_hand integration_phantom PROPERTIES RESOURCE_LOCK fifo_runs_at_once)
 # Both use the fixed namespace names tm_local/tm_remote.
 set_tests_properties(integration_netem_scripts integration_netns PROPERTIES RESOURCE_LOCK netns)
