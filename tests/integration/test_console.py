@@ -258,6 +258,11 @@ class ConsoleInBrowser(unittest.TestCase):
             assert_remote_shown_is_recorded(self, r_shown, by_t)
             checked += 1
             l_shown = s["shown"]["local"]
+            if l_shown["clock_s"] > loc[-1]["t_s"] + 1e-9:
+                # The run's last ticks come after local.csv's last 5 ms row: nothing to
+                # interpolate against, but they must be those last ticks and no later.
+                self.assertLess(l_shown["clock_s"] - loc[-1]["t_s"], 0.005 + 1e-9)
+                continue
             # local.csv has a row every 5 ms; the page shows the tick in between: interpolate.
             after = next(i for i, r in enumerate(loc) if r["t_s"] >= l_shown["clock_s"] - 1e-9)
             a, b = loc[max(after - 1, 0)], loc[after]
