@@ -3,6 +3,11 @@ find_package(benchmark REQUIRED)
 add_executable(bench_components bench_components.cpp)
 target_link_libraries(bench_components PRIVATE telemanip_local telemanip_sim_hand benchmark::benchmark)
 target_compile_options(bench_components PRIVATE -Wno-mismatched-new-delete)
+# Not a speed test: each benchmark runs briefly and must not report an error (a benchmark that
+# checks its own work, such as BM_Handshake's confirmed sessions, broke unseen when wire v5 added
+# per-source budgets, and only bench/run_bench.sh noticed).
+add_test(NAME bench_components_smoke COMMAND bench_components --benchmark_min_time=0.01)
+set_tests_properties(bench_components_smoke PROPERTIES FAIL_REGULAR_EXPRESSION "ERROR OCCURRED" TIMEOUT 120)
 
 add_executable(bench_loop bench_loop.cpp)
 target_link_libraries(bench_loop PRIVATE telemanip_sim_haptic)

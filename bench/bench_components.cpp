@@ -151,7 +151,8 @@ void BM_Handshake(benchmark::State& state) {
   protocol::Authenticator auth(key());
   protocol::HandshakeConfig cfg;
   cfg.wall_clock_ns = &fake_wall;
-  cfg.hello_interval_ns = 0;  // no rate limit: every iteration is a new HELLO
+  cfg.hello_interval_ns = 0;             // no rate limit: every iteration is a new HELLO ...
+  cfg.per_source.hello_interval_ns = 0;  // ... from the same in-process source (wire v5's per-source budget)
   protocol::SecureChannel responder(auth, protocol::Role::kResponder, cfg);
   measured(state, [&] {
     protocol::SecureChannel initiator(auth, protocol::Role::kInitiator, cfg);
