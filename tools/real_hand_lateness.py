@@ -8,8 +8,10 @@ idle emulator (its MuJoCo world and its byte pacers running, nobody connected): 
 processes' load, and what is left to compare is the remote's own work (the MuJoCo step inside
 its loop against the driver threads beside it). Rounds alternate sdh2 / sim; the figures are
 the medians over the rounds of each run's remote loop lateness (p50, p99) and their ratio.
+Five rounds by default: at p99 ~70-110 us a single VM stall moves one round's p99 several-fold
+(398 us in one round of 2026-12-25), and the median of five is moved less by one such round.
 
-Usage: tools/real_hand_lateness.py [--rounds 3] [--duration 60] [--rt] [--out DIR] [--figures JSON]
+Usage: tools/real_hand_lateness.py [--rounds 5] [--duration 60] [--rt] [--out DIR] [--figures JSON]
 (--figures: both modes, SCHED_OTHER and --rt, for the README: tools/refresh_docs.py --real-hand-lateness)"""
 import argparse
 import json
@@ -94,7 +96,7 @@ def render(data):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--duration", type=float, default=real_hand_run.PAPER_DURATION_S)
     ap.add_argument("--rt", action="store_true", help="both stations with --rt (SCHED_FIFO + mlockall)")
     ap.add_argument("--out")

@@ -11,7 +11,7 @@
         --slip    tools/slip_grid.py --seeds 2: unknown friction, before and after, on objects not shipped
         --real-hand tools/real_hand_run.py --figures: the real-hand path through the emulator (about 4 minutes)
         --real-hand-lateness tools/real_hand_lateness.py --figures: the remote loop's lateness, --hand sdh2
-                  against --hand sim under the same load (about 10 minutes)
+                  against --hand sim under the same load (about 22 minutes)
         --sweep   tools/sweep.py: the 105-run sweep, its CSV, figure and summary
         --bench   bench/run_bench.sh: the benchmark goals table (about 8 minutes; run it on an idle machine)
         --sim-settings tools/sim_settings.py: each simulator setting's cost and effect on the contact
