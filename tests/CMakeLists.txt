@@ -121,7 +121,8 @@ add_executable(remote_tests
   remote/slip_truth_test.cpp
   remote/checker_slip_test.cpp
   remote/simulated_hand_test.cpp
-  remote/pad_collider_test.cpp)
+  remote/pad_collider_test.cpp
+  remote/line_load_test.cpp)
 target_link_libraries(remote_tests PRIVATE telemanip_sim_hand mujoco_debian GTest::gtest_main)
 # pad_collider_test reaches into the simulated hand's internals (the collider, the model text).
 target_include_directories(remote_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/hand/src)

@@ -22,17 +22,19 @@ import docs_meta  # noqa: E402
 ROOT = docs_meta.ROOT
 
 # (name, runner options). The first is the collider's baseline (MuJoCo's MPR on every pad
-# column, the simulator before the analytic collider); the second is the default.
+# column, the simulator before the analytic collider); the second the analytic collider with a
+# solver contact per column in touch (the default before line ends); the third is the default.
 VARIANTS = [
     ("MPR on the column meshes, noslip 8", ["--pad-contacts=mujoco"]),
-    ("analytic pads, noslip 8 (default)", []),
-    ("analytic pads, noslip 4", ["--noslip-iterations=4"]),
-    ("analytic pads, noslip 2", ["--noslip-iterations=2"]),
-    ("analytic pads, noslip 0", ["--noslip-iterations=0"]),
-    ("analytic pads, no noslip, impratio 100", ["--noslip-iterations=0", "--impratio=100"]),
-    ("analytic pads, Newton tolerance 1e-6", ["--solver-tolerance=1e-6"]),
-    ("analytic pads, Newton 10 iterations", ["--solver-iterations=10"]),
-    ("analytic pads, pyramidal cones", ["--friction-cone=pyramidal"]),
+    ("analytic pads, every column, noslip 8", ["--pad-line-contacts=columns"]),
+    ("analytic pads, line ends, noslip 8 (default)", []),
+    ("line ends, noslip 4", ["--noslip-iterations=4"]),
+    ("line ends, noslip 2", ["--noslip-iterations=2"]),
+    ("line ends, noslip 0", ["--noslip-iterations=0"]),
+    ("line ends, no noslip, impratio 100", ["--noslip-iterations=0", "--impratio=100"]),
+    ("line ends, Newton tolerance 1e-6", ["--solver-tolerance=1e-6"]),
+    ("line ends, Newton 10 iterations", ["--solver-iterations=10"]),
+    ("line ends, pyramidal cones", ["--friction-cone=pyramidal"]),
 ]
 
 # The contact issue's bars (README "What the object feels").

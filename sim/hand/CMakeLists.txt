@@ -6,6 +6,7 @@ add_library(telemanip_sim_hand
   src/mujoco_hand.cpp
   src/pad_collider.cpp
   src/column_contact.cpp
+  src/line_load.cpp
   src/object_queries.cpp
   src/tactile_synthesizer.cpp
   src/simulated_remote.cpp)
@@ -17,4 +18,4 @@ target_compile_definitions(telemanip_sim_hand PRIVATE TELEMANIP_OBJECTS_DIR="${P
 # (optimised) MPR, which the collider replaces (unoptimised Eigen made its runner runs 10x
 # slower; the sanitizers still apply).
 telemanip_optimise_hot_sources(src/pad_collider.cpp src/column_contact.cpp src/object_queries.cpp
-                                    src/tactile_synthesizer.cpp)
+                                    src/line_load.cpp src/tactile_synthesizer.cpp)

@@ -22,13 +22,16 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "line_load.hpp"
 #include "mujoco_model_xml.hpp"
 #include "pad_collider.hpp"
 #include "telemanip/common/units.hpp"
@@ -59,7 +62,8 @@ struct Rig {
   ObjectSpec spec;
   mjModel* m = nullptr;
   mjData* d = nullptr;
-  std::unique_ptr<PadCollider> collider;
+  std::unique_ptr<PadCollider> collider;  // a contact per column in touch
+  std::unique_ptr<PadCollider> ends;      // a line contact's ends only
   ObjectSolid solid;
   int object_geom = -1, object_body = -1, free_q = 0;
   std::vector<int> pads[2];
@@ -71,7 +75,8 @@ struct Rig {
     const MujocoHand hand(spec, params);  // for its model text: the object placed as in every run
     m = load_hand_model(hand.model_xml());
     d = mj_makeData(m);
-    collider = make_pad_collider(m, spec);
+    collider = make_pad_collider(m, spec, /*line_ends=*/false);
+    ends = make_pad_collider(m, spec, /*line_ends=*/true);
     object_geom = mj_name2id(m, mjOBJ_GEOM, "object");
     object_body = mj_name2id(m, mjOBJ_BODY, "object");
     solid = object_solid_of(spec, object_geom, object_body);
@@ -84,6 +89,7 @@ struct Rig {
     }
   }
   ~Rig() {
+    ends.reset();
     collider.reset();
     mj_deleteData(d);
     mj_deleteModel(m);
@@ -101,6 +107,10 @@ struct Rig {
   int mine(int pad, mjContact& c) const {
     const auto [g1, g2] = ordered(pad);
     return collider->collide(d, &c, g1, g2);
+  }
+  int line_ends(int pad, mjContact& c) const {
+    const auto [g1, g2] = ordered(pad);
+    return ends->collide(d, &c, g1, g2);
   }
   void set_joint(const char* name, double v) { d->qpos[m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, name)]] = v; }
 };
@@ -413,6 +423,117 @@ Stats against_exact(const ObjectSpec& spec, int poses, double max_tilt_deg, unsi
   return st;
 }
 
+// The line-ends collider against the per-column one on the same poses: it gives the solver a
+// subset of the same contacts, bit for bit, and MuJoCo the same columns; withholds only
+// columns inside a run of columns in touch (a column MuJoCo answers ends a run) whose depth lies on the chord between
+// the kept columns either side (within the tolerance line_load.hpp states); and on a flat object keeps exactly a run's
+// two ends.
+struct EndsStats {
+  int pads = 0, long_runs = 0, failures = 0;
+  double contacts_columns = 0, contacts_ends = 0;
+};
+
+EndsStats line_ends_against_columns(const ObjectSpec& spec, int poses, double max_tilt_deg, unsigned seed) {
+  EndsStats st;
+  Rig r(spec);
+  std::mt19937_64 rng(seed);
+  const bool flat = spec.shape == "box" || spec.shape == "prism";
+  auto fail = [&](int pose, int f, const char* what) {
+    ++st.failures;
+    std::fprintf(stderr, "%s pose %d pad %d: %s\n", spec.name.c_str(), pose, f, what);
+  };
+  for (int pose = 0; pose < poses; ++pose) {
+    random_pose(r, rng, max_tilt_deg);
+    for (int f = 0; f < 2; ++f) {
+      std::array<mjContact, 6> col{}, end{};
+      std::array<int, 6> n_col{}, n_end{};
+      std::array<double, 6> depth{};
+      std::uint32_t touching = 0, returned = 0;
+      for (int c = 0; c < 6; ++c) {
+        const int g = r.pads[f][static_cast<std::size_t>(c)];
+        const auto k = static_cast<std::size_t>(c);
+        n_col[k] = r.mine(g, col[k]);
+        n_end[k] = r.line_ends(g, end[k]);
+        if (n_col[k] > 0) touching |= 1u << c, depth[k] = -col[k].dist;
+        if (n_end[k] > 0) returned |= 1u << c;
+        if (n_end[k] > 0 && n_col[k] <= 0) fail(pose, f, "a contact given to the solver where the column has none");
+        if ((n_end[k] < 0) != (n_col[k] < 0)) fail(pose, f, "the two colliders differ on what MuJoCo must answer");
+      }
+      if (!touching) continue;
+      ++st.pads;
+      st.contacts_columns += std::popcount(touching);
+      st.contacts_ends += std::popcount(returned);
+      if ((returned & ~touching) || r.ends->dropped_columns(f) != (touching & ~returned))
+        fail(pose, f, "the withheld columns are not the touching ones the solver lacks");
+      // Each contact given to the solver: the column's own, bit for bit, except for a run that
+      // kept only its two ends, whose two contacts sit at Gauss's points between the end
+      // columns' own contacts (line_load.hpp), standing for half the run each.
+      for (int c = 0; c < 6; ++c) {
+        if (!(returned >> c & 1u)) continue;
+        const auto k = static_cast<std::size_t>(c);
+        int a = c, b = c;
+        while (a > 0 && (touching >> (a - 1) & 1u)) --a;
+        while (b < 5 && (touching >> (b + 1) & 1u)) ++b;
+        const bool two_ends = b - a >= 2 && std::popcount(returned >> a & ((2u << (b - a)) - 1u)) == 2;
+        double weight = 1.0;
+        for (int j = c - 1; j >= 0 && !(returned >> j & 1u) && (touching >> j & 1u); --j) weight += 0.5;
+        for (int j = c + 1; j < 6 && !(returned >> j & 1u) && (touching >> j & 1u); ++j) weight += 0.5;
+        if (r.ends->solver_weight(f, c) != weight)
+          fail(pose, f, "a solver contact's weight is not its share of the line");
+        if (!two_ends) {
+          if (std::memcmp(&col[k].dist, &end[k].dist, sizeof col[k].dist) != 0 ||
+              std::memcmp(col[k].pos, end[k].pos, sizeof col[k].pos) != 0 ||
+              std::memcmp(col[k].frame, end[k].frame, sizeof col[k].frame) != 0)
+            fail(pose, f, "a contact given to the solver differs from the column's own");
+          continue;
+        }
+        const double t = line_end_fraction(b - a + 1), u = c == a ? t : 1.0 - t;
+        const auto& ca = col[static_cast<std::size_t>(a)];
+        const auto& cb = col[static_cast<std::size_t>(b)];
+        double n[3], nn = 0.0;
+        for (int i = 0; i < 3; ++i) n[i] = ca.frame[i] + u * (cb.frame[i] - ca.frame[i]), nn += n[i] * n[i];
+        bool off = std::abs(end[k].dist - (ca.dist + u * (cb.dist - ca.dist))) > 1e-12;
+        for (int i = 0; i < 3; ++i) {
+          off = off || std::abs(end[k].pos[i] - (ca.pos[i] + u * (cb.pos[i] - ca.pos[i]))) > 1e-12 ||
+                std::abs(end[k].frame[i] - n[i] / std::sqrt(nn)) > 1e-9;
+        }
+        if (off) fail(pose, f, "a line end's contact is not at Gauss's point between its end columns");
+      }
+      for (int a = 0; a < 6;) {  // each run a..b of columns in touch
+        if (!(touching >> a & 1u)) {
+          ++a;
+          continue;
+        }
+        int b = a;
+        while (b + 1 < 6 && (touching >> (b + 1) & 1u)) ++b;
+        if (!(returned >> a & 1u) || !(returned >> b & 1u)) fail(pose, f, "a run's end was withheld");
+        const double deepest = *std::max_element(depth.begin() + a, depth.begin() + b + 1);
+        for (int k = a + 1; k < b; ++k) {
+          if (returned >> k & 1u) continue;
+          int lo = k, hi = k;
+          while (!(returned >> lo & 1u)) --lo;
+          while (!(returned >> hi & 1u)) ++hi;
+          const double chord =
+              depth[static_cast<std::size_t>(lo)] +
+              (k - lo) * (depth[static_cast<std::size_t>(hi)] - depth[static_cast<std::size_t>(lo)]) / (hi - lo);
+          if (std::abs(depth[static_cast<std::size_t>(k)] - chord) > kLineDepthTolerance * deepest)
+            fail(pose, f, "a withheld column is off the chord of the kept ones");
+        }
+        if (b - a >= 2) {
+          ++st.long_runs;
+          if (flat && std::popcount(returned >> a & ((2u << (b - a)) - 1u)) != 2)
+            fail(pose, f, "a flat face's line kept more than its two ends");
+        }
+        a = b + 1;
+      }
+    }
+  }
+  std::printf("%-16s line ends: %d pads in touch, %d runs of 3+ columns, contacts per pad %.2f -> %.2f\n",
+              spec.name.c_str(), st.pads, st.long_runs, st.contacts_columns / std::max(1, st.pads),
+              st.contacts_ends / std::max(1, st.pads));
+  return st;
+}
+
 ObjectSpec shape(std::string name, std::string kind, std::vector<double> size_mm,
                  std::vector<std::pair<double, double>> vertices = {}) {
   ObjectSpec o;
@@ -449,6 +570,19 @@ TEST(PadCollider, AgreesWithMujocoOnEveryShippedObject) {
 
 TEST(PadCollider, AgreesWithMujocoOnShapesNotShipped) {
   for (const auto& c : made_here()) expect_within(against_mujoco(c.spec, 150, c.max_tilt_deg, 11), c.spec.name);
+}
+
+TEST(PadCollider, GivesTheSolverALineContactsEndsOnly) {
+  std::vector<Case> cases = made_here();
+  for (const auto& name : shipped_object_names()) cases.push_back({load_object(name), 1.0});
+  int long_runs = 0;
+  for (const auto& c : cases) {
+    const EndsStats st = line_ends_against_columns(c.spec, 150, c.max_tilt_deg, 17);
+    EXPECT_EQ(st.failures, 0) << c.spec.name;
+    EXPECT_GE(st.pads, 30) << c.spec.name << ": too few pads in touch for the test to mean anything";
+    long_runs += st.long_runs;
+  }
+  EXPECT_GE(long_runs, 200) << "too few line contacts across three columns or more";
 }
 
 // Two tests, not one, so that ctest runs them side by side (the dense reference is slow).

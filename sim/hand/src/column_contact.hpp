@@ -13,18 +13,6 @@ struct ColumnPlacement {
   Eigen::Vector3d t;  // the distal origin in the object frame [m]
 };
 
-struct ColumnContact {
-  double depth_m = 0.0;
-  Eigen::Vector3d pos = Eigen::Vector3d::Zero();     // midway between the surfaces [m]
-  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // from the pad into the object
-};
-
-enum class ColumnAnswer {
-  kContact,     // out is filled, depth > 0
-  kApart,       // proven apart
-  kNotAnswered  // a pose the closed forms do not cover: MuJoCo's own function decides
-};
-
 ColumnAnswer column_contact(const PadColumnSolid& col, const ObjectSolid& object, const ColumnPlacement& place,
                             ColumnContact& out);
 

@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "line_load.hpp"
 #include "mujoco_model_xml.hpp"
 #include "pad_collider.hpp"
 #include "telemanip/common/clock.hpp"
@@ -31,7 +32,9 @@ struct MujocoHand::Impl {
   mjModel* m = nullptr;
   mjData* d = nullptr;
   int joint_qpos[2][2] = {{0, 0}, {0, 0}};
-  std::vector<std::int8_t> geom_pad;  // geom id -> pad (0 left, 1 right) or -1
+  std::vector<std::int8_t> geom_pad;             // geom id -> pad (0 left, 1 right) or -1
+  std::vector<std::int8_t> geom_column;          // geom id -> column across its pad, or -1
+  std::array<double, kPadColumns> column_w_m{};  // each column's centre line across the pad [m]
   int dist_body[2] = {-1, -1};
   int object_body = -1;
   int object_geom = -1;
@@ -45,8 +48,11 @@ struct MujocoHand::Impl {
   TactileSynthesizer synth[2];
   TactileFrame frame[2];
   std::int64_t next_frame_ns = 0;
-  std::array<PadContact, kMaxPadContacts> contacts[2];
+  std::array<PadContact, kMaxPadContacts> contacts[2];  // the pressure image's: lines spread over their columns
   int ncontacts[2] = {0, 0};
+  std::array<PadContact, kMaxPadContacts> solver_contacts[2];
+  std::array<std::int8_t, kMaxPadContacts> solver_columns[2];
+  int nsolver[2] = {0, 0};
   std::array<PadTruth, 2> truth_at_frame{};
   double ref_yaw = 0.0;
   double start_pos[3] = {0, 0, 0};
@@ -62,12 +68,26 @@ struct MujocoHand::Impl {
   }
   // The contacts on each pad, in pad coordinates with their normal forces. kMaxPadContacts is
   // far above what occurs (6 pieces per pad, one contact each for convex pairs).
-  void collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const;
+  // columns (may be null): each contact's column across its pad, or -1.
+  void collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n,
+                            std::array<std::int8_t, kMaxPadContacts>* columns = nullptr) const;
+  // The pressure image's contacts of one pad from the solver's: each line whose middle columns
+  // the collider withheld, spread back over them (line_load.hpp); other contacts as they are.
+  void spread_lines(int pad, std::span<const PadContact> solver, std::span<const std::int8_t> columns,
+                    std::array<PadContact, kMaxPadContacts>& out, int& n) const;
   // The pad (0 left, 1 right) a contact touches, or -1 for a contact of no pad.
   int pad_of(const mjContact& c) const {
     const int pad = geom_pad[static_cast<std::size_t>(c.geom1)];
     return pad >= 0 ? pad : geom_pad[static_cast<std::size_t>(c.geom2)];
   }
+  // Gives each solver contact standing for w pad columns the constraint mass of w contacts:
+  // efc_R / w (and efc_D = 1 / R, and the diagonal of efc_AR that noslip reads). Why: a soft
+  // contact's force for a given penetration and approach speed is proportional to 1 / R, so
+  // two contacts at a line's ends then press as the six along it did (the same penetration,
+  // stiffness and damping ratio). Measured on box40: 65 um mean depth either way; without the
+  // weights one line over four columns sat 161 um deep, and the slip grid's 44 mm boxes lost
+  // more angle unseen.
+  void weigh_line_ends();
   // Each pad's tangential slip speed now [mm/s]: the object's velocity relative to the pad at
   // the pad's contact points, in each contact's tangent plane, weighted by normal force (0 where
   // the pad touches nothing).
@@ -108,7 +128,7 @@ MujocoHand::MujocoHand(const ObjectSpec& object, const MujocoHandParams& params)
   xml_ = make_hand_xml(object, params, contact_height_for(object, params));
   impl_->m = load_hand_model(xml_);
   impl_->d = mj_makeData(impl_->m);
-  if (params.analytic_pad_contacts) impl_->pad_collider = make_pad_collider(impl_->m, object);
+  if (params.analytic_pad_contacts) impl_->pad_collider = make_pad_collider(impl_->m, object, params.pad_line_ends);
   const char* joints[2][2] = {{"L_q1", "L_q2"}, {"R_q1", "R_q2"}};
   for (int f = 0; f < 2; ++f) {
     for (int j = 0; j < 2; ++j) {
@@ -117,14 +137,19 @@ MujocoHand::MujocoHand(const ObjectSpec& object, const MujocoHandParams& params)
     }
   }
   impl_->geom_pad.assign(static_cast<std::size_t>(impl_->m->ngeom), -1);
+  impl_->geom_column.assign(static_cast<std::size_t>(impl_->m->ngeom), -1);
   for (int f = 0; f < 2; ++f) {
     for (int c = 0; c < kPadColumns; ++c) {
       const std::string name = fmt::format("{}{}{}", f == 0 ? "L" : "R", kPadGeomInfix, c);
       const int id = mj_name2id(impl_->m, mjOBJ_GEOM, name.c_str());
       if (id < 0) throw ConfigError("hand model has no pad geom " + name);
       impl_->geom_pad[static_cast<std::size_t>(id)] = static_cast<std::int8_t>(f);
+      impl_->geom_column[static_cast<std::size_t>(id)] = static_cast<std::int8_t>(c);
     }
   }
+  const auto extents = pad_column_extents();
+  for (std::size_t c = 0; c < extents.size() && c < impl_->column_w_m.size(); ++c)
+    impl_->column_w_m[c] = 0.5 * (extents[c].w_lo_m + extents[c].w_hi_m);
   impl_->dist_body[0] = mj_name2id(impl_->m, mjOBJ_BODY, "L_dist");
   impl_->dist_body[1] = mj_name2id(impl_->m, mjOBJ_BODY, "R_dist");
   impl_->object_body = mj_name2id(impl_->m, mjOBJ_BODY, "object");
@@ -217,12 +242,18 @@ std::array<PadTruth, 2> truth_of(const std::array<PadContact, kMaxPadContacts>* 
 }
 }  // namespace
 
-void MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n) const {
+void MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContacts>* out, int* n,
+                                            std::array<std::int8_t, kMaxPadContacts>* columns) const {
   n[0] = n[1] = 0;
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
     const int pad = pad_of(c);
     if (pad < 0 || n[pad] >= kMaxPadContacts) continue;
+    if (columns) {
+      const int col =
+          std::max(geom_column[static_cast<std::size_t>(c.geom1)], geom_column[static_cast<std::size_t>(c.geom2)]);
+      columns[pad][static_cast<std::size_t>(n[pad])] = static_cast<std::int8_t>(col);
+    }
     mjtNum force[6];
     mj_contactForce(m, d, i, force);
     // Contact position in the distal body frame: a inward (mirrored for the right finger).
@@ -236,6 +267,34 @@ void MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContac
     pc.at.s_m = pad_arc_length_of(Eigen::Vector2d(a, local[1]));
     pc.at.w_m = local[2];
     pc.normal_force_n = std::abs(force[0]);
+  }
+}
+
+void MujocoHand::Impl::weigh_line_ends() {
+  const bool elliptic = m->opt.cone == mjCONE_ELLIPTIC;
+  const bool sparse = mj_isSparse(m);
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const int pad = pad_of(c);
+    if (pad < 0 || c.efc_address < 0) continue;
+    const int column =
+        std::max(geom_column[static_cast<std::size_t>(c.geom1)], geom_column[static_cast<std::size_t>(c.geom2)]);
+    const double w = pad_collider->solver_weight(pad, column);
+    if (w == 1.0) continue;
+    const int rows = c.dim == 1 ? 1 : elliptic ? c.dim : 2 * (c.dim - 1);
+    for (int r = c.efc_address; r < c.efc_address + rows; ++r) {
+      const mjtNum old_r = d->efc_R[r];
+      d->efc_R[r] = old_r / w;
+      d->efc_D[r] = 1.0 / d->efc_R[r];
+      if (sparse) {
+        for (int k = d->efc_AR_rowadr[r]; k < d->efc_AR_rowadr[r] + d->efc_AR_rownnz[r]; ++k) {
+          if (d->efc_AR_colind[k] == r) d->efc_AR[k] += d->efc_R[r] - old_r;
+        }
+      } else {
+        d->efc_AR[static_cast<std::size_t>(r) * static_cast<std::size_t>(d->nefc) + static_cast<std::size_t>(r)] +=
+            d->efc_R[r] - old_r;
+      }
+    }
   }
 }
 
@@ -283,10 +342,74 @@ std::array<double, 2> MujocoHand::Impl::pad_slip_speeds_mm_s() const {
   return speed;
 }
 
+void MujocoHand::Impl::spread_lines(int pad, std::span<const PadContact> solver, std::span<const std::int8_t> columns,
+                                    std::array<PadContact, kMaxPadContacts>& out, int& n) const {
+  constexpr int kNone = -1, kSeveral = -2;
+  std::array<int, kPadColumns> at_column;  // the solver contact on each column
+  at_column.fill(kNone);
+  for (std::size_t i = 0; i < solver.size(); ++i) {
+    const int c = columns[i];
+    if (c < 0) continue;
+    auto& slot = at_column[static_cast<std::size_t>(c)];
+    slot = slot == kNone ? static_cast<int>(i) : kSeveral;
+  }
+  const std::uint32_t dropped = pad_collider ? pad_collider->dropped_columns(pad) : 0u;
+  // Segments: two columns with one solver contact each and only withheld columns between.
+  std::array<int, kMaxPadContacts> segments_of{};  // per solver contact: the segments it ends
+  std::array<std::array<int, 2>, kPadColumns> segment{};
+  int nseg = 0;
+  for (int a = 0; a < kPadColumns; ++a) {
+    if (at_column[static_cast<std::size_t>(a)] < 0) continue;
+    int b = a + 1;
+    while (b < kPadColumns && (dropped >> b & 1u) && at_column[static_cast<std::size_t>(b)] == kNone) ++b;
+    if (b == a + 1 || b >= kPadColumns || at_column[static_cast<std::size_t>(b)] < 0) continue;
+    segment[static_cast<std::size_t>(nseg++)] = {a, b};
+    ++segments_of[static_cast<std::size_t>(at_column[static_cast<std::size_t>(a)])];
+    ++segments_of[static_cast<std::size_t>(at_column[static_cast<std::size_t>(b)])];
+  }
+  n = 0;
+  for (std::size_t i = 0; i < solver.size(); ++i) {
+    if (segments_of[i] == 0 && n < kMaxPadContacts) out[static_cast<std::size_t>(n++)] = solver[i];
+  }
+  for (int g = 0; g < nseg; ++g) {
+    const auto [a, b] = segment[static_cast<std::size_t>(g)];
+    const PadContact& ca = solver[static_cast<std::size_t>(at_column[static_cast<std::size_t>(a)])];
+    const PadContact& cb = solver[static_cast<std::size_t>(at_column[static_cast<std::size_t>(b)])];
+    // A contact between two segments shares its force between them equally.
+    const double fa = ca.normal_force_n / segments_of[static_cast<std::size_t>(at_column[static_cast<std::size_t>(a)])];
+    const double fb = cb.normal_force_n / segments_of[static_cast<std::size_t>(at_column[static_cast<std::size_t>(b)])];
+    // Where the two contacts sit between the end columns' centre lines (0 and 1; a line that
+    // kept only its ends has them at Gauss's points, line_load.hpp), and the same load as two
+    // forces at the end columns (the same total and centre).
+    const double wa = column_w_m[static_cast<std::size_t>(a)], wb = column_w_m[static_cast<std::size_t>(b)];
+    double ta = (ca.at.w_m - wa) / (wb - wa), tb = (cb.at.w_m - wa) / (wb - wa);
+    if (!(std::abs(tb - ta) > 1e-6)) ta = 0.0, tb = 1.0;
+    const double total = std::max(0.0, fa) + std::max(0.0, fb);
+    const double centre =
+        total > 0.0 ? std::clamp((std::max(0.0, fa) * ta + std::max(0.0, fb) * tb) / total, 0.0, 1.0) : 0.5;
+    std::array<double, kPadColumns> share{};
+    const auto len = static_cast<std::size_t>(b - a + 1);
+    spread_segment_load(total * (1.0 - centre), total * centre, std::span(share.data(), len));
+    for (std::size_t k = 0; k < len && n < kMaxPadContacts; ++k) {
+      // Column k's point on the straight line through the two contacts.
+      const double u = (static_cast<double>(k) / static_cast<double>(len - 1) - ta) / (tb - ta);
+      PadContact& pc = out[static_cast<std::size_t>(n++)];
+      pc.at.s_m = ca.at.s_m + u * (cb.at.s_m - ca.at.s_m);
+      pc.at.w_m = ca.at.w_m + u * (cb.at.w_m - ca.at.w_m);
+      pc.normal_force_n = share[k];
+    }
+  }
+}
+
 void MujocoHand::gather_contacts() {
   auto& I = *impl_;
-  I.collect_pad_contacts(I.contacts, I.ncontacts);
-  I.truth_at_frame = truth_of(I.contacts, I.ncontacts);
+  I.collect_pad_contacts(I.solver_contacts, I.nsolver, I.solver_columns);
+  I.truth_at_frame = truth_of(I.solver_contacts, I.nsolver);
+  for (int pad = 0; pad < 2; ++pad) {
+    const auto n = static_cast<std::size_t>(I.nsolver[pad]);
+    I.spread_lines(pad, std::span(I.solver_contacts[pad].data(), n), std::span(I.solver_columns[pad].data(), n),
+                   I.contacts[pad], I.ncontacts[pad]);
+  }
 }
 
 std::array<PadTruth, 2> MujocoHand::pads_now() const {
@@ -318,7 +441,15 @@ void MujocoHand::step(std::int64_t now_ns) {
       I.d->ctrl[2 * f + j] = I.ctrl[f][j];
     }
   }
-  mj_step(I.m, I.d);
+  if (I.pad_collider && I.params.pad_line_ends) {
+    // A line's end contacts stand for the columns withheld between them (pad_collider.hpp):
+    // each gets their share of the constraint's stiffness before the solver runs.
+    mj_step1(I.m, I.d);
+    I.weigh_line_ends();
+    mj_step2(I.m, I.d);
+  } else {
+    mj_step(I.m, I.d);
+  }
   I.diverged = false;
   for (int k = 0; k < I.m->nq; ++k) {
     if (!std::isfinite(I.d->qpos[k])) I.diverged = true;

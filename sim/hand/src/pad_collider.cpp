@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "column_contact.hpp"
+#include "line_load.hpp"
 #include "mujoco_model_xml.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/remote/sdh2_geometry.hpp"
@@ -111,12 +112,27 @@ ObjectSolid object_solid_of(const ObjectSpec& spec, int geom, int body) {
   return o;
 }
 
-PadCollider::PadCollider(const mjModel* m, std::vector<PadColumnSolid> columns, ObjectSolid object)
+PadCollider::PadCollider(const mjModel* m, std::vector<PadColumnSolid> columns, ObjectSolid object, bool line_ends)
     : columns_(std::move(columns)),
       column_of_geom_(static_cast<std::size_t>(m->ngeom), -1),
-      object_(std::move(object)) {
-  for (std::size_t i = 0; i < columns_.size(); ++i)
-    column_of_geom_[static_cast<std::size_t>(columns_[i].geom)] = static_cast<int>(i);
+      object_(std::move(object)),
+      first_column_of_pad_(2, -1),
+      line_ends_(line_ends) {
+  for (std::size_t i = 0; i < columns_.size(); ++i) {
+    const auto& c = columns_[i];
+    if (c.pad < 0 || c.pad > 1 || c.column < 0 || c.column >= kMaxColumns)
+      throw ConfigError("pad collider: a column outside the two pads' " + std::to_string(kMaxColumns) + " columns");
+    column_of_geom_[static_cast<std::size_t>(c.geom)] = static_cast<int>(i);
+    if (c.column == 0) first_column_of_pad_[static_cast<std::size_t>(c.pad)] = static_cast<int>(i);
+  }
+  // One pad's columns are consecutive in columns_, in order (pass_of relies on it).
+  for (std::size_t i = 0; i < columns_.size(); ++i) {
+    const auto& c = columns_[i];
+    const int first = first_column_of_pad_[static_cast<std::size_t>(c.pad)];
+    if (first < 0 || first + c.column != static_cast<int>(i) ||
+        columns_[static_cast<std::size_t>(first)].body != c.body)
+      throw ConfigError("pad collider: a pad's columns must be listed in order, on one body");
+  }
   install_hook();
   for (int i = 0; i < kSlots; ++i) {
     const mjModel* empty = nullptr;
@@ -154,12 +170,108 @@ int PadCollider::collide(const mjData* d, mjContact* con, int g1, int g2) const 
     pad_first = false;
     if (col < 0 || g1 != object_.geom) return -1;
   }
-  const int n = collide_column(d, columns_[static_cast<std::size_t>(col)], con, pad_first);
-  if (n < 0)
-    ++counts_.fallback;
-  else
-    ++counts_.analytic;
-  return n;
+  const PadColumnSolid& column = columns_[static_cast<std::size_t>(col)];
+  if (!line_ends_) {
+    const int n = collide_column(d, column, con, pad_first);
+    ++(n < 0 ? counts_.fallback : counts_.analytic);
+    return n;
+  }
+  const PadPass& pass = pass_of(d, column.pad);
+  const auto k = static_cast<std::size_t>(column.column);
+  switch (pass.answer[k]) {
+    case ColumnAnswer::kNotAnswered:
+      ++counts_.fallback;
+      return -1;
+    case ColumnAnswer::kApart:
+      ++counts_.analytic;
+      return 0;
+    case ColumnAnswer::kContact:
+      break;
+  }
+  ++counts_.analytic;
+  if (!(pass.returned >> k & 1u)) return 0;
+  const Pose obj = pose_of(d, object_.body);
+  fill(con, pass.solver[k], obj.R, obj.t, pad_first);
+  return 1;
+}
+
+const PadCollider::PadPass& PadCollider::pass_of(const mjData* d, int pad) const {
+  PadPass& pass = pass_[static_cast<std::size_t>(pad)];
+  const int first = first_column_of_pad_[static_cast<std::size_t>(pad)];
+  const int body = columns_[static_cast<std::size_t>(first)].body;
+  std::array<double, 24> poses;
+  std::copy_n(d->xpos + 3 * body, 3, poses.begin());
+  std::copy_n(d->xmat + 9 * body, 9, poses.begin() + 3);
+  std::copy_n(d->xpos + 3 * object_.body, 3, poses.begin() + 12);
+  std::copy_n(d->xmat + 9 * object_.body, 9, poses.begin() + 15);
+  if (pass.d == d && pass.poses == poses) return pass;  // this pass has asked about the pad before
+  pass.d = d;
+  pass.poses = poses;
+  const Pose pad_pose = pose_of(d, body), obj = pose_of(d, object_.body);
+  const ColumnPlacement place{obj.R.transpose() * pad_pose.R, obj.R.transpose() * (pad_pose.t - obj.t)};
+  std::uint32_t touching = 0;
+  std::array<double, kMaxColumns> depth_m{};
+  int n = 0;
+  for (int i = first; i < static_cast<int>(columns_.size()) && columns_[static_cast<std::size_t>(i)].pad == pad;
+       ++i, ++n) {
+    const auto k = static_cast<std::size_t>(n);
+    pass.answer[k] = column_contact(columns_[static_cast<std::size_t>(i)], object_, place, pass.contact[k]);
+    if (pass.answer[k] == ColumnAnswer::kContact) {
+      touching |= 1u << n;
+      depth_m[k] = pass.contact[k].depth_m;
+    }
+  }
+  // A column MuJoCo's function answers (the object at a column's tip or edge) breaks the runs
+  // of columns in touch: the line is reduced only where every column of it is known here.
+  pass.returned = line_contact_columns(std::span(depth_m.data(), static_cast<std::size_t>(n)), touching);
+  pass.dropped = touching & ~pass.returned;
+  for (int k = 0; k < n; ++k) {
+    double w = 1.0;
+    for (int j = k - 1; j >= 0 && (pass.dropped >> j & 1u); --j) w += 0.5;
+    for (int j = k + 1; j < n && (pass.dropped >> j & 1u); ++j) w += 0.5;
+    pass.weight[static_cast<std::size_t>(k)] = w;
+    pass.solver[static_cast<std::size_t>(k)] = pass.contact[static_cast<std::size_t>(k)];
+  }
+  // A run that kept only its two ends: its contacts move in to Gauss's points (line_load.hpp),
+  // on the straight line between the two end columns' own contacts.
+  for (int a = 0; a < n; ++a) {
+    if (!(pass.returned >> a & 1u)) continue;
+    int b = a + 1;
+    while (b < n && (pass.dropped >> b & 1u)) ++b;
+    if (b == a + 1 || b >= n || !(pass.returned >> b & 1u)) continue;
+    const std::uint32_t in_touch = pass.returned | pass.dropped;
+    const bool run_start = a == 0 || !(in_touch >> (a - 1) & 1u);
+    const bool run_end = b == n - 1 || !(in_touch >> (b + 1) & 1u);
+    if (!run_start || !run_end) continue;  // a bend on either side: the columns' own contacts
+    const double t = line_end_fraction(b - a + 1);
+    const ColumnContact& ca = pass.contact[static_cast<std::size_t>(a)];
+    const ColumnContact& cb = pass.contact[static_cast<std::size_t>(b)];
+    auto at = [&](double u) {
+      ColumnContact c;
+      c.depth_m = ca.depth_m + u * (cb.depth_m - ca.depth_m);
+      c.pos = ca.pos + u * (cb.pos - ca.pos);
+      c.normal = (ca.normal + u * (cb.normal - ca.normal)).normalized();
+      return c;
+    };
+    pass.solver[static_cast<std::size_t>(a)] = at(t);
+    pass.solver[static_cast<std::size_t>(b)] = at(1.0 - t);
+    a = b - 1;
+  }
+  return pass;
+}
+
+void PadCollider::fill(mjContact* con, const ColumnContact& c, const Matrix3d& object_R, const Vector3d& object_t,
+                       bool pad_first) {
+  // MuJoCo's normal runs from geom1 to geom2.
+  const Vector3d n = object_R * (pad_first ? c.normal : Vector3d(-c.normal));
+  const Vector3d p = object_R * c.pos + object_t;
+  con->dist = -c.depth_m;
+  for (int k = 0; k < 3; ++k) {
+    con->pos[k] = p[k];
+    con->frame[k] = n[k];
+    con->frame[3 + k] = 0.0;
+    con->frame[6 + k] = 0.0;
+  }
 }
 
 int PadCollider::collide_column(const mjData* d, const PadColumnSolid& col, mjContact* con, bool pad_first) const {
@@ -174,20 +286,11 @@ int PadCollider::collide_column(const mjData* d, const PadColumnSolid& col, mjCo
     case ColumnAnswer::kContact:
       break;
   }
-  // MuJoCo's normal runs from geom1 to geom2.
-  const Vector3d n = obj.R * (pad_first ? c.normal : Vector3d(-c.normal));
-  const Vector3d p = obj.R * c.pos + obj.t;
-  con->dist = -c.depth_m;
-  for (int k = 0; k < 3; ++k) {
-    con->pos[k] = p[k];
-    con->frame[k] = n[k];
-    con->frame[3 + k] = 0.0;
-    con->frame[6 + k] = 0.0;
-  }
+  fill(con, c, obj.R, obj.t, pad_first);
   return 1;
 }
 
-std::unique_ptr<PadCollider> make_pad_collider(const mjModel* m, const ObjectSpec& object) {
+std::unique_ptr<PadCollider> make_pad_collider(const mjModel* m, const ObjectSpec& object, bool line_ends) {
   auto id_of = [&](mjtObj type, const std::string& name) {
     const int id = mj_name2id(m, type, name.c_str());
     if (id < 0) throw ConfigError("pad collider: the hand model has no " + name);
@@ -202,6 +305,8 @@ std::unique_ptr<PadCollider> make_pad_collider(const mjModel* m, const ObjectSpe
       PadColumnSolid col;
       col.geom = id_of(mjOBJ_GEOM, side + kPadGeomInfix + std::to_string(c));
       col.body = body;
+      col.pad = f;
+      col.column = static_cast<int>(c);
       col.mirror = f == 0 ? 1.0 : -1.0;
       col.w_lo_m = extents[c].w_lo_m;
       col.w_hi_m = extents[c].w_hi_m;
@@ -215,7 +320,8 @@ std::unique_ptr<PadCollider> make_pad_collider(const mjModel* m, const ObjectSpe
     }
   }
   return std::make_unique<PadCollider>(
-      m, std::move(columns), object_solid_of(object, id_of(mjOBJ_GEOM, "object"), id_of(mjOBJ_BODY, "object")));
+      m, std::move(columns), object_solid_of(object, id_of(mjOBJ_GEOM, "object"), id_of(mjOBJ_BODY, "object")),
+      line_ends);
 }
 
 }  // namespace telemanip::sim

@@ -31,6 +31,10 @@ void add_simulated_hand_options(OptionTable& t, SimulatedHandOptions& o) {
   t.choice("--pad-contacts", o.params.analytic_pad_contacts, {{"analytic", true}, {"mujoco", false}},
            "pad-column contacts: analytic (closed forms per shape, MuJoCo's MPR where they do not apply) | mujoco "
            "(MPR on the column meshes everywhere, as before)");
+  t.choice("--pad-line-contacts", o.params.pad_line_ends, {{"ends", true}, {"columns", false}},
+           "with analytic pad contacts, a line contact across the pad gives the solver: ends (the columns where its "
+           "depth bends, its load spread back over every column for the pressure image) | columns (a contact per "
+           "column in touch, as before)");
 }
 
 remote::RemoteParts prepare_simulated_remote(const remote::RemoteControlOptions& control,

@@ -54,6 +54,10 @@ struct MujocoHandParams {
   // Pad-column contacts from the shapes' closed forms (pad_collider.hpp) instead of MuJoCo's
   // MPR on the column meshes; false only to compare the two.
   bool analytic_pad_contacts = true;
+  // With the analytic collider: the solver gets a line contact's ends only, and the pressure
+  // image the line's load spread back over its columns (pad_collider.hpp, line_load.hpp);
+  // false: one solver contact per column in touch, as before.
+  bool pad_line_ends = true;
   // Texel noise 4 raw (1 mN, 0.1 % of full scale) by default: the SDH's own contact threshold
   // of 10 raw sits at 2.5 standard deviations, where the DSA firmware is set to reject its
   // noise floor; a noise-free pad is an idealisation no real sensor gives (--tactile-noise 0).
