@@ -31,6 +31,17 @@ void keep_bends(std::span<const double> depth_m, int lo, int hi, double toleranc
   keep_bends(depth_m, worst, hi, tolerance_m, kept);
 }
 
+// The sum of (t_k - 1/2)^2 over n columns at t_k = k / (n - 1): the second moment of a line's
+// columns about its middle, in units of the line's length squared.
+double spread_about_middle(std::size_t n) {
+  double sum = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / static_cast<double>(n - 1);
+    sum += (t - 0.5) * (t - 0.5);
+  }
+  return sum;
+}
+
 }  // namespace
 
 std::uint32_t line_contact_columns(std::span<const double> depth_m, std::uint32_t touching) {
@@ -56,12 +67,7 @@ std::uint32_t line_contact_columns(std::span<const double> depth_m, std::uint32_
 
 double line_end_fraction(int n) {
   if (n < 3) return 0.0;
-  double spread2 = 0.0;
-  for (int k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) / (n - 1);
-    spread2 += (t - 0.5) * (t - 0.5);
-  }
-  return 0.5 - std::sqrt(spread2 / n);
+  return 0.5 - std::sqrt(spread_about_middle(static_cast<std::size_t>(n)) / n);
 }
 
 void spread_segment_load(double f_first_n, double f_last_n, std::span<double> share_n) {
@@ -74,8 +80,7 @@ void spread_segment_load(double f_first_n, double f_last_n, std::span<double> sh
   const double t_star = std::max(0.0, f_last_n) / total;
   const double last = static_cast<double>(n - 1);
   auto t = [last](std::size_t k) { return static_cast<double>(k) / last; };
-  double spread2 = 0.0;  // sum of (t_k - 1/2)^2
-  for (std::size_t k = 0; k < n; ++k) spread2 += (t(k) - 0.5) * (t(k) - 0.5);
+  const double spread2 = spread_about_middle(n);
   // A linear density f_k = total/n + slope (t_k - 1/2) has its centre at 1/2 + slope spread2 / total,
   // and stays >= 0 while its centre is within reach of 1/2.
   const double reach = 2.0 * spread2 / static_cast<double>(n);

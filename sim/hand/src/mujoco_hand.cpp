@@ -80,6 +80,10 @@ struct MujocoHand::Impl {
     const int pad = geom_pad[static_cast<std::size_t>(c.geom1)];
     return pad >= 0 ? pad : geom_pad[static_cast<std::size_t>(c.geom2)];
   }
+  // The column across its pad a contact touches, or -1 for a contact of no pad.
+  int column_of(const mjContact& c) const {
+    return std::max(geom_column[static_cast<std::size_t>(c.geom1)], geom_column[static_cast<std::size_t>(c.geom2)]);
+  }
   // Gives each solver contact standing for w pad columns the constraint mass of w contacts:
   // efc_R / w (and efc_D = 1 / R, and the diagonal of efc_AR that noslip reads). Why: a soft
   // contact's force for a given penetration and approach speed is proportional to 1 / R, so
@@ -249,11 +253,7 @@ void MujocoHand::Impl::collect_pad_contacts(std::array<PadContact, kMaxPadContac
     const mjContact& c = d->contact[i];
     const int pad = pad_of(c);
     if (pad < 0 || n[pad] >= kMaxPadContacts) continue;
-    if (columns) {
-      const int col =
-          std::max(geom_column[static_cast<std::size_t>(c.geom1)], geom_column[static_cast<std::size_t>(c.geom2)]);
-      columns[pad][static_cast<std::size_t>(n[pad])] = static_cast<std::int8_t>(col);
-    }
+    if (columns) columns[pad][static_cast<std::size_t>(n[pad])] = static_cast<std::int8_t>(column_of(c));
     mjtNum force[6];
     mj_contactForce(m, d, i, force);
     // Contact position in the distal body frame: a inward (mirrored for the right finger).
@@ -277,9 +277,7 @@ void MujocoHand::Impl::weigh_line_ends() {
     const mjContact& c = d->contact[i];
     const int pad = pad_of(c);
     if (pad < 0 || c.efc_address < 0) continue;
-    const int column =
-        std::max(geom_column[static_cast<std::size_t>(c.geom1)], geom_column[static_cast<std::size_t>(c.geom2)]);
-    const double w = pad_collider->solver_weight(pad, column);
+    const double w = pad_collider->solver_weight(pad, column_of(c));
     if (w == 1.0) continue;
     const int rows = c.dim == 1 ? 1 : elliptic ? c.dim : 2 * (c.dim - 1);
     for (int r = c.efc_address; r < c.efc_address + rows; ++r) {

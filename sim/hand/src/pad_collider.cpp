@@ -171,11 +171,6 @@ int PadCollider::collide(const mjData* d, mjContact* con, int g1, int g2) const 
     if (col < 0 || g1 != object_.geom) return -1;
   }
   const PadColumnSolid& column = columns_[static_cast<std::size_t>(col)];
-  if (!line_ends_) {
-    const int n = collide_column(d, column, con, pad_first);
-    ++(n < 0 ? counts_.fallback : counts_.analytic);
-    return n;
-  }
   const PadPass& pass = pass_of(d, column.pad);
   const auto k = static_cast<std::size_t>(column.column);
   switch (pass.answer[k]) {
@@ -223,7 +218,9 @@ const PadCollider::PadPass& PadCollider::pass_of(const mjData* d, int pad) const
   }
   // A column MuJoCo's function answers (the object at a column's tip or edge) breaks the runs
   // of columns in touch: the line is reduced only where every column of it is known here.
-  pass.returned = line_contact_columns(std::span(depth_m.data(), static_cast<std::size_t>(n)), touching);
+  // Without line ends every column in touch goes to the solver, as it is.
+  pass.returned =
+      line_ends_ ? line_contact_columns(std::span(depth_m.data(), static_cast<std::size_t>(n)), touching) : touching;
   pass.dropped = touching & ~pass.returned;
   for (int k = 0; k < n; ++k) {
     double w = 1.0;
@@ -272,22 +269,6 @@ void PadCollider::fill(mjContact* con, const ColumnContact& c, const Matrix3d& o
     con->frame[3 + k] = 0.0;
     con->frame[6 + k] = 0.0;
   }
-}
-
-int PadCollider::collide_column(const mjData* d, const PadColumnSolid& col, mjContact* con, bool pad_first) const {
-  const Pose pad = pose_of(d, col.body), obj = pose_of(d, object_.body);
-  const ColumnPlacement place{obj.R.transpose() * pad.R, obj.R.transpose() * (pad.t - obj.t)};
-  ColumnContact c;
-  switch (column_contact(col, object_, place, c)) {
-    case ColumnAnswer::kApart:
-      return 0;
-    case ColumnAnswer::kNotAnswered:
-      return -1;
-    case ColumnAnswer::kContact:
-      break;
-  }
-  fill(con, c, obj.R, obj.t, pad_first);
-  return 1;
 }
 
 std::unique_ptr<PadCollider> make_pad_collider(const mjModel* m, const ObjectSpec& object, bool line_ends) {

@@ -140,7 +140,6 @@ class PadCollider {
   // MuJoCo's contact from a column's answer.
   static void fill(mjContact* con, const ColumnContact& c, const Eigen::Matrix3d& object_R,
                    const Eigen::Vector3d& object_t, bool pad_first);
-  int collide_column(const mjData* d, const PadColumnSolid& col, mjContact* con, bool pad_first) const;
   const PadPass& pass_of(const mjData* d, int pad) const;
 
   std::vector<PadColumnSolid> columns_;
