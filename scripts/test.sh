@@ -10,8 +10,14 @@
 # Much of the main suite waits on real time (1 kHz stations, 60 s scenarios at 1x), so it runs
 # while the sanitizer tree builds, and the sanitizer suite starts when that build is done. (Both
 # suites at once was tried: the sanitized real-time tests then missed their timing bounds, a
-# re-key 0.27 s against 0.1 s and a stuck motor never noticed.) The tests that need the machine
-# to themselves (ctest label `quiet`: the floods, the relay's delay bounds) run last, alone.
+# re-key 0.27 s against 0.1 s and a stuck motor never noticed.)
+# The main tree's tests that only compute (ctest label `background`: the every-controller test,
+# 320 runs on the virtual-time runner, no wall-clock bound) run from the end of the main suite
+# to the end, in the idle scheduling class (chrt --idle): they take only the CPU nothing else
+# wants (the sanitizer suite alone leaves ~200 core-s of its 450 s idle), and any other test's
+# thread that wakes preempts them at once, so no timing bound sees them.
+# The tests that need the machine to themselves (label `quiet`: the floods, the relay's delay
+# bounds) run last, with nothing beside them but those idle-class runs.
 # Usage: scripts/test.sh                          (both passes)
 #        TELEMANIP_SANITIZERS=0 scripts/test.sh   (the first pass only: no sanitizers, no fuzzing)
 set -euo pipefail
@@ -31,12 +37,12 @@ if [ "${TELEMANIP_SANITIZERS:-1}" = 0 ]; then
 fi
 
 # One ctest run in the background, its output kept whole and printed when it ends.
-start_suite() {  # NAME CTEST_ARGS...
+start_suite() {  # NAME COMMAND... (a ctest command line, perhaps behind a launcher)
   local name=$1
   shift
   (
     set +e  # the exit code is kept, not acted on, here
-    ctest "$@" --output-on-failure -j "$jobs" -LE quiet >"$logs/$name.log" 2>&1
+    "$@" --output-on-failure -j "$jobs" >"$logs/$name.log" 2>&1
     echo $? >"$logs/$name.rc"
   ) &
 }
@@ -48,7 +54,7 @@ finish_suite() {  # NAME PID
 }
 
 status=0
-start_suite main --test-dir build --timeout 600
+start_suite main ctest --test-dir build --timeout 600 -LE 'quiet|background'
 main_pid=$!
 cmake --preset asan >/dev/null
 if ! cmake --build build-asan -j "$jobs"; then
@@ -57,11 +63,16 @@ if ! cmake --build build-asan -j "$jobs"; then
   exit 1
 fi
 finish_suite main "$main_pid" || status=1
-start_suite asan --preset asan --timeout 900
+# (Not beside the main suite: two ctest runs in one tree would write over each other's logs.)
+start_suite background chrt --idle 0 ctest --test-dir build --timeout 1800 -L background
+background_pid=$!
+start_suite asan ctest --preset asan --timeout 900 -LE quiet
 asan_pid=$!
 finish_suite asan "$asan_pid" || status=1
 
-echo "==== quiet (alone) ===="
-ctest --test-dir build --output-on-failure -L quiet --timeout 600 || status=1
+echo "==== quiet, sanitizer tree (alone but for the idle-class tests) ===="
 ctest --preset asan -L quiet --timeout 900 || status=1
+finish_suite background "$background_pid" || status=1
+echo "==== quiet, main tree (alone) ===="
+ctest --test-dir build --output-on-failure -L quiet --timeout 600 || status=1
 exit "$status"

@@ -164,7 +164,9 @@ endforeach()
 add_integration_test(attacks attacks Attacks)
 add_integration_test(attacks_floods attacks Floods)
 # 320 runs of the paper scenario (4 schemes x 8 objects x 10 channel seeds), two at a time.
-set_tests_properties(integration_controllers PROPERTIES TIMEOUT 1800)
+# Label `background`: it only computes (virtual time, no wall-clock bound), so scripts/test.sh
+# runs the main tree's in the idle scheduling class beside the sanitizer suite.
+set_tests_properties(integration_controllers PROPERTIES TIMEOUT 1800 LABELS background)
 # The floods take both cores, and the relay test bounds its largest delay within 5 ms: nothing
 # else runs beside them. The real-time tests (PHANTOM double, real hand) run beside other tests:
 # their 1 kHz loops preempt (SCHED_FIFO servo, 100 us fair slice), measured beside a full build.
