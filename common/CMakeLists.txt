@@ -14,6 +14,7 @@ add_library(telemanip_common
   src/log_dir.cpp
   src/telemetry_schema.cpp
   src/option_table.cpp
+  src/command_line.cpp
   src/station_run_options.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp)
 target_include_directories(telemanip_common PUBLIC include)

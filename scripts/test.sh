@@ -63,16 +63,16 @@ if ! cmake --build build-asan -j "$jobs"; then
   exit 1
 fi
 finish_suite main "$main_pid" || status=1
-# (Not beside the main suite: two ctest runs in one tree would write over each other's logs.)
-start_suite background chrt --idle 0 ctest --test-dir build --timeout 1800 -L background
+# From build/tests, where the test is declared: its ctest logs (Testing/) are then its own, not
+# those of the main tree's quiet run beside it.
+start_suite background chrt --idle 0 ctest --test-dir build/tests --timeout 1800 -L background
 background_pid=$!
 start_suite asan ctest --preset asan --timeout 900 -LE quiet
 asan_pid=$!
 finish_suite asan "$asan_pid" || status=1
 
-echo "==== quiet, sanitizer tree (alone but for the idle-class tests) ===="
+echo "==== quiet (alone but for the idle-class tests) ===="
 ctest --preset asan -L quiet --timeout 900 || status=1
-finish_suite background "$background_pid" || status=1
-echo "==== quiet, main tree (alone) ===="
 ctest --test-dir build --output-on-failure -L quiet --timeout 600 || status=1
+finish_suite background "$background_pid" || status=1
 exit "$status"

@@ -10,8 +10,8 @@
 #include <memory>
 #include <optional>
 
-#include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
+#include "telemanip/common/command_line.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/periodic_reporter.hpp"
@@ -295,13 +295,12 @@ RunResult loop_until_done(const Options& o, local::LocalParts& parts, protocol::
 // Assembly: everything is checked before anything is created, so a bad start leaves nothing
 // behind; then the loop until --duration or a signal; then the summary.
 int run(int argc, char** argv) {
-  CLI::App app{"local_station: haptic device + P+d controller (operator side)", "local_station"};
-  enable_config_file(app);
+  CommandLine cli{"local_station: haptic device + P+d controller (operator side)", "local_station"};
   Options o;
   OptionTable table;
   add_options(table, o);
-  table.add_to(app);
-  if (int rc = parse_options(app, table, argc, argv); rc >= 0) return rc;
+  cli.add(table);
+  if (int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (protocol::run_keygen_if_asked(o.sec)) return 0;
 
   if (o.remote.empty()) throw ConfigError("--remote ADDR:PORT is required");

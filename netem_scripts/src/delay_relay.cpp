@@ -17,8 +17,8 @@
 #include <csignal>
 #include <optional>
 
-#include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
+#include "telemanip/common/command_line.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/endpoint.hpp"
 #include "telemanip/common/latency_histogram.hpp"
@@ -167,21 +167,19 @@ class Relay {
 }  // namespace
 
 int run(int argc, char** argv) {
-  CLI::App app{"delay_relay: UDP forwarder with the shim's delay/loss models (no root, no netem)", "delay_relay"};
-  enable_config_file(app);
+  CommandLine cli{"delay_relay: UDP forwarder with the shim's delay/loss models (no root, no netem)", "delay_relay"};
   std::string listen, forward, delay_fwd = "none", delay_back = "none", schedule, client;
   double duration_s = 0.0, step_s = 0.1;
-  app.add_option("--listen", listen, "ADDR:PORT the local station sends to");
-  app.add_option("--forward", forward, "ADDR:PORT of the remote station");
-  app.add_option("--client", client, "ADDR:PORT of the local station (default: the first sender, kept)");
-  app.add_option("--delay-fwd", delay_fwd, "channel listen -> forward: SPEC (as the stations' --delay)")
-      ->capture_default_str();
-  app.add_option("--delay-back", delay_back, "channel forward -> listen: SPEC")->capture_default_str();
-  app.add_option("--duration", duration_s, "stop after this long [s]; 0 = until SIGINT/SIGTERM")->capture_default_str();
-  app.add_option("--print-schedule", schedule,
-                 "print 't_s delay_ms' of SPEC every --step s for --duration s and exit (used by netem_scripts/vary)");
-  app.add_option("--step", step_s, "step of --print-schedule [s]")->capture_default_str();
-  if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
+  cli.text("--listen", listen, "ADDR:PORT the local station sends to")
+      .text("--forward", forward, "ADDR:PORT of the remote station")
+      .text("--client", client, "ADDR:PORT of the local station (default: the first sender, kept)")
+      .text("--delay-fwd", delay_fwd, "channel listen -> forward: SPEC (as the stations' --delay)", true)
+      .text("--delay-back", delay_back, "channel forward -> listen: SPEC", true)
+      .number("--duration", duration_s, "stop after this long [s]; 0 = until SIGINT/SIGTERM")
+      .text("--print-schedule", schedule,
+            "print 't_s delay_ms' of SPEC every --step s for --duration s and exit (used by netem_scripts/vary)")
+      .number("--step", step_s, "step of --print-schedule [s]");
+  if (int rc = cli.parse(argc, argv); rc >= 0) return rc;
 
   if (!schedule.empty()) {
     protocol::ChannelModel m(protocol::parse_channel_spec(schedule));

@@ -16,7 +16,7 @@
 #include "console_replay.hpp"
 #include "export_rows.hpp"
 #include "replay.hpp"
-#include "telemanip/common/cli.hpp"
+#include "telemanip/common/command_line.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/option_table.hpp"
@@ -75,8 +75,8 @@ std::string csv_field(const std::string& s) {
 }
 
 int run(int argc, char** argv) {
-  CLI::App app{"telemanip_replay: the remote's decisions re-made from a recording (--record), and where they differ",
-               "telemanip_replay"};
+  CommandLine cli{"telemanip_replay: the remote's decisions re-made from a recording (--record), and where they differ",
+                  "telemanip_replay", false};
   Options o;
   // The recorded configuration is every option's default, so the file comes first.
   const bool asks_help = argc < 2 || argv[1][0] == '-';
@@ -90,10 +90,10 @@ int run(int argc, char** argv) {
   }
   OptionTable table;
   add_options(table, o);
-  table.add_to(app);
+  cli.add(table);
   std::string positional;
-  app.add_option("recording", positional, "FILE.mcap: a recording of remote_station or telemanip_sim (first)");
-  if (int rc = parse_options(app, table, argc, argv); rc >= 0) return rc;
+  cli.positional("recording", positional, "FILE.mcap: a recording of remote_station or telemanip_sim (first)");
+  if (int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (o.recording.empty()) throw ConfigError("telemanip_replay: give the recording first: telemanip_replay FILE.mcap");
 
   if (const auto console_options = console::finish_console_options(o.console, nullptr, 0)) {

@@ -8,8 +8,8 @@
 #include <memory>
 #include <optional>
 
-#include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
+#include "telemanip/common/command_line.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/periodic_reporter.hpp"
@@ -219,16 +219,15 @@ RunResult loop_until_done(const Options& o, remote::RemoteParts& parts, protocol
 // Assembly: everything is checked before anything is created, so a bad start leaves nothing
 // behind; then the loop until --duration or a signal; then the summary.
 int run(int argc, char** argv) {
-  CLI::App app{"remote_station: Checker + SDH2 hand, simulated or real (robot side)", "remote_station"};
-  enable_config_file(app);
+  CommandLine cli{"remote_station: Checker + SDH2 hand, simulated or real (robot side)", "remote_station"};
   Options o;
 #if !TELEMANIP_WITH_SIM_HAND
   o.real.kind = "sdh2";  // a build for real hands only
 #endif
   OptionTable table;
   add_options(table, o);
-  table.add_to(app);
-  if (int rc = parse_options(app, table, argc, argv); rc >= 0) return rc;
+  cli.add(table);
+  if (int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (protocol::run_keygen_if_asked(o.sec)) return 0;
 
   const Endpoint bind_ep = parse_endpoint(o.bind, true);  // port 0: any free port, printed below

@@ -18,8 +18,8 @@
 #include "dsa_firmware.hpp"
 #include "fault_plan.hpp"
 #include "sdh2_firmware.hpp"
-#include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
+#include "telemanip/common/command_line.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/fixed_rate_loop.hpp"
 #include "telemanip/common/json_writer.hpp"
@@ -349,15 +349,14 @@ class Emulator {
 };
 
 int run(int argc, char** argv) {
-  CLI::App app{"hand_emulator: an SDH2 and its DSACON32m on a pty or TCP, backed by the MuJoCo hand", "hand_emulator"};
-  enable_config_file(app);
+  CommandLine cli{"hand_emulator: an SDH2 and its DSACON32m on a pty or TCP, backed by the MuJoCo hand",
+                  "hand_emulator"};
   Options o;
   OptionTable table;
   add_options(table, o);
-  table.add_to(app);
-  app.add_option("--fault", o.faults,
-                 "inject a fault: T:DEVICE:KIND[:DURATION[:RATE]] (repeatable; see fault_plan.hpp)");
-  if (int rc = parse_options(app, table, argc, argv); rc >= 0) return rc;
+  cli.add(table);
+  cli.repeated("--fault", o.faults, "inject a fault: T:DEVICE:KIND[:DURATION[:RATE]] (repeatable; see fault_plan.hpp)");
+  if (int rc = cli.parse(argc, argv); rc >= 0) return rc;
   for (const auto& f : o.faults) parse_fault(f);  // a bad spec stops here, before any file
   const auto object = sim::load_object(o.object);
   install_stop_signal_handlers();

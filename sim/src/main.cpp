@@ -10,8 +10,8 @@
 #include <optional>
 #include <thread>
 
-#include "telemanip/common/cli.hpp"
 #include "telemanip/common/clock.hpp"
+#include "telemanip/common/command_line.hpp"
 #include "telemanip/common/config_error.hpp"
 #include "telemanip/common/json_writer.hpp"
 #include "telemanip/common/periodic_reporter.hpp"
@@ -260,14 +260,13 @@ void write_summaries(const Options& o, Stations& s, double wall_s, std::optional
 }
 
 int run(int argc, char** argv) {
-  CLI::App app{"telemanip_sim: both stations, the MuJoCo hand and the channel in one process, virtual time",
-               "telemanip_sim"};
-  enable_config_file(app);
+  CommandLine cli{"telemanip_sim: both stations, the MuJoCo hand and the channel in one process, virtual time",
+                  "telemanip_sim"};
   Options o;
   OptionTable table;
   add_options(table, o);
-  table.add_to(app);
-  if (int rc = parse_options(app, table, argc, argv); rc >= 0) return rc;
+  cli.add(table);
+  if (int rc = cli.parse(argc, argv); rc >= 0) return rc;
 
   protocol::ChannelModel l2r(seeded(o.delay_l2r, o.seed), 1), r2l(seeded(o.delay_r2l, o.seed + 1000), 2);
   check_delay_bounds({{"delay-l2r", l2r.max_delay_s(), "tbar-l", o.lctl.station.tbar_l_s},
