@@ -18,8 +18,8 @@
 #include <utility>
 #include <vector>
 
-// CLI::App is only named here: the TUs that register or parse include <CLI/CLI.hpp> themselves
-// (CLI11 is header-only and costs ~5 s of compile time per TU at -O2 -g; 57 TUs included it).
+// CLI::App is only named here: CLI11 is header-only and costs ~5 s of compile time per TU at
+// -O2, so only option_table.cpp and command_line.cpp (which the programs' mains use) include it.
 namespace CLI {
 class App;
 }  // namespace CLI
