@@ -168,7 +168,7 @@ add_integration_test(attacks_floods attacks Floods)
 # runs the main tree's in the idle scheduling class beside the sanitizer suite.
 set_tests_properties(integration_controllers PROPERTIES TIMEOUT 1800 LABELS background)
 # The floods take both cores, and the relay test bounds its largest delay within 5 ms: nothing
-# else runs beside them. The real-time tests (PHANTOM double, real hand) run beside other tests:
+# else runs beside them but the idle-class `background` test, which any of their threads preempts. The real-time tests (PHANTOM double, real hand) run beside other tests:
 # their 1 kHz loops preempt (SCHED_FIFO servo, 100 us fair slice), measured beside a full build.
 # (label `quiet`: scripts/test.sh runs them after everything else, when the machine is idle).
 set_tests_properties(integration_attacks_floods integration_relay PROPERTIES RUN_SERIAL TRUE LABELS quiet)

@@ -1,5 +1,6 @@
 #include "telemanip/common/command_line.hpp"
 
+#include <cstdio>
 #include <utility>
 
 #include "telemanip/common/cli.hpp"
@@ -42,8 +43,14 @@ CommandLine& CommandLine::positional(std::string name, std::string& member, std:
 }
 
 int CommandLine::parse(int argc, char** argv) {
-  if (table_ != nullptr) return parse_options(*app_, *table_, argc, argv);
-  return parse_command_line(*app_, argc, argv);
+  if (int rc = parse_command_line(*app_, argc, argv); rc >= 0) return rc;
+  if (table_ == nullptr) return -1;
+  if (table_->options_json_asked()) {
+    std::fputs(table_->json().c_str(), stdout);
+    return 0;
+  }
+  table_->finish();
+  return -1;
 }
 
 }  // namespace telemanip

@@ -1,7 +1,6 @@
 #include "telemanip/common/option_table.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <optional>
 
 #include <fmt/format.h>
@@ -201,16 +200,6 @@ std::string OptionTable::json() const {
     out.push_back(std::move(j));
   }
   return out.dump(1) + "\n";
-}
-
-int parse_options(CLI::App& app, OptionTable& table, int argc, char** argv) {
-  if (int rc = parse_command_line(app, argc, argv); rc >= 0) return rc;
-  if (table.options_json_asked()) {
-    std::fputs(table.json().c_str(), stdout);
-    return 0;
-  }
-  table.finish();
-  return -1;
 }
 
 }  // namespace telemanip

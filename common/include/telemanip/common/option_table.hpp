@@ -9,7 +9,7 @@
 //   OptionTable t;
 //   t.group("control").number("--dgamma-deg", cfg.dgamma_rad, "deg", Range::open_closed(0, 5),
 //                             "rotation step per Checker iteration", kDegToRad);
-//   t.add_to(app);  ... app.parse() ...  t.finish();   // cfg.dgamma_rad now in rad, checked
+//   cli.add(t);  cli.parse(argc, argv);   // (CommandLine) cfg.dgamma_rad now in rad, checked
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -19,7 +19,8 @@
 #include <vector>
 
 // CLI::App is only named here: CLI11 is header-only and costs ~5 s of compile time per TU at
-// -O2, so only option_table.cpp and command_line.cpp (which the programs' mains use) include it.
+// -O2, so of the programs' code only option_table.cpp and command_line.cpp (which the mains
+// use) include it, and of the tests the two that drive a CLI::App themselves.
 namespace CLI {
 class App;
 }  // namespace CLI
@@ -104,10 +105,5 @@ OptionTable& OptionTable::choice(std::string name, E& member, std::vector<std::p
       std::move(help));
   return *this;
 }
-
-// Parses argv with app (parse_command_line), then handles --options-json and table.finish().
-// Returns -1 to go on, else the exit code (0 after --help or --options-json, 2 after a
-// parse error; a range error throws ConfigError, which run_guarded turns into exit 2).
-int parse_options(CLI::App& app, OptionTable& table, int argc, char** argv);
 
 }  // namespace telemanip
